@@ -1,0 +1,83 @@
+cmake_minimum_required(VERSION 3.16)
+# C is needed as well: PCL's VTK dependency probes MPI's C part.
+project(msstereo VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(MSSTEREO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MSSTEREO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MSSTEREO_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+add_compile_options(-Wall -Wextra)
+# The matcher's inner loops (popcount, 16-bit min/add over disparities) need the CPU's vector
+# units: on x86-64 the default is this machine's instruction set. Set MSSTEREO_MARCH to "" for a
+# portable binary, or to e.g. "armv8.2-a" for a Jetson (see README, "Building for Jetson").
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set(MSSTEREO_MARCH "native" CACHE STRING "value of -march (empty: compiler default)")
+else()
+  set(MSSTEREO_MARCH "" CACHE STRING "value of -march (empty: compiler default)")
+endif()
+if(MSSTEREO_MARCH)
+  add_compile_options(-march=${MSSTEREO_MARCH})
+endif()
+if(MSSTEREO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(PCL 1.10 REQUIRED COMPONENTS common io)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+
+file(GLOB_RECURSE MSSTEREO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
+list(FILTER MSSTEREO_SOURCES EXCLUDE REGEX ".*/host/cli/main\\.cpp$")
+
+add_library(msstereo STATIC ${MSSTEREO_SOURCES})
+target_include_directories(msstereo PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/host)
+target_include_directories(msstereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
+target_compile_definitions(msstereo PUBLIC ${PCL_DEFINITIONS}
+  MSSTEREO_VERSION="${PROJECT_VERSION}")
+target_link_libraries(msstereo PUBLIC ${OpenCV_LIBS} Eigen3::Eigen ${PCL_LIBRARIES}
+  yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+
+add_executable(msstereo_cli host/cli/main.cpp)
+set_target_properties(msstereo_cli PROPERTIES OUTPUT_NAME msstereo)
+target_link_libraries(msstereo_cli PRIVATE msstereo)
+target_include_directories(msstereo_cli PRIVATE ${CMAKE_SOURCE_DIR}/host)
+
+# Real data lives beside the repository (../shared/data); tests read it by path.
+set(MSSTEREO_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of the shared real data sets")
+
+if(MSSTEREO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB MSSTEREO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
+  add_executable(msstereo_tests ${MSSTEREO_TEST_SOURCES})
+  target_link_libraries(msstereo_tests PRIVATE msstereo GTest::gtest GTest::gtest_main)
+  target_include_directories(msstereo_tests PRIVATE ${CMAKE_SOURCE_DIR}/host)
+  target_compile_definitions(msstereo_tests PRIVATE
+    MSSTEREO_DATA_DIR="${MSSTEREO_DATA_DIR}"
+    MSSTEREO_CLI="$<TARGET_FILE:msstereo_cli>")
+  add_dependencies(msstereo_tests msstereo_cli)
+  include(GoogleTest)
+  gtest_discover_tests(msstereo_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
+
+if(MSSTEREO_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB MSSTEREO_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+  if(MSSTEREO_BENCH_SOURCES)
+    add_executable(msstereo_bench ${MSSTEREO_BENCH_SOURCES})
+    target_link_libraries(msstereo_bench PRIVATE msstereo benchmark::benchmark)
+    target_include_directories(msstereo_bench PRIVATE ${CMAKE_SOURCE_DIR}/host)
+    target_compile_definitions(msstereo_bench PRIVATE MSSTEREO_BENCH_DATA_DIR="${MSSTEREO_DATA_DIR}")
+  endif()
+endif()

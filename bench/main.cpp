@@ -1,0 +1,4 @@
+// One benchmark program for all bench/*.cpp files.
+#include <benchmark/benchmark.h>
+
+BENCHMARK_MAIN();

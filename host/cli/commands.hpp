@@ -1,0 +1,13 @@
+// Subcommand entry points; each returns the process exit code.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace msstereo::cli {
+
+int processCommand(const std::vector<std::string>& args);
+int demoCommand(const std::vector<std::string>& args);
+int evalCommand(const std::vector<std::string>& args);
+
+}  // namespace msstereo::cli

@@ -1,0 +1,39 @@
+// msstereo command-line entry: dispatch and the one place that turns errors into exit codes
+// (2 = bad input or usage, 1 = internal error).
+#include <iostream>
+#include <opencv2/core.hpp>
+
+#include "cli/commands.hpp"
+#include "cli/usage.hpp"
+#include "msstereo/types.hpp"
+
+int main(int argc, char** argv) {
+  using namespace msstereo::cli;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "help" || args[0] == "-h") {
+    std::cout << mainUsage();
+    return args.empty() ? 2 : 0;
+  }
+  const std::string command = args[0];
+  args.erase(args.begin());
+  try {
+    if (command == "process") return processCommand(args);
+    if (command == "demo") return demoCommand(args);
+    if (command == "eval") return evalCommand(args);
+    if (command == "version" || command == "--version") {
+      std::cout << "msstereo " << MSSTEREO_VERSION << "\n";
+      return 0;
+    }
+    std::cerr << "msstereo: unknown command '" << command << "'\n" << mainUsage();
+    return 2;
+  } catch (const msstereo::InputError& e) {
+    std::cerr << "msstereo " << command << ": error: " << e.what() << "\n";
+    return 2;
+  } catch (const cv::Exception& e) {
+    std::cerr << "msstereo " << command << ": internal error (OpenCV): " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "msstereo " << command << ": internal error: " << e.what() << "\n";
+    return 1;
+  }
+}

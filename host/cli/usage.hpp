@@ -1,0 +1,76 @@
+// Help texts of the subcommands (kept in one place so the README can quote them verbatim).
+#pragma once
+
+#include <string>
+
+namespace msstereo::cli {
+
+inline std::string mainUsage() {
+  return R"(msstereo - multispectral (RGB/NIR) stereo matching and vegetation classification
+
+usage: msstereo <command> [options]
+
+commands:
+  demo       render a small scene with ground truth, process it, print the scores
+  process    RGB/NIR pair -> disparity, NDVI classes, point clouds
+  eval       score a disparity map against ground truth
+  version    print the version
+
+'msstereo <command> --help' describes a command's options.
+exit codes: 0 success, 2 bad input or usage (the message names the file or option), 1 internal error
+)";
+}
+
+inline std::string processUsage() {
+  return R"(usage: msstereo process --rgb RGB_IMAGE --nir NIR_IMAGE --out DIR
+                        (--calib CALIB.yaml | --rectified --focal F --baseline B [--cx CX --cy CY])
+                        [--rgb-side left|right] [--max-disparity N] [--config CONFIG.yaml]
+                        [--repeat N] [--backend cpu] [--threads N] [--quiet]
+       msstereo process [--config CONFIG.yaml] --print-config
+
+  --rgb FILE           RGB image (8 or 16 bit, 3 channels), the reference view
+  --nir FILE           NIR image (8 or 16 bit; a 3-channel file is reduced to gray with a notice)
+  --out DIR            output folder (created if missing)
+  --calib FILE         OpenCV stereo YAML (M1 D1 M2 D2 R T, image size); the pair is rectified first
+  --rectified          inputs are already rectified; needs --focal and --baseline
+  --focal F            focal length in pixels (with --rectified)
+  --baseline B         baseline in metres (with --rectified)
+  --cx CX, --cy CY     principal point in pixels (default: image centre)
+  --rgb-side SIDE      which camera the RGB one is: left (default) or right
+  --max-disparity N    largest disparity searched, 1..width-1 (default 100, the paper's)
+  --config FILE        YAML file with pipeline parameters (see --print-config)
+  --repeat N           run the pipeline N times; timings are medians (default 1)
+  --backend NAME       compute backend (default cpu)
+  --threads N          worker threads for CPU stages (default 0 = all cores)
+  --quiet              print nothing but errors
+  --print-config       print the parameters (defaults, or as loaded) as YAML and exit
+)";
+}
+
+inline std::string demoUsage() {
+  return R"(usage: msstereo demo [--out DIR] [--seed S] [--threads N]
+
+Renders a 640x512 RGB/NIR scene of known geometry (ground, grass tufts, a post, a hedge, sky),
+writes it with its ground truth to DIR/input/, runs 'process' on it into DIR/output/ and prints
+disparity and classification scores.
+  --out DIR    folder for inputs and outputs (default: msstereo-demo)
+  --seed S     scene seed (default 1)
+  --threads N  worker threads (default 0 = all cores)
+)";
+}
+
+inline std::string evalUsage() {
+  return R"(usage: msstereo eval --disparity D --gt GT [--gt-scale S] [--mask M.png] [--json]
+
+Scores a disparity map (PFM, or 16-bit KITTI PNG) against ground truth: bad-0.5/1/2/4 in percent
+of known pixels (a missing estimate counts as bad), mean and RMS error over estimated pixels,
+density.
+  --disparity FILE  estimate (.pfm, or .png = KITTI 16-bit)
+  --gt FILE         ground truth (.pfm with inf = unknown, or PNG/PGM divided by --gt-scale, 0 = unknown)
+  --gt-scale S      divisor for PNG/PGM ground truth (default 1; Middlebury teddy/cones: 4)
+  --mask FILE       only pixels where this 8-bit image is non-zero count
+  --json            print JSON instead of a table
+)";
+}
+
+}  // namespace msstereo::cli

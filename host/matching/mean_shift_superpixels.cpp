@@ -1,0 +1,110 @@
+// applyMeanShiftSegmentation of Algorithm 2. The paper segments the downsampled enhanced RGB
+// image and upsamples the result to labelled superpixels; it does not say how filtered colours
+// become regions. We join 4-neighbours whose filtered colours are close (union-find), then fold
+// regions below a minimum size into their most similar neighbour, so every label is one
+// connected region.
+#include <opencv2/imgproc.hpp>
+
+#include <numeric>
+
+#include "msstereo/matching.hpp"
+
+namespace msstereo {
+namespace {
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+float colorDistance(const cv::Vec3b& a, const cv::Vec3b& b) {
+  const float d0 = float(a[0]) - b[0], d1 = float(a[1]) - b[1], d2 = float(a[2]) - b[2];
+  return std::sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+}
+
+// Folds regions smaller than min_pixels into the neighbour of closest mean colour.
+void mergeSmallRegions(const cv::Mat& image, UnionFind& uf, int min_pixels) {
+  const int w = image.cols, h = image.rows, n = w * h;
+  for (int pass = 0; pass < 4; ++pass) {
+    std::vector<int> size(n, 0);
+    std::vector<cv::Vec3f> sum(n, cv::Vec3f(0, 0, 0));
+    for (int i = 0; i < n; ++i) {
+      const int r = uf.find(i);
+      ++size[r];
+      const cv::Vec3b& c = image.at<cv::Vec3b>(i / w, i % w);
+      sum[r] += cv::Vec3f(c[0], c[1], c[2]);
+    }
+    std::vector<int> best(n, -1);
+    std::vector<float> best_dist(n, 1e30f);
+    auto consider = [&](int a, int b) {
+      const int ra = uf.find(a), rb = uf.find(b);
+      if (ra == rb) return;
+      const cv::Vec3f ma = sum[ra] / size[ra], mb = sum[rb] / size[rb];
+      const float dist = static_cast<float>(cv::norm(ma - mb));
+      if (size[ra] < min_pixels && dist < best_dist[ra]) best_dist[ra] = dist, best[ra] = rb;
+      if (size[rb] < min_pixels && dist < best_dist[rb]) best_dist[rb] = dist, best[rb] = ra;
+    };
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        if (x + 1 < w) consider(y * w + x, y * w + x + 1);
+        if (y + 1 < h) consider(y * w + x, (y + 1) * w + x);
+      }
+    bool merged = false;
+    for (int r = 0; r < n; ++r)
+      if (best[r] >= 0) {
+        uf.unite(r, best[r]);
+        merged = true;
+      }
+    if (!merged) break;
+  }
+}
+
+}  // namespace
+
+Superpixels meanShiftSuperpixels(const cv::Mat& enhanced_rgb8, const SegmentationConfig& config) {
+  CV_Assert(enhanced_rgb8.type() == CV_8UC3);
+  const int factor = std::max(1, config.downsample);
+  cv::Mat small;
+  cv::resize(enhanced_rgb8, small,
+             cv::Size(std::max(1, enhanced_rgb8.cols / factor), std::max(1, enhanced_rgb8.rows / factor)),
+             0, 0, cv::INTER_AREA);
+  cv::Mat filtered;
+  cv::pyrMeanShiftFiltering(small, filtered, config.spatial_radius, config.color_radius, 1);
+
+  const int w = filtered.cols, h = filtered.rows;
+  UnionFind uf(w * h);
+  const float tol = static_cast<float>(config.merge_color_distance);
+  for (int y = 0; y < h; ++y) {
+    const cv::Vec3b* row = filtered.ptr<cv::Vec3b>(y);
+    const cv::Vec3b* below = y + 1 < h ? filtered.ptr<cv::Vec3b>(y + 1) : nullptr;
+    for (int x = 0; x < w; ++x) {
+      if (x + 1 < w && colorDistance(row[x], row[x + 1]) < tol) uf.unite(y * w + x, y * w + x + 1);
+      if (below && colorDistance(row[x], below[x]) < tol) uf.unite(y * w + x, (y + 1) * w + x);
+    }
+  }
+  if (config.min_region_pixels > 1) mergeSmallRegions(filtered, uf, config.min_region_pixels);
+
+  cv::Mat small_labels(h, w, CV_32SC1);
+  std::vector<int> compact(w * h, -1);
+  int count = 0;
+  for (int i = 0; i < w * h; ++i) {
+    const int r = uf.find(i);
+    if (compact[r] < 0) compact[r] = count++;
+    small_labels.at<int>(i / w, i % w) = compact[r];
+  }
+  Superpixels out;
+  out.count = count;
+  cv::resize(small_labels, out.labels, enhanced_rgb8.size(), 0, 0, cv::INTER_NEAREST);
+  return out;
+}
+
+}  // namespace msstereo

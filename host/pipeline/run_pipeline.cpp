@@ -1,0 +1,148 @@
+// The sequence of Algorithm 2; see pipeline.hpp. Kept as a flat list of stage calls so the data
+// flow reads like the paper's pseudocode.
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <cmath>
+
+#include "msstereo/matching.hpp"
+#include "msstereo/pipeline.hpp"
+#include "msstereo/preprocess.hpp"
+#include "msstereo/vegetation.hpp"
+
+namespace msstereo {
+namespace {
+
+class StageClock {
+ public:
+  explicit StageClock(std::vector<StageTiming>& out) : out_(out), t_(now()) {}
+  void lap(const char* stage) {
+    const auto t = now();
+    out_.push_back({stage, std::chrono::duration<double, std::milli>(t - t_).count()});
+    t_ = t;
+  }
+
+ private:
+  static std::chrono::steady_clock::time_point now() { return std::chrono::steady_clock::now(); }
+  std::vector<StageTiming>& out_;
+  std::chrono::steady_clock::time_point t_;
+};
+
+// Radiometric 0..1 image of one channel, from 8- or 16-bit data: NDVI needs the values, not the
+// contrast-enhanced ones.
+cv::Mat unitScale(const cv::Mat& channel) {
+  cv::Mat out;
+  channel.convertTo(out, CV_32F, channel.depth() == CV_16U ? 1.0 / 65535.0 : 1.0 / 255.0);
+  return out;
+}
+
+}  // namespace
+
+struct Pipeline::Workspace {
+  CostVolume raw, boxed, costs;
+  LargeBuffer<std::uint16_t> path_sums;
+};
+
+Pipeline::Pipeline(Config config) : config_(std::move(config)), workspace_(new Workspace) {
+  validateConfig(config_);
+}
+Pipeline::~Pipeline() = default;
+Pipeline::Pipeline(Pipeline&&) noexcept = default;
+Pipeline& Pipeline::operator=(Pipeline&&) noexcept = default;
+
+PipelineResult runPipeline(const cv::Mat& rgb, const cv::Mat& nir, const Config& config,
+                           bool rgb_is_left) {
+  return Pipeline(config).run(rgb, nir, rgb_is_left);
+}
+
+PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is_left) {
+  const Config& config = config_;
+  Workspace& ws = *workspace_;
+  if (rgb.empty() || nir.empty()) throw InputError("empty input image");
+  if (rgb.size() != nir.size())
+    throw InputError("RGB image is " + std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows) +
+                     " but NIR image is " + std::to_string(nir.cols) + "x" +
+                     std::to_string(nir.rows) + ": both views must have the same size");
+  if (rgb.channels() != 3) throw InputError("RGB image must have 3 channels");
+  if (nir.channels() != 1) throw InputError("NIR image must have 1 channel");
+  if (config.max_disparity >= rgb.cols)
+    throw InputError("max_disparity " + std::to_string(config.max_disparity) +
+                     " must be smaller than the image width " + std::to_string(rgb.cols));
+  if (config.threads > 0) cv::setNumThreads(config.threads);
+
+  PipelineResult r;
+  StageClock clock(r.timings);
+  r.rgb8 = to8Bit(rgb);
+  const cv::Mat nir8 = to8Bit(nir);
+
+  r.sky = computeSkyMask(r.rgb8, config.sky);
+  clock.lap("sky_mask");
+
+  const cv::Mat en_rgb = enhanceImage(r.rgb8, config.enhance);
+  const cv::Mat en_nir = enhanceImage(nir8, config.enhance);
+  clock.lap("enhance");
+
+  const cv::Mat gray_rgb = toGray(en_rgb);
+  const cv::Mat lap_rgb = laplaceEdges(gray_rgb), rob_rgb = robinsonEdges(gray_rgb);
+  const cv::Mat lap_nir = laplaceEdges(en_nir), rob_nir = robinsonEdges(en_nir);
+  clock.lap("edges");
+
+  const DescriptorConfig& dc = config.descriptor;
+  const SamplingPattern lp = localPattern(dc.local_radius, dc.local_sigma);
+  const SamplingPattern ap = areaPattern(dc.area_radius, dc.area_sigma);
+  const DescriptorImage loc_rgb = computeDescriptors(lap_rgb, lp), loc_nir = computeDescriptors(lap_nir, lp);
+  const DescriptorImage area_rgb = computeDescriptors(rob_rgb, ap), area_nir = computeDescriptors(rob_nir, ap);
+  clock.lap("descriptors");
+
+  prematchCosts(loc_rgb, area_rgb, loc_nir, area_nir, config.max_disparity, dc.local_weight,
+                rgb_is_left, ws.raw);
+  clock.lap("prematch");
+  const AggregationConfig& ag = config.aggregation;
+  const CostVolume* current = &ws.raw;
+  if (ag.method != "none" && ag.box_radius > 0) {
+    aggregateCosts(ws.raw, ag.box_radius, ws.boxed);
+    current = &ws.boxed;
+  }
+  if (ag.method == "sgm") {
+    aggregateSemiGlobal(*current, ag.sgm_p1, ag.sgm_p2, ws.costs, ws.path_sums);
+    current = &ws.costs;
+  }
+  const CostVolume& costs = *current;
+  clock.lap("aggregation");
+
+  const Superpixels sp = meanShiftSuperpixels(en_rgb, config.segmentation);
+  r.superpixels = sp.count;
+  clock.lap("mean_shift");
+  const SuperpixelStats stats = computeSuperpixelStats(sp, r.rgb8);
+  clock.lap("superpixel_stats");
+
+  const int border = std::max(dc.local_radius, dc.area_radius);
+  const int no_overlap = config.exclusion.no_overlap_columns < 0 ? config.max_disparity
+                                                                 : config.exclusion.no_overlap_columns;
+  r.excluded = exclusionMask(rgb.size(), config.exclusion.gray_card_rows, border, no_overlap, rgb_is_left);
+  cv::Mat invalid;
+  cv::bitwise_or(r.excluded, r.sky, invalid);
+  clock.lap("exclusion");
+
+  const SuperpixelDisparity initial = superpixelDisparity(costs, sp, invalid, config.superpixel);
+  clock.lap("superpixel_matching");
+  const SuperpixelDisparity voted = refineByVoting(initial, stats, config.refine_vote);
+  r.disparity_stage1 = paintSuperpixelDisparity(voted, sp, invalid);
+  clock.lap("refine_vote");
+  const SuperpixelDisparity clustered = refineClusters(voted, stats, config.refine_cluster);
+  const cv::Mat coarse = paintSuperpixelDisparity(clustered, sp, invalid);
+  clock.lap("refine_clusters");
+
+  r.disparity = subpixelDisparity(coarse, costs, config.subpixel.search_radius);
+  clock.lap("subpixel");
+
+  std::vector<cv::Mat> bgr;
+  cv::split(rgb, bgr);
+  r.ndvi = computeNdvi(r.disparity, unitScale(bgr[2]), unitScale(nir), rgb_is_left, config.ndvi.min_signal);
+  r.classes = classifyVegetation(r.ndvi, r.sky, config.ndvi.threshold);
+  clock.lap("ndvi");
+  return r;
+}
+
+}  // namespace msstereo

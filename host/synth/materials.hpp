@@ -1,0 +1,49 @@
+// Spectral materials of the synthetic scene (internal to host/synth). Every texture is a function
+// of surface coordinates in metres, so both cameras see the same pattern on the same surface.
+#pragma once
+
+#include <cstdint>
+
+#include "msstereo/types.hpp"
+
+namespace msstereo::synth {
+
+/// Reflectance (or, for the sky, relative radiance) in red, green, blue and near infrared.
+struct Spectrum {
+  float r = 0, g = 0, b = 0, n = 0;
+};
+
+inline Spectrum operator*(const Spectrum& s, float k) {
+  return {s.r * k, s.g * k, s.b * k, s.n * k};
+}
+
+/// A surface sample: albedo and its class.
+struct SurfaceSample {
+  Spectrum albedo;
+  PixelClass cls = kClassNonVegetation;
+};
+
+/// Ground at (x, z) on the ground plane: bare soil, gravel patches and patches of short lawn.
+SurfaceSample groundMaterial(float x, float z, float footprint, std::uint32_t seed);
+
+/// Painted wooden post; `u` runs across the face, `y` up, both in metres.
+Spectrum postMaterial(float u, float y, float footprint, std::uint32_t seed);
+
+/// Concrete block wall; `u` across, `y` up.
+Spectrum wallMaterial(float u, float y, float footprint, std::uint32_t seed);
+
+/// Leafy hedge face at (x, y).
+Spectrum hedgeMaterial(float x, float y, float footprint, std::uint32_t seed);
+
+/// Height of the ragged hedge top above the ground at x.
+float hedgeTop(float x, float mean_height, std::uint32_t seed);
+
+/// A grass blade; `tone` (0..1) is the blade's own shade, `along` runs 0 (base) to 1 (tip),
+/// `length_m` is the blade length.
+Spectrum bladeMaterial(float tone, float along, float length_m, float footprint,
+                       std::uint32_t blade_seed);
+
+/// Sky radiance for a unit viewing direction (y up), relative to the sun-lit white level.
+Spectrum skyRadiance(float dx, float dy, float dz, std::uint32_t seed);
+
+}  // namespace msstereo::synth

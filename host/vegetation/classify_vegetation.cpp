@@ -1,0 +1,27 @@
+// Thresholding the NDVI into vegetation / non-vegetation (paper, Section III-C).
+#include <cmath>
+
+#include "msstereo/vegetation.hpp"
+
+namespace msstereo {
+
+cv::Mat classifyVegetation(const cv::Mat& ndvi, const cv::Mat& sky, double threshold) {
+  CV_Assert(ndvi.type() == CV_32FC1);
+  cv::Mat classes(ndvi.size(), CV_8UC1);
+  for (int y = 0; y < ndvi.rows; ++y) {
+    const float* v = ndvi.ptr<float>(y);
+    const std::uint8_t* s = sky.empty() ? nullptr : sky.ptr<std::uint8_t>(y);
+    std::uint8_t* o = classes.ptr<std::uint8_t>(y);
+    for (int x = 0; x < ndvi.cols; ++x) {
+      if (s && s[x])
+        o[x] = kClassSky;
+      else if (std::isnan(v[x]))
+        o[x] = kClassUnknown;
+      else
+        o[x] = v[x] > threshold ? kClassVegetation : kClassNonVegetation;
+    }
+  }
+  return classes;
+}
+
+}  // namespace msstereo

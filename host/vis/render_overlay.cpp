@@ -1,0 +1,48 @@
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "msstereo/types.hpp"
+#include "msstereo/visualize.hpp"
+
+namespace msstereo {
+
+namespace {
+
+// Strong enough to read the classes at a glance, weak enough to still see the scene (paper Fig. 5).
+constexpr double kAlpha = 0.45;
+
+std::string sizeText(const cv::Mat& m) {
+  return std::to_string(m.cols) + "x" + std::to_string(m.rows);
+}
+
+}  // namespace
+
+cv::Mat renderOverlay(const cv::Mat& rgb8, const cv::Mat& classes) {
+  if (rgb8.empty() || rgb8.type() != CV_8UC3) {
+    throw InputError("renderOverlay: image must be a non-empty CV_8UC3 (BGR) image");
+  }
+  if (classes.type() != CV_8UC1 || classes.size() != rgb8.size()) {
+    throw InputError("renderOverlay: class map must be CV_8UC1 of the image's size " +
+                     sizeText(rgb8) + ", got " + sizeText(classes));
+  }
+  const cv::Vec3d vegetation(255, 0, 0);      // blue (BGR)
+  const cv::Vec3d non_vegetation(0, 0, 255);  // red (BGR)
+  cv::Mat out = rgb8.clone();
+  for (int y = 0; y < out.rows; ++y) {
+    const uchar* c = classes.ptr<uchar>(y);
+    cv::Vec3b* px = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < out.cols; ++x) {
+      const cv::Vec3d* tint = c[x] == kClassVegetation      ? &vegetation
+                              : c[x] == kClassNonVegetation ? &non_vegetation
+                                                            : nullptr;
+      if (tint == nullptr) continue;
+      for (int k = 0; k < 3; ++k) {
+        px[x][k] = cv::saturate_cast<uchar>((1.0 - kAlpha) * px[x][k] + kAlpha * (*tint)[k]);
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace msstereo

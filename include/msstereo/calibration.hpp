@@ -1,0 +1,66 @@
+// Stereo calibration and rectification for the RGB/NIR pair.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "msstereo/types.hpp"
+
+namespace msstereo {
+
+/// A calibrated stereo pair in OpenCV terms (camera 1 = left, camera 2 = right).
+struct StereoCalibration {
+  cv::Mat M1, D1, M2, D2;  ///< intrinsics and distortion of left / right camera (CV_64F)
+  cv::Mat R, T;            ///< rotation and translation from camera 1 to camera 2 (T in metres)
+  cv::Size image_size;
+  bool fisheye = false;  ///< D1/D2 are cv::fisheye (equidistant k1..k4) coefficients
+};
+
+/// Loads an OpenCV stereo YAML (M1 D1 M2 D2 R T and image size as `width`/`height`,
+/// `image_width`/`image_height` or `imageSize`). Throws InputError naming the file and the
+/// entry that is missing, of the wrong shape or not finite.
+///
+/// Shapes: M 3x3; D 1xN or Nx1 with N in {4, 5, 8, 12, 14} (returned as 1xN); R 3x3 or a 3-element
+/// Rodrigues vector (returned as 3x3); T 3x1 or 1x3 (returned as 3x1). Units of T: an optional
+/// string entry `T_units` ("m" or "mm"); without it a |T| above 5 is taken as millimetres,
+/// converted to metres and reported with one notice line on stderr. Distortion model: an optional
+/// string entry `distortion_model` ("pinhole" or "fisheye"); without it, 4-element D1/D2 whose
+/// would-be tangential terms (|p1| or |p2|) exceed 0.1 are taken as fisheye coefficients (as
+/// cv::fisheye::stereoCalibrate writes them; no real lens has such tangential distortion), again
+/// with one notice line on stderr. A file without an image size
+/// is an error here; see the overload below.
+StereoCalibration loadStereoCalibration(const std::string& path);
+
+/// As above, but a file that has no image size gets `fallback_size` (e.g. the input image size).
+/// A size stored in the file wins over the fallback.
+StereoCalibration loadStereoCalibration(const std::string& path, cv::Size fallback_size);
+
+/// As above for a calibration split over two files in the layout of OpenCV's stereo_calib
+/// sample: `intrinsics_path` holds M1 D1 M2 D2 (and usually the image size), `extrinsics_path`
+/// holds R T (and `T_units` if any). Each entry may be in either file; the first file wins.
+/// `fallback_size` is used when neither file has an image size (empty size: none, so that is an
+/// error).
+StereoCalibration loadStereoCalibrationFiles(const std::string& intrinsics_path,
+                                             const std::string& extrinsics_path,
+                                             cv::Size fallback_size = cv::Size());
+
+/// Precomputed rectification maps for both cameras and the geometry of the rectified pair.
+struct Rectifier {
+  cv::Mat map1x, map1y, map2x, map2y;  ///< left / right maps for cv::remap (CV_32FC1)
+  cv::Mat R1, R2, P1, P2, Q;           ///< cv::stereoRectify outputs (CV_64F; P2 and Q in metres)
+  StereoGeometry geometry;             ///< rectified focal, principal point, baseline
+  cv::Size image_size;
+
+  /// Builds maps with cv::stereoRectify (alpha = 0: only valid pixels; for a fisheye calibration
+  /// cv::fisheye::stereoRectify with balance 0). `rgb_is_left` is stored
+  /// in the geometry; the caller decides which image is camera 1. Throws InputError when the
+  /// calibration is incomplete or the cameras are stacked vertically rather than side by side.
+  static Rectifier create(const StereoCalibration& calib, bool rgb_is_left);
+
+  /// Remaps the left and right images (linear interpolation). The outputs may be the inputs.
+  /// Throws InputError when an image does not have the calibrated size.
+  void rectify(const cv::Mat& left, const cv::Mat& right, cv::Mat& left_out,
+               cv::Mat& right_out) const;
+};
+
+}  // namespace msstereo

@@ -1,0 +1,44 @@
+// Image and disparity file formats. Every writer is atomic: it writes to a temporary name in the
+// target folder and renames it into place, so a crash never leaves a partial file under the final
+// name. Readers throw InputError naming the file and what is wrong.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace msstereo {
+
+/// Reads a PFM file (grayscale "Pf" only) into CV_32FC1, top row first. Infinite values (the
+/// Middlebury "unknown") become NaN. Handles both byte orders.
+cv::Mat readPfm(const std::string& path);
+
+/// Writes CV_32FC1 as little-endian grayscale PFM; NaN is written as +inf (Middlebury convention).
+void writePfm(const std::string& path, const cv::Mat& disparity);
+
+/// Writes a KITTI-style 16-bit PNG: value = round(d * 256), 0 = invalid (NaN, negative, or too
+/// large for 16 bits).
+void writeDisparity16(const std::string& path, const cv::Mat& disparity);
+
+/// Reads a KITTI-style 16-bit PNG back to CV_32FC1 (value / 256, 0 -> NaN).
+cv::Mat readDisparity16(const std::string& path);
+
+/// Writes a CV_32FC1 image as an uncompressed float32 TIFF (NaN preserved).
+void writeFloatTiff(const std::string& path, const cv::Mat& image);
+
+/// Writes any image OpenCV can encode (PNG, TIFF, ...) atomically.
+void writeImageAtomic(const std::string& path, const cv::Mat& image);
+
+/// Writes a text file atomically.
+void writeTextAtomic(const std::string& path, const std::string& text);
+
+/// Reads an image with cv::IMREAD_UNCHANGED; throws InputError when the file is missing,
+/// unreadable or not an image (message names the file and the problem).
+cv::Mat readImageChecked(const std::string& path, const std::string& what);
+
+/// A temporary path next to `final_path` (same folder, unique name) for atomic writes.
+std::string temporaryPathFor(const std::string& final_path);
+
+/// Renames `tmp` onto `final_path` (same file system), throwing on failure.
+void commitFile(const std::string& tmp, const std::string& final_path);
+
+}  // namespace msstereo

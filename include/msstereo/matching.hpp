@@ -1,0 +1,173 @@
+// The matcher of the paper (Algorithm 2), stage by stage. Every stage is one function; the
+// pipeline (pipeline.hpp) calls them in order. Conventions in types.hpp.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "msstereo/config.hpp"
+#include "msstereo/large_buffer.hpp"
+
+namespace msstereo {
+
+// ---- Descriptors -------------------------------------------------------------------------
+
+/// One comparison of a binary descriptor: bit = edge(p + a) > edge(p + b).
+struct SamplePair {
+  std::int8_t ax, ay, bx, by;
+};
+using SamplingPattern = std::array<SamplePair, 64>;
+
+/// The fixed local pattern: 64 pairs drawn from an isotropic Gaussian of `sigma` around the
+/// centre, clamped to the (2r+1)^2 window, from a fixed-seed generator (so it is the same on every
+/// machine and in the kernels); every pair has a != b.
+SamplingPattern localPattern(int radius, double sigma);
+/// The fixed area pattern: as localPattern, with the wider spread; seeded differently.
+SamplingPattern areaPattern(int radius, double sigma);
+
+/// 64-bit descriptor per pixel (CV_64FC1 storage is avoided: a plain vector, row-major).
+struct DescriptorImage {
+  int width = 0, height = 0;
+  std::vector<std::uint64_t> bits;
+  std::uint64_t at(int x, int y) const { return bits[static_cast<std::size_t>(y) * width + x]; }
+};
+
+/// Binary descriptor of a CV_16UC1 edge image with the given pattern; samples outside the image
+/// use the nearest border pixel.
+DescriptorImage computeDescriptors(const cv::Mat& edges16, const SamplingPattern& pattern);
+
+// ---- Pre-matching ------------------------------------------------------------------------
+
+/// Compact cost volume: uint8 costs, layout [y][x][d] (d fastest), d = 0..max_disparity.
+/// 1280x1024 x 101 disparities = 132 MB.
+struct CostVolume {
+  int width = 0, height = 0, disparities = 0;
+  LargeBuffer<std::uint8_t> cost;
+  static constexpr int kMaxCost = 255;  ///< also the cost of a disparity outside the NIR image
+  const std::uint8_t* at(int x, int y) const {
+    return cost.data() + (static_cast<std::size_t>(y) * width + x) * disparities;
+  }
+  std::uint8_t* at(int x, int y) {
+    return cost.data() + (static_cast<std::size_t>(y) * width + x) * disparities;
+  }
+};
+
+/// Integer weight of the local distance, 0..256 (area gets 256 - w): weight rounded to 1/256.
+int quantizedLocalWeight(double local_weight);
+
+/// The combined cost of two Hamming distances (0..64 each), 0..255:
+/// (w*local + (256-w)*area) * 255 / 16384, integer arithmetic (bit-exact in every backend).
+inline std::uint8_t combinedCost(int local_hamming, int area_hamming, int w) {
+  return static_cast<std::uint8_t>(((w * local_hamming + (256 - w) * area_hamming) * 255) / 16384);
+}
+
+/// Hamming pre-matching for d = 0..max_disparity of reference (RGB) descriptors against the other
+/// view (NIR), whose pixel is at x - d (rgb_is_left) or x + d. Outside the NIR image: kMaxCost.
+/// Writes into `out`, reusing its storage (no allocation when the size is unchanged).
+void prematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
+                   const DescriptorImage& other_local, const DescriptorImage& other_area,
+                   int max_disparity, double local_weight, bool rgb_is_left, CostVolume& out);
+inline CostVolume prematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
+                                const DescriptorImage& other_local, const DescriptorImage& other_area,
+                                int max_disparity, double local_weight, bool rgb_is_left) {
+  CostVolume out;
+  prematchCosts(ref_local, ref_area, other_local, other_area, max_disparity, local_weight,
+                rgb_is_left, out);
+  return out;
+}
+
+/// Box aggregation of the costs over a (2r+1)^2 window per disparity (mean, rounded down), border
+/// pixels averaging over the part of the window inside the image. r = 0 returns a copy; r <= 7.
+void aggregateCosts(const CostVolume& costs, int radius, CostVolume& out);
+inline CostVolume aggregateCosts(const CostVolume& costs, int radius) {
+  CostVolume out;
+  aggregateCosts(costs, radius, out);
+  return out;
+}
+
+/// Semi-global aggregation along four scan lines with penalties P1 (disparity change of 1) and
+/// P2 (larger change), on the 0..255 cost scale; the result is the mean over the paths, 0..254,
+/// with kMaxCost kept where the input was kMaxCost (outside the NIR image). 0 <= P1 <= P2 <= 4096.
+/// `scratch` holds the 16-bit path sums between calls (reused, w*h*(max+1) elements).
+void aggregateSemiGlobal(const CostVolume& costs, int p1, int p2, CostVolume& out,
+                         LargeBuffer<std::uint16_t>& scratch);
+inline CostVolume aggregateSemiGlobal(const CostVolume& costs, int p1, int p2) {
+  CostVolume out;
+  LargeBuffer<std::uint16_t> scratch;
+  aggregateSemiGlobal(costs, p1, p2, out, scratch);
+  return out;
+}
+
+// ---- Superpixels -------------------------------------------------------------------------
+
+/// Labels CV_32SC1 (0..count-1) at full resolution.
+struct Superpixels {
+  cv::Mat labels;
+  int count = 0;
+};
+
+/// Mean-shift filtering of the downsampled enhanced RGB image, regions of similar filtered colour
+/// grown by flood fill, tiny regions merged, labels upsampled (nearest) to the full size.
+Superpixels meanShiftSuperpixels(const cv::Mat& enhanced_rgb8, const SegmentationConfig& config);
+
+/// Statistics per superpixel (computed on the rectified RGB image).
+struct SuperpixelStats {
+  std::vector<int> pixel_count;
+  std::vector<cv::Vec3f> mean_bgr;
+  std::vector<float> color_variance;   ///< mean of the three channel variances
+  std::vector<float> mean_hue;         ///< degrees 0..360, circular mean
+  std::vector<float> hue_concentration;///< 0..1 (1 = all pixels the same hue)
+  std::vector<std::vector<int>> neighbours;  ///< 4-adjacent labels, sorted, unique
+};
+SuperpixelStats computeSuperpixelStats(const Superpixels& superpixels, const cv::Mat& rgb8);
+
+// ---- Exclusion zones ---------------------------------------------------------------------
+
+/// CV_8UC1 mask, 255 = excluded: the top `gray_card_rows`, a border of `border` pixels, and the
+/// no-overlap band on the NIR-facing side (left when RGB is the left camera).
+cv::Mat exclusionMask(cv::Size size, int gray_card_rows, int border, int no_overlap_columns,
+                      bool rgb_is_left);
+
+// ---- Superpixel disparity and refinement -------------------------------------------------
+
+/// Disparity (NaN = none) and a confidence in [0,1] per superpixel.
+struct SuperpixelDisparity {
+  std::vector<float> disparity;
+  std::vector<float> confidence;
+  std::vector<float> best_cost;  ///< mean best pixel cost (0..255) of the superpixel
+};
+
+/// Histogram matching per superpixel (paper): pixel minima of the costs (with the near minima),
+/// per-disparity counts and mean costs, then the winning bin's mean disparity. Pixels that are
+/// excluded or sky do not vote.
+SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixels& superpixels,
+                                        const cv::Mat& invalid_mask,
+                                        const SuperpixelMatchConfig& config);
+
+/// First refinement: each superpixel is compared with its similar neighbours and takes the value
+/// that most of them (weighted by pixel count and confidence) support.
+SuperpixelDisparity refineByVoting(const SuperpixelDisparity& input, const SuperpixelStats& stats,
+                                   const RefineVoteConfig& config);
+
+/// Paints superpixel disparities into a CV_32FC1 map (NaN where none or invalid_mask != 0).
+cv::Mat paintSuperpixelDisparity(const SuperpixelDisparity& sp, const Superpixels& superpixels,
+                                 const cv::Mat& invalid_mask);
+
+/// Second refinement: clusters of superpixels without large internal disparity steps (flood fill
+/// across steps <= gradient_threshold); small clusters are eliminated (take the value of the most
+/// similar neighbouring superpixel outside the cluster, or none), unless they match confidently.
+SuperpixelDisparity refineClusters(const SuperpixelDisparity& input, const SuperpixelStats& stats,
+                                   const RefineClusterConfig& config);
+
+// ---- Subpixel ----------------------------------------------------------------------------
+
+/// Per pixel: the best cost within +-radius of the coarse disparity, refined by the parabola
+/// through it and its two neighbours (offset clamped to +-0.5). NaN stays NaN.
+cv::Mat subpixelDisparity(const cv::Mat& coarse_disparity, const CostVolume& costs, int radius);
+
+/// Parabola vertex offset in [-0.5, 0.5] through (−1,c_minus), (0,c0), (1,c_plus).
+float parabolaOffset(float c_minus, float c0, float c_plus);
+
+}  // namespace msstereo

@@ -1,0 +1,59 @@
+// The whole matcher of the paper (Algorithm 2 with the sky mask of Algorithm 1) on a rectified
+// RGB/NIR pair. Stages run in the order of the paper; each is a function of matching.hpp,
+// preprocess.hpp or vegetation.hpp, and each is timed.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "msstereo/config.hpp"
+#include "msstereo/types.hpp"
+
+namespace msstereo {
+
+struct StageTiming {
+  std::string stage;
+  double milliseconds = 0;
+};
+
+struct PipelineResult {
+  cv::Mat rgb8;           ///< reference view, 8-bit BGR (for pictures and coloured clouds)
+  cv::Mat sky;            ///< CV_8UC1, 255 = sky
+  cv::Mat excluded;       ///< CV_8UC1, 255 = exclusion zone
+  cv::Mat disparity;      ///< CV_32FC1 subpixel disparity, NaN = invalid
+  cv::Mat disparity_stage1;  ///< CV_32FC1 after the first refinement (for inspection)
+  cv::Mat ndvi;           ///< CV_32FC1, NaN = no value
+  cv::Mat classes;        ///< CV_8UC1 PixelClass
+  int superpixels = 0;
+  std::vector<StageTiming> timings;  ///< one entry per stage, in order
+};
+
+/// The pipeline with its working memory: the cost volumes (hundreds of MB at 1280x1024) are kept
+/// between frames, so only the first frame pays for allocating them. Not thread-safe: one
+/// Pipeline per thread.
+class Pipeline {
+ public:
+  explicit Pipeline(Config config);
+  ~Pipeline();
+  Pipeline(Pipeline&&) noexcept;
+  Pipeline& operator=(Pipeline&&) noexcept;
+
+  /// See runPipeline.
+  PipelineResult run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is_left);
+  const Config& config() const { return config_; }
+
+ private:
+  struct Workspace;
+  Config config_;
+  std::unique_ptr<Workspace> workspace_;
+};
+
+/// Runs the pipeline once (a fresh Pipeline). Inputs are rectified; rgb is 8/16-bit with 3 channels, nir 8/16-bit with one
+/// channel (callers reduce 3-channel NIR files). Throws InputError for unusable inputs (sizes
+/// differ, max disparity not below the width).
+PipelineResult runPipeline(const cv::Mat& rgb, const cv::Mat& nir, const Config& config,
+                           bool rgb_is_left);
+
+}  // namespace msstereo

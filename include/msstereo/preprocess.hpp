@@ -1,0 +1,34 @@
+// Pre-processing stages: sky mask, enhanceImage, Laplace and Robinson edge images.
+// Images are cv::Mat; 8-bit unless stated. Borders are handled by replicating the edge pixel,
+// the same rule the compute kernels follow.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "msstereo/config.hpp"
+
+namespace msstereo {
+
+/// Sky mask of a BGR image (8-bit): CV_8UC1, 255 = sky, same size as the input.
+cv::Mat computeSkyMask(const cv::Mat& rgb8, const SkyConfig& config);
+
+/// Contrast enhancement (CLAHE; on the L channel for colour) followed by a median filter.
+/// Input 8-bit, 1 or 3 channels; output the same type.
+cv::Mat enhanceImage(const cv::Mat& image8, const EnhanceConfig& config);
+
+/// |Laplacian| with the 4-neighbour kernel [0 1 0; 1 -4 1; 0 1 0] of an 8-bit gray image:
+/// CV_16UC1, values 0..1020.
+cv::Mat laplaceEdges(const cv::Mat& gray8);
+
+/// Robinson compass edge image: the maximum response of the eight compass masks (the Sobel-like
+/// 3x3 mask rotated in 45 degree steps) of an 8-bit gray image: CV_16UC1, values 0..1020.
+cv::Mat robinsonEdges(const cv::Mat& gray8);
+
+/// Converts any 8/16-bit, 1/3/4-channel image to 8-bit (16-bit scaled by its own maximum
+/// bit depth, 65535 -> 255).
+cv::Mat to8Bit(const cv::Mat& image);
+
+/// Gray version of an 8-bit image (BGR -> luminance; gray passes through).
+cv::Mat toGray(const cv::Mat& image8);
+
+}  // namespace msstereo
