@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The README's second command: installs what is missing, builds, and runs the whole test suite
+# with CTest. `tools/test.sh --sanitize` does the same in an AddressSanitizer +
+# UndefinedBehaviorSanitizer build (folder build-asan).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash tools/setup.sh
+if [ "${1:-}" = "--sanitize" ]; then
+  export BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  bash tools/build.sh -DMSSTEREO_SANITIZE=ON -DMSSTEREO_BUILD_BENCH=OFF
+else
+  export BUILD_DIR=build
+  bash tools/build.sh
+fi
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)"
