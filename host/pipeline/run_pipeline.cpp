@@ -30,10 +30,16 @@ class StageClock {
 };
 
 // Radiometric 0..1 image of one channel, from 8- or 16-bit data: NDVI needs the values, not the
-// contrast-enhanced ones.
+// contrast-enhanced ones. A true division (not a multiply by the reciprocal) makes an 8-bit value
+// v and its 16-bit form 257 v give the same float, so both file depths give identical NDVI.
 cv::Mat unitScale(const cv::Mat& channel) {
   cv::Mat out;
-  channel.convertTo(out, CV_32F, channel.depth() == CV_16U ? 1.0 / 65535.0 : 1.0 / 255.0);
+  channel.convertTo(out, CV_32F);
+  const float full = channel.depth() == CV_16U ? 65535.f : 255.f;
+  for (int y = 0; y < out.rows; ++y) {
+    float* p = out.ptr<float>(y);
+    for (int x = 0; x < out.cols; ++x) p[x] /= full;
+  }
   return out;
 }
 
