@@ -55,7 +55,7 @@ TEST(ProcessCalibrated, IdealCalibrationMatchesRectifiedRun) {
       ++both;
       close += std::fabs(u - v) <= 0.25f;
     }
-  EXPECT_GT(both, 0.7 * a.total());  // about a quarter of the scene is sky
+  EXPECT_GT(both, 0.55 * a.total());  // sky (28 %) and the no-overlap band have none
   EXPECT_GE(close, 0.99 * both);
   // The output read back equals what the run returned.
   const cv::Mat back = msstereo::readPfm((dir / "calibrated" / "disparity.pfm").string());
