@@ -33,8 +33,9 @@ void validateConfig(const Config& c) {
   require(c.descriptor.area_sigma > 0, "descriptor.area_sigma", "must be > 0");
   require(c.descriptor.local_weight >= 0 && c.descriptor.local_weight <= 1, "descriptor.local_weight",
           "must be 0..1");
-  require(c.aggregation.box_radius >= 0 && c.aggregation.box_radius <= 31, "aggregation.box_radius",
-          "must be 0..31");
+  // 7 is the aggregator's limit: larger windows overflow its 16-bit sums.
+  require(c.aggregation.box_radius >= 0 && c.aggregation.box_radius <= 7, "aggregation.box_radius",
+          "must be 0..7");
   require(c.aggregation.method == "none" || c.aggregation.method == "box" ||
               c.aggregation.method == "sgm",
           "aggregation.method", "must be none, box or sgm");

@@ -34,7 +34,12 @@ cv::Mat subpixelDisparity(const cv::Mat& coarse_disparity, const CostVolume& cos
           continue;
         }
         const std::uint8_t* c = costs.at(x, y);
-        const int d0 = static_cast<int>(std::lround(in[x]));
+        if (!std::isfinite(in[x])) {
+          o[x] = nan;
+          continue;
+        }
+        // Clamped so a coarse value outside 0..max still searches inside this pixel's costs.
+        const int d0 = std::min(nd - 1, std::max(0, static_cast<int>(std::lround(in[x]))));
         const int lo = std::max(0, d0 - radius), hi = std::min(nd - 1, d0 + radius);
         int best = lo;
         for (int d = lo + 1; d <= hi; ++d)

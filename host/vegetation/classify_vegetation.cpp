@@ -7,6 +7,8 @@ namespace msstereo {
 
 cv::Mat classifyVegetation(const cv::Mat& ndvi, const cv::Mat& sky, double threshold) {
   CV_Assert(ndvi.type() == CV_32FC1);
+  // Compared in float, the type of the NDVI values: a value printed as the threshold is not above it.
+  const float limit = static_cast<float>(threshold);
   cv::Mat classes(ndvi.size(), CV_8UC1);
   for (int y = 0; y < ndvi.rows; ++y) {
     const float* v = ndvi.ptr<float>(y);
@@ -18,7 +20,7 @@ cv::Mat classifyVegetation(const cv::Mat& ndvi, const cv::Mat& sky, double thres
       else if (std::isnan(v[x]))
         o[x] = kClassUnknown;
       else
-        o[x] = v[x] > threshold ? kClassVegetation : kClassNonVegetation;
+        o[x] = v[x] > limit ? kClassVegetation : kClassNonVegetation;
     }
   }
   return classes;

@@ -17,6 +17,7 @@ cv::Mat computeNdvi(const cv::Mat& disparity, const cv::Mat& red01, const cv::Ma
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const int w = disparity.cols;
   const float sign = rgb_is_left ? -1.f : 1.f;
+  const float floor_signal = static_cast<float>(min_signal);
   cv::parallel_for_(cv::Range(0, disparity.rows), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       const float* d = disparity.ptr<float>(y);
@@ -33,7 +34,7 @@ cv::Mat computeNdvi(const cv::Mat& disparity, const cv::Mat& red01, const cv::Ma
         const float t = xn - static_cast<float>(x0);
         const float n = (1.f - t) * nir[x0] + t * nir[x1];
         const float sum = n + red[x];
-        if (sum < min_signal) continue;
+        if (sum < floor_signal) continue;
         o[x] = (n - red[x]) / sum;
       }
     }
