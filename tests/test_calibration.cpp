@@ -1,6 +1,8 @@
 // Tests of the stereo calibration loader and the rectifier.
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -21,20 +23,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // One folder per test so that parallel ctest runs never share files.
-class CalibrationFiles : public ::testing::Test {
+class CalibrationFiles : public msstereo::test::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("msstereo_calib_" + std::to_string(::getpid()) + "_" +
-                                        info->test_suite_name() + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  fs::path dir_;
 };
 
 struct SyntheticCalib {

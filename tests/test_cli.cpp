@@ -1,8 +1,10 @@
 // Tests of the `msstereo` executable as a user runs it: exit codes, messages that name the
 // offending file or option, and no output (not even temporaries) when the input is bad.
 #include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
+#include "test_support.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -27,6 +29,10 @@
 
 namespace fs = std::filesystem;
 
+using msstereo::test::shellQuote;
+
+using msstereo::test::readText;
+
 namespace {
 
 constexpr int kWidth = 96;
@@ -37,23 +43,6 @@ struct CliRun {
   int code = -1;  ///< exit status, or -1 when the process did not exit normally
   std::string out, err;
 };
-
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (const char c : s) {
-    if (c == '\'') {
-      q += "'\\''";
-    } else {
-      q += c;
-    }
-  }
-  return q + "'";
-}
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 // A textured colour image and the matching NIR view in gray, a rectified stereo pair with
 // disparity kShift everywhere. With `rgb_left` the NIR view is the right camera (the matching
@@ -87,19 +76,12 @@ double finiteMedian(const cv::Mat& d, double* finite_pct = nullptr) {
   return v[v.size() / 2];
 }
 
-class CliTest : public ::testing::Test {
+class CliTest : public msstereo::test::TempDirTest {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("msstereo-cli-" + std::to_string(::getpid()) + "-" +
-                                        info->test_suite_name() + "-" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     out_ = (dir_ / "out").string();
   }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
   // Writes rgb.png and nir.png (8 bit) into the test folder.
   void writePair() {
@@ -198,7 +180,6 @@ class CliTest : public ::testing::Test {
     fs.release();
   }
 
-  fs::path dir_;
   std::string out_;
 };
 

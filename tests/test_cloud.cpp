@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
+
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 #include <unistd.h>
+#include "test_support.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -136,23 +138,8 @@ TEST(CloudInputs, RejectsMismatchedOrBadInputs) {
       InputError);
 }
 
-class CloudFiles : public ::testing::Test {
+class CloudFiles : public msstereo::test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("msstereo-cloud-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    cv::Mat d(3, 17, CV_32FC1);
-    cv::randu(d, 0.5, 60.0);
-    d.at<float>(1, 1) = kNaN;
-    cv::Mat rgb(3, 17, CV_8UC3);
-    cv::randu(rgb, 0, 256);
-    cloud_ = msstereo::makeRgbCloud(d, rgb, cv::Mat(), StereoGeometry());
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   std::set<std::string> listing() const {
     std::set<std::string> names;
     for (const auto& e : fs::directory_iterator(dir_)) names.insert(e.path().filename().string());
@@ -171,7 +158,6 @@ class CloudFiles : public ::testing::Test {
     }
   }
 
-  fs::path dir_;
   pcl::PointCloud<pcl::PointXYZRGB> cloud_;
 };
 

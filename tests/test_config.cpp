@@ -1,6 +1,8 @@
 // Unit tests of the YAML configuration: printing, loading, error messages and range checks.
 #include <gtest/gtest.h>
+
 #include <unistd.h>
+#include "test_support.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -74,17 +76,8 @@ void expectSameConfig(const Config& a, const Config& b) {
 }
 
 // A fresh folder per test.
-class ConfigTest : public ::testing::Test {
+class ConfigTest : public msstereo::test::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("msstereo-config-" + std::to_string(::getpid()) + "-" +
-                                        info->test_suite_name() + "-" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   std::string write(const std::string& name, const std::string& text) const {
     const std::string p = (dir_ / name).string();
     std::ofstream(p) << text;
@@ -102,8 +95,6 @@ class ConfigTest : public ::testing::Test {
     }
     return "";
   }
-
-  fs::path dir_;
 };
 
 std::string validateError(const Config& c) {

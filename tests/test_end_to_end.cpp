@@ -2,12 +2,14 @@
 // MANIFEST.md): accuracy guards on the cross-spectral Middlebury pairs, sanity checks on the real
 // RGB/NIR pairs, and consistency of the written point clouds with the disparity map.
 #include <gtest/gtest.h>
+
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include "test_support.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -28,28 +30,15 @@
 
 namespace fs = std::filesystem;
 
+using msstereo::test::shellQuote;
+
+using msstereo::test::readText;
+
 namespace {
 
 const fs::path kDataDir = MSSTEREO_DATA_DIR;
 // tests/ is one level below the repository root.
 const fs::path kRepoRoot = fs::path(__FILE__).parent_path().parent_path();
-
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (const char c : s) {
-    if (c == '\'') {
-      q += "'\\''";
-    } else {
-      q += c;
-    }
-  }
-  return q + "'";
-}
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 // True when `folder` exists. Otherwise the test is skipped with a message naming the folder, or
 // fails when the CI environment variable is set (CI must not silently lose its data).
@@ -65,17 +54,8 @@ bool haveFolder(const fs::path& folder) {
   return false;
 }
 
-class EndToEndTest : public ::testing::Test {
+class EndToEndTest : public msstereo::test::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("msstereo-e2e-" + std::to_string(::getpid()) + "-" +
-                                        info->test_suite_name() + "-" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   // Runs `msstereo process` on a pair; returns the exit code and keeps stderr for messages.
   int process(const fs::path& rgb, const fs::path& nir, const fs::path& out,
               const std::vector<std::string>& extra) {
@@ -89,7 +69,6 @@ class EndToEndTest : public ::testing::Test {
     return (status != -1 && WIFEXITED(status)) ? WEXITSTATUS(status) : -1;
   }
 
-  fs::path dir_;
   std::string last_stderr_;
 };
 

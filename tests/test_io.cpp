@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
+
 #include <unistd.h>
+#include "test_support.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -29,19 +31,8 @@ namespace {
 const float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 // A fresh folder per test so "no temporary files left" can be checked by listing it.
-class IoTest : public ::testing::Test {
+class IoTest : public msstereo::test::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("msstereo-io-" + std::to_string(::getpid()) + "-" +
-                                        info->test_suite_name() + "-" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
   std::set<std::string> listing() const {
     std::set<std::string> names;
     for (const auto& e : fs::directory_iterator(dir_)) names.insert(e.path().filename().string());
@@ -58,8 +49,6 @@ class IoTest : public ::testing::Test {
     std::ifstream in(path(name), std::ios::binary);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   }
-
-  fs::path dir_;
 };
 
 // Compares two float images bit for bit, except that any NaN matches any NaN.
