@@ -140,6 +140,15 @@ TEST(CloudInputs, RejectsMismatchedOrBadInputs) {
 
 class CloudFiles : public msstereo::test::TempDirTest {
  protected:
+  void SetUp() override {
+    TempDirTest::SetUp();
+    cv::Mat d(3, 17, CV_32FC1);
+    cv::randu(d, 0.5, 60.0);
+    d.at<float>(1, 1) = kNaN;
+    cv::Mat rgb(3, 17, CV_8UC3);
+    cv::randu(rgb, 0, 256);
+    cloud_ = msstereo::makeRgbCloud(d, rgb, cv::Mat(), StereoGeometry());
+  }
   std::set<std::string> listing() const {
     std::set<std::string> names;
     for (const auto& e : fs::directory_iterator(dir_)) names.insert(e.path().filename().string());
