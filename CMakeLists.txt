@@ -12,6 +12,8 @@ endif()
 option(MSSTEREO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MSSTEREO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MSSTEREO_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(MSSTEREO_WITH_OPENCL "Build the OpenCL compute backend (kernels in cl/)" ON)
+option(MSSTEREO_WITH_VULKAN "Build the Vulkan compute backend (shaders in shaders/)" ON)
 
 add_compile_options(-Wall -Wextra)
 # The matcher's inner loops (popcount, 16-bit min/add over disparities) need the CPU's vector
@@ -39,6 +41,48 @@ find_package(Threads REQUIRED)
 
 file(GLOB_RECURSE MSSTEREO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
 list(FILTER MSSTEREO_SOURCES EXCLUDE REGEX ".*/host/cli/main\\.cpp$")
+if(NOT MSSTEREO_WITH_OPENCL)
+  list(FILTER MSSTEREO_SOURCES EXCLUDE REGEX ".*/host/backends/opencl/.*")
+endif()
+if(NOT MSSTEREO_WITH_VULKAN)
+  list(FILTER MSSTEREO_SOURCES EXCLUDE REGEX ".*/host/backends/vulkan/.*")
+endif()
+
+# Compute kernels are embedded into the library at build time.
+set(MSSTEREO_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+if(MSSTEREO_WITH_OPENCL)
+  find_package(OpenCL REQUIRED)
+  file(GLOB MSSTEREO_CL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cl/*.cl)
+  set(MSSTEREO_CL_EMBEDDED ${MSSTEREO_GENERATED_DIR}/opencl_source.cpp)
+  add_custom_command(OUTPUT ${MSSTEREO_CL_EMBEDDED}
+    COMMAND ${CMAKE_COMMAND} "-DSOURCES=${MSSTEREO_CL_SOURCES}" -DOUTPUT=${MSSTEREO_CL_EMBEDDED}
+            -P ${CMAKE_SOURCE_DIR}/cl/embed_opencl.cmake
+    DEPENDS ${MSSTEREO_CL_SOURCES} ${CMAKE_SOURCE_DIR}/cl/embed_opencl.cmake
+    COMMENT "Embedding OpenCL kernels" VERBATIM)
+  list(APPEND MSSTEREO_SOURCES ${MSSTEREO_CL_EMBEDDED})
+endif()
+if(MSSTEREO_WITH_VULKAN)
+  find_package(Vulkan REQUIRED)
+  find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+  find_program(SPIRV_VAL spirv-val REQUIRED)
+  file(GLOB MSSTEREO_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.comp)
+  file(GLOB MSSTEREO_SHADER_INCLUDES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.glsl)
+  file(MAKE_DIRECTORY ${MSSTEREO_GENERATED_DIR}/shaders)
+  foreach(shader IN LISTS MSSTEREO_SHADERS)
+    get_filename_component(stem ${shader} NAME_WE)
+    set(spv ${MSSTEREO_GENERATED_DIR}/shaders/${stem}.spv)
+    set(header ${MSSTEREO_GENERATED_DIR}/shaders/${stem}_spv.h)
+    # Compile, validate (a shader spirv-val rejects fails the build), then embed as uint32_t[].
+    add_custom_command(OUTPUT ${header}
+      COMMAND ${GLSLANG_VALIDATOR} -V --quiet ${shader} -o ${spv}
+      COMMAND ${SPIRV_VAL} --target-env vulkan1.0 ${spv}
+      COMMAND ${GLSLANG_VALIDATOR} -V --quiet --vn kSpirv_${stem} ${shader} -o ${header}
+      DEPENDS ${shader} ${MSSTEREO_SHADER_INCLUDES}
+      COMMENT "Compiling and validating shader ${stem}.comp" VERBATIM)
+    list(APPEND MSSTEREO_SHADER_HEADERS ${header})
+  endforeach()
+  list(APPEND MSSTEREO_SOURCES ${MSSTEREO_SHADER_HEADERS})
+endif()
 
 add_library(msstereo STATIC ${MSSTEREO_SOURCES})
 target_include_directories(msstereo PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/host)
@@ -47,6 +91,19 @@ target_compile_definitions(msstereo PUBLIC ${PCL_DEFINITIONS}
   MSSTEREO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(msstereo PUBLIC ${OpenCV_LIBS} Eigen3::Eigen ${PCL_LIBRARIES}
   yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+if(MSSTEREO_WITH_OPENCL)
+  # OpenCL 1.2 is what PoCL's and most GPU drivers' compilers accept; 300/120 does not compile
+  # with Debian's opencl.hpp.
+  target_compile_definitions(msstereo PUBLIC MSSTEREO_WITH_OPENCL=1
+    PRIVATE CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
+            CL_HPP_ENABLE_EXCEPTIONS=1)
+  target_link_libraries(msstereo PRIVATE OpenCL::OpenCL)
+endif()
+if(MSSTEREO_WITH_VULKAN)
+  target_compile_definitions(msstereo PUBLIC MSSTEREO_WITH_VULKAN=1)
+  target_include_directories(msstereo PRIVATE ${MSSTEREO_GENERATED_DIR})
+  target_link_libraries(msstereo PRIVATE Vulkan::Vulkan)
+endif()
 
 add_executable(msstereo_cli host/cli/main.cpp)
 set_target_properties(msstereo_cli PROPERTIES OUTPUT_NAME msstereo)
@@ -65,7 +122,9 @@ if(MSSTEREO_BUILD_TESTS)
   target_include_directories(msstereo_tests PRIVATE ${CMAKE_SOURCE_DIR}/host)
   target_compile_definitions(msstereo_tests PRIVATE
     MSSTEREO_DATA_DIR="${MSSTEREO_DATA_DIR}"
-    MSSTEREO_CLI="$<TARGET_FILE:msstereo_cli>")
+    MSSTEREO_CLI="$<TARGET_FILE:msstereo_cli>"
+    # Driver caches of the backend tests (PoCL kernels, Mesa shaders) stay inside the build.
+    MSSTEREO_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/driver-cache")
   add_dependencies(msstereo_tests msstereo_cli)
   include(GoogleTest)
   gtest_discover_tests(msstereo_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -32,4 +32,10 @@ T=$DATA/xspectral-middlebury/teddy
 $BIN process --rgb "$T/rgb.png" --nir "$T/nir.png" --out "$TMP/teddy" --rectified --focal 1000 \
   --baseline 0.1 --max-disparity 64 --config tools/configs/middlebury-indoor.yaml --quiet
 cp "$TMP/teddy/disparity.png" docs/images/teddy_disparity.png
+
+
+C=$DATA/calibration/acircles-stereo
+$BIN calibrate --pattern acircles --rows 11 --cols 4 --spacing 0.014 \
+  --left "$C/save_image/*_left.jpg" --right "$C/save_image/*_right.jpg" --out "$TMP/calib" --quiet
+cp "$TMP/calib/rectified_pair.png" docs/images/calib_rectified_pair.png
 echo "pictures written to docs/images/"

@@ -9,5 +9,7 @@ namespace msstereo::cli {
 int processCommand(const std::vector<std::string>& args);
 int demoCommand(const std::vector<std::string>& args);
 int evalCommand(const std::vector<std::string>& args);
+int devicesCommand(const std::vector<std::string>& args);
+int calibrateCommand(const std::vector<std::string>& args);
 
 }  // namespace msstereo::cli

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
     if (command == "process") return processCommand(args);
     if (command == "demo") return demoCommand(args);
     if (command == "eval") return evalCommand(args);
+    if (command == "devices") return devicesCommand(args);
+    if (command == "calibrate") return calibrateCommand(args);
     if (command == "version" || command == "--version") {
       std::cout << "msstereo " << MSSTEREO_VERSION << "\n";
       return 0;

@@ -72,6 +72,7 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
                    {"cy", out.geometry.principalY(r.disparity.rows)},
                    {"rgb_side", out.geometry.rgb_is_left ? "left" : "right"}};
   j["backend"] = req.config.backend;
+  j["device"] = req.config.device;
   j["parameters"] = yamlToJson(YAML::Load(configToYaml(req.config)));
   j["repeat"] = req.repeat;
   nlohmann::json t = nlohmann::json::object();
@@ -111,7 +112,7 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   ProcessOutcome out;
   out.geometry = req.geometry;
   if (!req.calib_path.empty()) {
-    const StereoCalibration calib = loadStereoCalibration(req.calib_path, rgb.size());
+    const StereoCalibration calib = loadCalibrationPath(req.calib_path, rgb.size());
     if (calib.image_size != rgb.size())
       throw InputError("calibration '" + req.calib_path + "' is for " +
                        std::to_string(calib.image_size.width) + "x" +
@@ -167,12 +168,13 @@ int processCommand(const std::vector<std::string>& args) {
   }
   Arguments a("process", args,
               {"--rgb", "--nir", "--out", "--calib", "--focal", "--baseline", "--cx", "--cy",
-               "--rgb-side", "--max-disparity", "--config", "--repeat", "--backend", "--threads"},
+               "--rgb-side", "--max-disparity", "--config", "--repeat", "--backend", "--device", "--threads"},
               {"--rectified", "--print-config", "--quiet"});
   ProcessRequest req;
   req.config = a.has("--config") ? loadConfig(a.get("--config")) : Config{};
   if (a.has("--max-disparity")) req.config.max_disparity = a.getInt("--max-disparity", 100);
   if (a.has("--backend")) req.config.backend = a.get("--backend");
+  if (a.has("--device")) req.config.device = a.get("--device");
   if (a.has("--threads")) req.config.threads = a.getInt("--threads", 0);
   if (a.has("--print-config")) {
     std::cout << configToYaml(req.config);

@@ -14,6 +14,8 @@ commands:
   demo       render a small scene with ground truth, process it, print the scores
   process    RGB/NIR pair -> disparity, NDVI classes, point clouds
   eval       score a disparity map against ground truth
+  devices    list the OpenCL and Vulkan compute devices and their limits
+  calibrate  target images of the stereo rig -> calibration folder for 'process --calib'
   version    print the version
 
 'msstereo <command> --help' describes a command's options.
@@ -25,13 +27,16 @@ inline std::string processUsage() {
   return R"(usage: msstereo process --rgb RGB_IMAGE --nir NIR_IMAGE --out DIR
                         (--calib CALIB.yaml | --rectified --focal F --baseline B [--cx CX --cy CY])
                         [--rgb-side left|right] [--max-disparity N] [--config CONFIG.yaml]
-                        [--repeat N] [--backend cpu] [--threads N] [--quiet]
+                        [--repeat N] [--backend cpu|opencl|vulkan|auto] [--device D]
+                        [--threads N] [--quiet]
        msstereo process [--config CONFIG.yaml] --print-config
 
   --rgb FILE           RGB image (8 or 16 bit, 3 channels), the reference view
   --nir FILE           NIR image (8 or 16 bit; a 3-channel file is reduced to gray with a notice)
   --out DIR            output folder (created if missing)
-  --calib FILE         OpenCV stereo YAML (M1 D1 M2 D2 R T, image size); the pair is rectified first
+  --calib PATH         OpenCV stereo YAML (M1 D1 M2 D2 R T, image size), or a folder written by
+                       'msstereo calibrate' (stereo.yaml or the ROS left.yaml/right.yaml pair);
+                       the pair is rectified first
   --rectified          inputs are already rectified; needs --focal and --baseline
   --focal F            focal length in pixels (with --rectified)
   --baseline B         baseline in metres (with --rectified)
@@ -40,10 +45,43 @@ inline std::string processUsage() {
   --max-disparity N    largest disparity searched, 1..width-1 (default 100, the paper's)
   --config FILE        YAML file with pipeline parameters (see --print-config)
   --repeat N           run the pipeline N times; timings are medians (default 1)
-  --backend NAME       compute backend (default cpu)
+  --backend NAME       compute backend for edges, descriptors and pre-matching: cpu (default),
+                       opencl, vulkan, or auto (an OpenCL GPU, else a Vulkan GPU, else cpu)
+  --device D           device of the backend: index or part of the name (see 'msstereo devices';
+                       default: the first)
   --threads N          worker threads for CPU stages (default 0 = all cores)
   --quiet              print nothing but errors
   --print-config       print the parameters (defaults, or as loaded) as YAML and exit
+)";
+}
+
+inline std::string calibrateUsage() {
+  return R"(usage: msstereo calibrate (--pattern acircles|chessboard --rows R --cols C --spacing S
+                           | --target KIND:COLSxROWS:S [--target ...])
+                          --left 'GLOB' --right 'GLOB' --out CALIB_DIR
+                          [--rgb-side left|right] [--model fisheye|pinhole|rational]
+                          [--reference-intrinsics FILE --reference-extrinsics FILE] [--quiet]
+
+Detects the target in every left/right pair (RGB or single-channel NIR, with CLAHE and inversion
+tried when the plain image fails), calibrates each camera, then the pair, and writes CALIB_DIR/:
+stereo.yaml (OpenCV stereo YAML, T in metres), left.yaml + right.yaml (ROS camera_info),
+report.json, report.md and rectified_pair.png. 'msstereo process --calib CALIB_DIR' reads it.
+  --pattern KIND       acircles (asymmetric circle grid) or chessboard
+  --rows R             rows of circles (acircles) or of inner corners (chessboard)
+  --cols C             circles per row (acircles) or inner corners per row (chessboard)
+  --spacing S          metres; chessboard: square side; acircles: distance between neighbouring
+                       rows (circles in one row are 2 S apart, as in OpenCV's samples)
+  --target SPEC        KIND:COLSxROWS:S, e.g. acircles:4x11:0.02; repeat for targets of several
+                       scales (each needs its own grid size); per pair the first found is used
+  --left GLOB          left camera images (quote it); sorted in natural order
+  --right GLOB         right camera images; the i-th right image pairs with the i-th left one
+  --out DIR            calibration folder (created if missing); nothing is written on error
+  --rgb-side SIDE      which camera is the RGB one: left (default) or right
+  --model NAME         fisheye (default: equidistant, 4 coefficients; lowest rectified-row error
+                       on wide-angle lenses), pinhole (5 coefficients) or rational (8)
+  --reference-intrinsics FILE, --reference-extrinsics FILE
+                       an existing OpenCV calibration (stereo_calib layout) to compare against
+  --quiet              print nothing but errors
 )";
 }
 
@@ -70,6 +108,17 @@ density.
   --gt-scale S      divisor for PNG/PGM ground truth (default 1; Middlebury teddy/cones: 4)
   --mask FILE       only pixels where this 8-bit image is non-zero count
   --json            print JSON instead of a table
+)";
+}
+
+inline std::string devicesUsage() {
+  return R"(usage: msstereo devices [--json]
+
+Lists the compute devices the opencl and vulkan backends can use, with their index (for
+'process --device N'), type and limits: max work-group size, global and local memory, largest
+buffer (OpenCL max allocation, Vulkan maxStorageBufferRange). An API without a driver is named
+with the reason. The cpu backend needs no device.
+  --json       print JSON instead of text
 )";
 }
 

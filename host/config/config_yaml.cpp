@@ -16,7 +16,8 @@ namespace {
 template <class V>
 void visitConfig(Config& c, V& v) {
   v.field("max_disparity", c.max_disparity, "disparities 0..max are searched (paper: 100)");
-  v.field("backend", c.backend, "compute backend: cpu");
+  v.field("backend", c.backend, "compute backend: cpu | opencl | vulkan | auto");
+  v.field("device", c.device, "backend device: index (0 = first) or part of the name");
   v.field("threads", c.threads, "worker threads for CPU stages, 0 = all cores");
   v.section("sky", "sky mask (Algorithm 1)");
   v.field("enabled", c.sky.enabled, "compute the sky mask");

@@ -1,8 +1,10 @@
 // Range checks of the Config, so a bad value fails loudly with its name instead of producing a
 // silently wrong disparity map.
+#include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "msstereo/backend.hpp"
 #include "msstereo/config.hpp"
 #include "msstereo/types.hpp"
 
@@ -17,7 +19,13 @@ void require(bool ok, const std::string& name, const std::string& what) {
 
 void validateConfig(const Config& c) {
   require(c.max_disparity >= 1 && c.max_disparity <= 4096, "max_disparity", "must be 1..4096");
-  require(c.backend == "cpu", "backend", "must be 'cpu' (the only backend built)");
+  {
+    const std::vector<std::string> built = builtBackends();
+    std::string list;
+    for (const std::string& b : built) list += (list.empty() ? "" : ", ") + b;
+    require(std::find(built.begin(), built.end(), c.backend) != built.end(), "backend",
+            "must be one of the backends built: " + list + " (got '" + c.backend + "')");
+  }
   require(c.threads >= 0, "threads", "must be >= 0");
   require(c.sky.downscale >= 1, "sky.downscale", "must be >= 1");
   require(c.sky.never_sky_below >= 0 && c.sky.never_sky_below <= 1, "sky.never_sky_below", "must be 0..1");

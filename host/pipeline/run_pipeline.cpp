@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "msstereo/backend.hpp"
 #include "msstereo/matching.hpp"
 #include "msstereo/pipeline.hpp"
 #include "msstereo/preprocess.hpp"
@@ -46,12 +47,16 @@ cv::Mat unitScale(const cv::Mat& channel) {
 }  // namespace
 
 struct Pipeline::Workspace {
+  // Edges, descriptors and pre-matching run here; created once, so kernels are built and device
+  // buffers allocated for the first frame only.
+  std::unique_ptr<ComputeBackend> backend;
   CostVolume raw, boxed, costs;
   LargeBuffer<std::uint16_t> path_sums;
 };
 
 Pipeline::Pipeline(Config config) : config_(std::move(config)), workspace_(new Workspace) {
   validateConfig(config_);
+  workspace_->backend = createBackend(config_.backend, config_.device);
 }
 Pipeline::~Pipeline() = default;
 Pipeline::Pipeline(Pipeline&&) noexcept = default;
@@ -90,19 +95,21 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   clock.lap("enhance");
 
   const cv::Mat gray_rgb = toGray(en_rgb);
-  const cv::Mat lap_rgb = laplaceEdges(gray_rgb), rob_rgb = robinsonEdges(gray_rgb);
-  const cv::Mat lap_nir = laplaceEdges(en_nir), rob_nir = robinsonEdges(en_nir);
+  ComputeBackend& backend = *ws.backend;
+  cv::Mat lap_rgb, rob_rgb, lap_nir, rob_nir;
+  backend.edges(gray_rgb, lap_rgb, rob_rgb);
+  backend.edges(en_nir, lap_nir, rob_nir);
   clock.lap("edges");
 
   const DescriptorConfig& dc = config.descriptor;
   const SamplingPattern lp = localPattern(dc.local_radius, dc.local_sigma);
   const SamplingPattern ap = areaPattern(dc.area_radius, dc.area_sigma);
-  const DescriptorImage loc_rgb = computeDescriptors(lap_rgb, lp), loc_nir = computeDescriptors(lap_nir, lp);
-  const DescriptorImage area_rgb = computeDescriptors(rob_rgb, ap), area_nir = computeDescriptors(rob_nir, ap);
+  const DescriptorImage loc_rgb = backend.descriptors(lap_rgb, lp), loc_nir = backend.descriptors(lap_nir, lp);
+  const DescriptorImage area_rgb = backend.descriptors(rob_rgb, ap), area_nir = backend.descriptors(rob_nir, ap);
   clock.lap("descriptors");
 
-  prematchCosts(loc_rgb, area_rgb, loc_nir, area_nir, config.max_disparity, dc.local_weight,
-                rgb_is_left, ws.raw);
+  backend.prematch(loc_rgb, area_rgb, loc_nir, area_nir, config.max_disparity, dc.local_weight,
+                   rgb_is_left, ws.raw);
   clock.lap("prematch");
   const AggregationConfig& ag = config.aggregation;
   const CostVolume* current = &ws.raw;

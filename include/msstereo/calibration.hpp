@@ -44,6 +44,22 @@ StereoCalibration loadStereoCalibrationFiles(const std::string& intrinsics_path,
                                              const std::string& extrinsics_path,
                                              cv::Size fallback_size = cv::Size());
 
+/// Loads a stereo pair from two ROS camera_info YAML files (image_width, image_height,
+/// camera_matrix, distortion_model, distortion_coefficients, rectification_matrix,
+/// projection_matrix; as the ROS camera_calibration tool and `msstereo calibrate` write them).
+/// distortion_model plumb_bob (5 coefficients), rational_polynomial (8) or equidistant (4, read as
+/// fisheye). The extrinsics are recovered from the rectification: R = R2^T R1 and
+/// T = R2^T (P2[0,3] / P2[0,0], P2[1,3] / P2[1,1], 0), in the units of P2 (metres in ROS).
+/// Throws InputError naming the file and the entry that is missing or wrong, or both files when
+/// they disagree (image size, distortion model).
+StereoCalibration loadRosCameraInfoPair(const std::string& left_path,
+                                        const std::string& right_path);
+
+/// What `msstereo process --calib` accepts: an OpenCV stereo YAML file (loadStereoCalibration
+/// with `fallback_size`), or a folder written by `msstereo calibrate`: its stereo.yaml, or, when
+/// that is absent, its ROS pair left.yaml + right.yaml. Throws InputError naming the path.
+StereoCalibration loadCalibrationPath(const std::string& path, cv::Size fallback_size);
+
 /// Precomputed rectification maps for both cameras and the geometry of the rectified pair.
 struct Rectifier {
   cv::Mat map1x, map1y, map2x, map2y;  ///< left / right maps for cv::remap (CV_32FC1)

@@ -124,7 +124,10 @@ struct Config {
   RefineClusterConfig refine_cluster;
   SubpixelConfig subpixel;
   NdviConfig ndvi;
-  std::string backend = "cpu";       ///< compute backend for the data-parallel stages
+  std::string backend = "cpu";       ///< compute backend for edges, descriptors, pre-matching:
+                                     ///< cpu | opencl | vulkan | auto (backend.hpp)
+  std::string device = "0";          ///< device of the backend: index (0 = the first) or part of
+                                     ///< its name (a non-empty default: YAML reads "" back as null)
   int threads = 0;                   ///< worker threads for the CPU stages; 0 = all cores
 };
 

@@ -1,0 +1,114 @@
+// Throughput of the three backend kernels (edges, descriptors, pre-matching) per compute backend
+// at 1280x1024 with 100 disparities, with the CPU reference single-threaded and on all cores in
+// the same run as baselines. Arg: 0 = cpu, 1 thread; 1 = cpu, all cores; 2 = opencl; 3 = vulkan
+// (whatever device createBackend picks first; a backend that is missing reports an error row).
+// Counters: pixels/s (edges: both edge images of one view; descriptors: one descriptor image) and
+// pixel-disparities/s for pre-matching. Back-end set-up (kernel builds) is outside the timing;
+// the first call of each benchmark warms the buffers.
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core/utility.hpp>
+
+#include <map>
+#include <memory>
+
+#include "msstereo/backend.hpp"
+#include "msstereo/matching.hpp"
+#include "msstereo/preprocess.hpp"
+
+namespace {
+
+constexpr int kW = 1280, kH = 1024, kMaxD = 100;
+const char* const kNames[] = {"cpu", "cpu", "opencl", "vulkan"};
+
+const cv::Mat& gray() {
+  static const cv::Mat m = [] {
+    cv::Mat g(kH, kW, CV_8UC1);
+    cv::RNG rng(11);
+    rng.fill(g, cv::RNG::UNIFORM, 0, 256);
+    return g;
+  }();
+  return m;
+}
+
+const cv::Mat& edges() {
+  static const cv::Mat e = msstereo::laplaceEdges(gray());
+  return e;
+}
+
+struct Views {
+  msstereo::DescriptorImage rl, ra, ol, oa;
+};
+
+const Views& views() {
+  static const Views v = [] {
+    const auto lp = msstereo::localPattern(4, 1.8), ap = msstereo::areaPattern(7, 3.5);
+    cv::Mat other;
+    cv::flip(edges(), other, 1);
+    return Views{msstereo::computeDescriptors(edges(), lp),
+                 msstereo::computeDescriptors(edges(), ap), msstereo::computeDescriptors(other, lp),
+                 msstereo::computeDescriptors(other, ap)};
+  }();
+  return v;
+}
+
+// One backend per kind for the whole run: kernels build once, as in the pipeline.
+msstereo::ComputeBackend* backend(benchmark::State& state) {
+  static std::map<int, std::unique_ptr<msstereo::ComputeBackend>> cache;
+  const int kind = static_cast<int>(state.range(0));
+  cv::setNumThreads(kind == 0 ? 1 : -1);  // OpenCV: 1 = one thread, -1 = default (0 = none)
+  auto& b = cache[kind];
+  if (!b) {
+    try {
+      b = msstereo::createBackend(kNames[kind]);
+    } catch (const std::exception& e) {
+      state.SkipWithError(e.what());
+      return nullptr;
+    }
+  }
+  state.SetLabel(kind == 0   ? "cpu, 1 thread"
+                 : kind == 1 ? "cpu, all cores"
+                             : b->deviceDescription());
+  return b.get();
+}
+
+void BM_BackendEdges(benchmark::State& state) {
+  msstereo::ComputeBackend* b = backend(state);
+  if (!b) return;
+  cv::Mat lap, rob;
+  for (auto _ : state) {
+    b->edges(gray(), lap, rob);
+    benchmark::DoNotOptimize(lap.data);
+  }
+  state.counters["pixels/s"] =
+      benchmark::Counter(double(kW) * kH, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_BackendDescriptors(benchmark::State& state) {
+  msstereo::ComputeBackend* b = backend(state);
+  if (!b) return;
+  const auto ap = msstereo::areaPattern(7, 3.5);
+  for (auto _ : state) benchmark::DoNotOptimize(b->descriptors(edges(), ap).bits.data());
+  state.counters["pixels/s"] =
+      benchmark::Counter(double(kW) * kH, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_BackendPrematch(benchmark::State& state) {
+  msstereo::ComputeBackend* b = backend(state);
+  if (!b) return;
+  const Views& v = views();
+  msstereo::CostVolume out;
+  b->prematch(v.rl, v.ra, v.ol, v.oa, kMaxD, 0.4, true, out);  // first call allocates
+  for (auto _ : state) {
+    b->prematch(v.rl, v.ra, v.ol, v.oa, kMaxD, 0.4, true, out);
+    benchmark::DoNotOptimize(out.cost.data());
+  }
+  state.counters["pixel_disparities/s"] = benchmark::Counter(
+      double(kW) * kH * (kMaxD + 1), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+BENCHMARK(BM_BackendEdges)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BackendDescriptors)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BackendPrematch)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace

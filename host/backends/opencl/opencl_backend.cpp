@@ -1,0 +1,287 @@
+// The "opencl" backend: the kernels of cl/*.cl (embedded at build time as kOpenclSource), built
+// once per backend. Device buffers are kept between calls and only reallocated when a frame needs
+// more than they hold, so a stream of same-sized frames allocates nothing after the first.
+#include <CL/opencl.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <cstring>
+#include <opencv2/core.hpp>
+
+#include "backends/backend_internal.hpp"
+#include "msstereo/types.hpp"
+
+namespace msstereo {
+extern const char* const kOpenclSource;
+
+namespace backends {
+namespace {
+
+std::string typeName(cl_device_type t) {
+  if (t & CL_DEVICE_TYPE_GPU) return "gpu";
+  if (t & CL_DEVICE_TYPE_CPU) return "cpu";
+  if (t & CL_DEVICE_TYPE_ACCELERATOR) return "accelerator";
+  return "other";
+}
+
+struct ClDevice {
+  cl::Platform platform;
+  cl::Device device;
+};
+
+// Every device of every platform, in platform order (the index --device N refers to).
+std::vector<ClDevice> allDevices() {
+  std::vector<cl::Platform> platforms;
+  try {
+    cl::Platform::get(&platforms);
+  } catch (const cl::Error& e) {
+    // The ICD loader reports "no platform" as an error (CL_PLATFORM_NOT_FOUND_KHR).
+    throw InputError(
+        "no OpenCL platform found (is an ICD such as pocl-opencl-icd installed? "
+        "clGetPlatformIDs returned " +
+        std::to_string(e.err()) + ")");
+  }
+  if (platforms.empty()) throw InputError("no OpenCL platform found (install an OpenCL ICD)");
+  std::vector<ClDevice> out;
+  for (const cl::Platform& p : platforms) {
+    std::vector<cl::Device> devices;
+    try {
+      p.getDevices(CL_DEVICE_TYPE_ALL, &devices);
+    } catch (const cl::Error&) {
+      continue;  // a platform without devices (CL_DEVICE_NOT_FOUND)
+    }
+    for (const cl::Device& d : devices) out.push_back({p, d});
+  }
+  if (out.empty()) throw InputError("OpenCL platforms found, but no OpenCL device");
+  return out;
+}
+
+std::size_t roundUp(std::size_t n, std::size_t m) {
+  return (n + m - 1) / m * m;
+}
+
+// A device buffer that grows on demand and is otherwise reused.
+struct Buffer {
+  cl::Buffer buffer;
+  std::size_t bytes = 0;
+  void reserve(const cl::Context& context, cl_mem_flags flags, std::size_t need) {
+    need = std::max<std::size_t>(need, 1);
+    if (need <= bytes) return;
+    buffer = cl::Buffer(context, flags, need);
+    bytes = need;
+  }
+};
+
+// Runtime failures of OpenCL calls become one readable exception (exit code 1: internal error).
+[[noreturn]] void rethrow(const cl::Error& e) {
+  throw std::runtime_error(std::string("OpenCL: ") + e.what() + " failed with error " +
+                           std::to_string(e.err()));
+}
+
+class OpenclBackend final : public ComputeBackend {
+ public:
+  explicit OpenclBackend(const ClDevice& d) : device_(d.device) {
+    description_ = "OpenCL: " + device_.getInfo<CL_DEVICE_NAME>() + " (" +
+                   d.platform.getInfo<CL_PLATFORM_NAME>() + ", " +
+                   device_.getInfo<CL_DEVICE_VERSION>() + ")";
+    context_ = cl::Context(device_);
+    queue_ = cl::CommandQueue(context_, device_);
+    max_alloc_ = device_.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
+    program_ = cl::Program(context_, std::string(kOpenclSource));
+    try {
+      program_.build({device_}, "-cl-std=CL1.2");
+    } catch (const cl::Error&) {
+      std::string log;
+      try {
+        log = program_.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device_);
+      } catch (const cl::Error&) {
+      }
+      throw InputError("OpenCL kernels failed to build on " + description_ + ":\n" + log);
+    }
+    laplace_ = cl::Kernel(program_, "laplace");
+    robinson_ = cl::Kernel(program_, "robinson");
+    descriptors_ = cl::Kernel(program_, "descriptors");
+    prematch_ = cl::Kernel(program_, "prematch");
+    // Work-group width: 64 where the device allows it (PoCL vectorises across a work-group),
+    // otherwise the largest the kernels accept; never an assumption about a particular device.
+    group_ = 64;
+    for (cl::Kernel* k : {&laplace_, &robinson_, &descriptors_, &prematch_})
+      group_ =
+          std::min<std::size_t>(group_, k->getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device_));
+    group_ = std::min<std::size_t>(group_, device_.getInfo<CL_DEVICE_MAX_WORK_ITEM_SIZES>()[0]);
+    group_ = std::max<std::size_t>(group_, 1);
+  }
+
+  std::string name() const override { return "opencl"; }
+  std::string deviceDescription() const override { return description_; }
+
+  void edges(const cv::Mat& gray8, cv::Mat& laplace16, cv::Mat& robinson16) override {
+    CV_Assert(gray8.type() == CV_8UC1);
+    const cv::Mat src = gray8.isContinuous() ? gray8 : gray8.clone();
+    const int w = src.cols, h = src.rows;
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    try {
+      gray_.reserve(context_, CL_MEM_READ_ONLY, n);
+      lap_.reserve(context_, CL_MEM_WRITE_ONLY, 2 * n);
+      rob_.reserve(context_, CL_MEM_WRITE_ONLY, 2 * n);
+      queue_.enqueueWriteBuffer(gray_.buffer, CL_FALSE, 0, n, src.data);
+      for (auto [kernel, dst] : {std::pair{&laplace_, &lap_}, std::pair{&robinson_, &rob_}}) {
+        kernel->setArg(0, gray_.buffer);
+        kernel->setArg(1, cl_int(w));
+        kernel->setArg(2, cl_int(h));
+        kernel->setArg(3, dst->buffer);
+        queue_.enqueueNDRangeKernel(*kernel, cl::NullRange, cl::NDRange(roundUp(w, group_), h),
+                                    cl::NDRange(group_, 1));
+      }
+      // Fresh matrices, as the reference returns: the caller may still hold the previous ones.
+      laplace16 = cv::Mat(h, w, CV_16UC1);
+      robinson16 = cv::Mat(h, w, CV_16UC1);
+      queue_.enqueueReadBuffer(lap_.buffer, CL_FALSE, 0, 2 * n, laplace16.data);
+      queue_.enqueueReadBuffer(rob_.buffer, CL_TRUE, 0, 2 * n, robinson16.data);
+    } catch (const cl::Error& e) {
+      rethrow(e);
+    }
+  }
+
+  DescriptorImage descriptors(const cv::Mat& edges16, const SamplingPattern& pattern) override {
+    CV_Assert(edges16.type() == CV_16UC1);
+    DescriptorImage out;
+    out.width = edges16.cols;
+    out.height = edges16.rows;
+    const std::size_t n = static_cast<std::size_t>(out.width) * out.height;
+    out.bits.resize(n);
+    if (n == 0) return out;
+    std::array<cl_char4, 64> pairs;
+    int reach = 0;
+    for (int i = 0; i < 64; ++i) {
+      const SamplePair& s = pattern[i];
+      pairs[i] = {{s.ax, s.ay, s.bx, s.by}};
+      reach = std::max({reach, std::abs(int(s.ax)), std::abs(int(s.ay)), std::abs(int(s.bx)),
+                        std::abs(int(s.by))});
+    }
+    // Replicated padding on the host, as the reference does: the kernel then indexes directly.
+    cv::copyMakeBorder(edges16, padded_, reach, reach, reach, reach + 8, cv::BORDER_REPLICATE);
+    const std::size_t padded_bytes = padded_.total() * 2;
+    try {
+      edges_.reserve(context_, CL_MEM_READ_ONLY, padded_bytes);
+      pattern_.reserve(context_, CL_MEM_READ_ONLY, sizeof(pairs));
+      desc_.reserve(context_, CL_MEM_WRITE_ONLY, 8 * n);
+      queue_.enqueueWriteBuffer(edges_.buffer, CL_FALSE, 0, padded_bytes, padded_.data);
+      queue_.enqueueWriteBuffer(pattern_.buffer, CL_FALSE, 0, sizeof(pairs), pairs.data());
+      descriptors_.setArg(0, edges_.buffer);
+      descriptors_.setArg(1, cl_int(out.width));
+      descriptors_.setArg(2, cl_int(out.height));
+      descriptors_.setArg(3, cl_int(reach));
+      descriptors_.setArg(4, pattern_.buffer);
+      descriptors_.setArg(5, desc_.buffer);
+      queue_.enqueueNDRangeKernel(descriptors_, cl::NullRange,
+                                  cl::NDRange(roundUp((out.width + 7) / 8, group_), out.height),
+                                  cl::NDRange(group_, 1));
+      queue_.enqueueReadBuffer(desc_.buffer, CL_TRUE, 0, 8 * n, out.bits.data());
+    } catch (const cl::Error& e) {
+      rethrow(e);
+    }
+    return out;
+  }
+
+  void prematch(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
+                const DescriptorImage& other_local, const DescriptorImage& other_area,
+                int max_disparity, double local_weight, bool rgb_is_left, CostVolume& v) override {
+    CV_Assert(max_disparity >= 0);
+    v.width = ref_local.width;
+    v.height = ref_local.height;
+    v.disparities = max_disparity + 1;
+    const std::size_t n = static_cast<std::size_t>(v.width) * v.height;
+    const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
+    v.cost.resize(n * v.disparities);
+    if (n == 0) return;
+    // The volume is produced in tiles of rows when the device cannot allocate all of it.
+    // Tiles of at most 64 MiB: device memory stays bounded whatever the frame, and the tests
+    // reach the multi-tile path at sizes they can afford.
+    const std::uint64_t tile_limit = std::min<std::uint64_t>(max_alloc_, std::uint64_t{64} << 20);
+    const int tile_rows = static_cast<int>(
+        std::min<std::uint64_t>(v.height, std::max<std::uint64_t>(1, tile_limit / row_bytes)));
+    try {
+      const DescriptorImage* inputs[4] = {&ref_local, &ref_area, &other_local, &other_area};
+      for (int i = 0; i < 4; ++i) {
+        CV_Assert(inputs[i]->width == v.width && inputs[i]->height == v.height);
+        in_[i].reserve(context_, CL_MEM_READ_ONLY, 8 * n);
+        queue_.enqueueWriteBuffer(in_[i].buffer, CL_FALSE, 0, 8 * n, inputs[i]->bits.data());
+        prematch_.setArg(i, in_[i].buffer);
+      }
+      prematch_.setArg(4, cl_int(v.width));
+      prematch_.setArg(5, cl_int(v.disparities));
+      prematch_.setArg(6, cl_int(quantizedLocalWeight(local_weight)));
+      prematch_.setArg(7, cl_int(rgb_is_left ? 1 : 0));
+      cost_.reserve(context_, CL_MEM_WRITE_ONLY, tile_rows * row_bytes);
+      prematch_.setArg(9, cost_.buffer);
+      for (int y0 = 0; y0 < v.height; y0 += tile_rows) {
+        const int rows = std::min(tile_rows, v.height - y0);
+        prematch_.setArg(8, cl_int(y0));
+        queue_.enqueueNDRangeKernel(prematch_, cl::NullRange,
+                                    cl::NDRange(roundUp(v.width, group_), rows),
+                                    cl::NDRange(group_, 1));
+        queue_.enqueueReadBuffer(cost_.buffer, CL_TRUE, 0, rows * row_bytes,
+                                 v.cost.data() + static_cast<std::size_t>(y0) * row_bytes);
+      }
+    } catch (const cl::Error& e) {
+      rethrow(e);
+    }
+  }
+
+ private:
+  cl::Device device_;
+  cl::Context context_;
+  cl::CommandQueue queue_;
+  cl::Program program_;
+  cl::Kernel laplace_, robinson_, descriptors_, prematch_;
+  std::string description_;
+  std::uint64_t max_alloc_ = 0;
+  std::size_t group_ = 1;
+  cv::Mat padded_;  // host-side padded edge image, reused
+  Buffer gray_, lap_, rob_, edges_, pattern_, desc_, in_[4], cost_;
+};
+
+}  // namespace
+
+std::unique_ptr<ComputeBackend> makeOpenclBackend(const std::string& selector, bool gpu_only) {
+  try {
+    std::vector<ClDevice> candidates;
+    for (const ClDevice& d : allDevices())
+      if (!gpu_only || (d.device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_GPU))
+        candidates.push_back(d);
+    if (candidates.empty()) throw InputError("no OpenCL GPU device found");
+    std::vector<std::string> names;
+    for (const ClDevice& d : candidates) names.push_back(d.device.getInfo<CL_DEVICE_NAME>());
+    return std::make_unique<OpenclBackend>(candidates[selectDevice("OpenCL", names, selector)]);
+  } catch (const cl::Error& e) {
+    throw InputError(std::string("OpenCL set-up failed: ") + e.what() + " returned " +
+                     std::to_string(e.err()));
+  }
+}
+
+void listOpenclDevices(std::vector<DeviceInfo>& out, std::vector<std::string>* problems) {
+  try {
+    int index = 0;
+    for (const ClDevice& d : allDevices()) {
+      DeviceInfo info;
+      info.api = "opencl";
+      info.index = index++;
+      info.name = d.device.getInfo<CL_DEVICE_NAME>();
+      info.type = typeName(d.device.getInfo<CL_DEVICE_TYPE>());
+      info.driver =
+          d.platform.getInfo<CL_PLATFORM_NAME>() + " " + d.device.getInfo<CL_DRIVER_VERSION>();
+      info.max_work_group_size = d.device.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
+      info.global_memory = d.device.getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
+      info.local_memory = d.device.getInfo<CL_DEVICE_LOCAL_MEM_SIZE>();
+      info.max_allocation = d.device.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
+      out.push_back(info);
+    }
+  } catch (const std::exception& e) {
+    if (problems) problems->push_back(std::string("OpenCL: ") + e.what());
+  }
+}
+
+}  // namespace backends
+}  // namespace msstereo

@@ -1,0 +1,431 @@
+// Parity of the compute backends with the CPU reference stages, in the style of libSGM's tests:
+// every output element of every kernel must equal the reference (all outputs are integers, so
+// there is no tolerance), on random images of odd sizes (widths that are not a multiple of any
+// work-group size, 1x1, a single row of three), on real pairs from ../shared/data, for max
+// disparities 1, 64, 100 and 256 and both RGB sides. Then the whole `process` command with
+// --backend opencl / vulkan must write the same disparity map as --backend cpu, bit for bit.
+//
+// The drivers are pinned before any backend exists (a static initialiser below): PoCL and Mesa
+// caches inside the build folder, the lavapipe ICD, and the Vulkan validation layer on, whose
+// errors make the backend call throw and so fail the test. Values already set in the environment
+// win. Outside CI a missing driver skips these tests with its reason; with CI set it fails them.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
+#include <sstream>
+
+#include "msstereo/backend.hpp"
+#include "msstereo/config.hpp"
+#include "msstereo/matching.hpp"
+#include "msstereo/preprocess.hpp"
+#include "msstereo/types.hpp"
+
+namespace fs = std::filesystem;
+using namespace msstereo;
+
+namespace {
+
+const bool kDriverEnvironment = [] {
+  const fs::path cache = MSSTEREO_TEST_CACHE_DIR;
+  std::error_code ec;
+  fs::create_directories(cache / "pocl", ec);
+  fs::create_directories(cache / "mesa", ec);
+  setenv("POCL_CACHE_DIR", (cache / "pocl").c_str(), 0);
+  setenv("MESA_SHADER_CACHE_DIR", (cache / "mesa").c_str(), 0);
+  setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 0);
+  setenv("MSSTEREO_VULKAN_VALIDATION", "1", 0);
+  return true;
+}();
+
+const fs::path kDataDir = MSSTEREO_DATA_DIR;
+const fs::path kRepoRoot = fs::path(__FILE__).parent_path().parent_path();
+
+// The backend, or nullptr after skipping (outside CI) or failing (CI) with the driver's reason.
+std::unique_ptr<ComputeBackend> backendOrReport(const std::string& name) {
+  try {
+    return createBackend(name);
+  } catch (const InputError& e) {
+    if (std::getenv("CI") != nullptr)
+      ADD_FAILURE() << "backend '" << name
+                    << "' unavailable (CI is set, so this is an error): " << e.what();
+    else
+      [&] { GTEST_SKIP() << "backend '" << name << "' unavailable: " << e.what(); }();
+    return nullptr;
+  }
+}
+
+#define BACKEND_OR_RETURN(var, name)                                 \
+  const std::unique_ptr<ComputeBackend> var = backendOrReport(name); \
+  if (!var) return
+
+// Where two CV_16UC1 images first differ, or "" when equal.
+std::string firstDifference(const cv::Mat& expected, const cv::Mat& actual) {
+  if (expected.size() != actual.size() || expected.type() != actual.type())
+    return "size or type differs";
+  for (int y = 0; y < expected.rows; ++y)
+    for (int x = 0; x < expected.cols; ++x)
+      if (expected.at<std::uint16_t>(y, x) != actual.at<std::uint16_t>(y, x))
+        return "(" + std::to_string(x) + "," + std::to_string(y) + "): expected " +
+               std::to_string(expected.at<std::uint16_t>(y, x)) + ", got " +
+               std::to_string(actual.at<std::uint16_t>(y, x));
+  return "";
+}
+
+std::string firstDifference(const DescriptorImage& expected, const DescriptorImage& actual) {
+  if (expected.width != actual.width || expected.height != actual.height ||
+      expected.bits.size() != actual.bits.size())
+    return "size differs";
+  for (std::size_t i = 0; i < expected.bits.size(); ++i)
+    if (expected.bits[i] != actual.bits[i]) {
+      std::ostringstream s;
+      s << "(" << i % expected.width << "," << i / expected.width << "): expected " << std::hex
+        << expected.bits[i] << ", got " << actual.bits[i];
+      return s.str();
+    }
+  return "";
+}
+
+std::string firstDifference(const CostVolume& expected, const CostVolume& actual) {
+  if (expected.width != actual.width || expected.height != actual.height ||
+      expected.disparities != actual.disparities || expected.cost.size() != actual.cost.size())
+    return "size differs";
+  for (std::size_t i = 0; i < expected.cost.size(); ++i)
+    if (expected.cost[i] != actual.cost[i]) {
+      const std::size_t p = i / expected.disparities;
+      return "x " + std::to_string(p % expected.width) + " y " +
+             std::to_string(p / expected.width) + " d " + std::to_string(i % expected.disparities) +
+             ": expected " + std::to_string(expected.cost[i]) + ", got " +
+             std::to_string(actual.cost[i]);
+    }
+  return "";
+}
+
+cv::Mat randomImage(int w, int h, int type, int max_value, unsigned seed) {
+  cv::Mat m(h, w, type);
+  cv::RNG rng(seed);
+  rng.fill(m, cv::RNG::UNIFORM, 0, max_value + 1);
+  return m;
+}
+
+// Random descriptors, with the other view a noisy copy of the reference shifted by a few pixels,
+// so costs cover the whole 0..255 range, not only the ~32-bit distances of unrelated bits.
+void randomDescriptorPair(int w, int h, unsigned seed, DescriptorImage& ref,
+                          DescriptorImage& other) {
+  std::mt19937_64 rng(seed);
+  ref.width = other.width = w;
+  ref.height = other.height = h;
+  ref.bits.resize(static_cast<std::size_t>(w) * h);
+  other.bits.resize(ref.bits.size());
+  for (auto& b : ref.bits) b = rng();
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int xs = std::min(w - 1, x + 3);
+      std::uint64_t noise = 0;
+      for (int k = 0; k < static_cast<int>(rng() % 12); ++k)
+        noise |= std::uint64_t{1} << (rng() % 64);
+      other.bits[static_cast<std::size_t>(y) * w + x] =
+          (rng() % 8 == 0 ? rng() : ref.bits[static_cast<std::size_t>(y) * w + xs]) ^ noise;
+    }
+}
+
+const cv::Size kOddSizes[] = {{631, 479}, {1, 1}, {17, 3}, {33, 65}, {3, 1}, {1, 7}};
+const int kDisparities[] = {1, 64, 100, 256};
+
+std::vector<std::string> computeBackends() {
+  std::vector<std::string> out;
+  for (const std::string& b : builtBackends())
+    if (b != "cpu" && b != "auto") out.push_back(b);
+  if (out.empty()) out.push_back("none-built");  // keeps the suite instantiated; skips itself
+  return out;
+}
+
+class BackendParityKernels : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(BackendParityKernels, EdgesOfRandomOddSizedImages) {
+  BACKEND_OR_RETURN(backend, GetParam());
+  unsigned seed = 1;
+  for (const cv::Size s : kOddSizes) {
+    const cv::Mat gray = randomImage(s.width, s.height, CV_8UC1, 255, seed++);
+    cv::Mat lap, rob;
+    backend->edges(gray, lap, rob);
+    EXPECT_EQ(firstDifference(laplaceEdges(gray), lap), "") << "laplace " << s;
+    EXPECT_EQ(firstDifference(robinsonEdges(gray), rob), "") << "robinson " << s;
+  }
+  // Extremes: a checkerboard of 0 and 255 gives the largest responses (1020).
+  cv::Mat board(37, 41, CV_8UC1);
+  for (int y = 0; y < board.rows; ++y)
+    for (int x = 0; x < board.cols; ++x) board.at<std::uint8_t>(y, x) = (x + y) % 2 ? 255 : 0;
+  cv::Mat lap, rob;
+  backend->edges(board, lap, rob);
+  EXPECT_EQ(firstDifference(laplaceEdges(board), lap), "");
+  EXPECT_EQ(firstDifference(robinsonEdges(board), rob), "");
+}
+
+TEST_P(BackendParityKernels, EdgesOfNonContinuousRoi) {
+  BACKEND_OR_RETURN(backend, GetParam());
+  const cv::Mat big = randomImage(640, 480, CV_8UC1, 255, 99);
+  const cv::Mat roi = big(cv::Rect(3, 5, 631, 461));  // pitch 640, width 631, as in libSGM's tests
+  cv::Mat lap, rob;
+  backend->edges(roi, lap, rob);
+  EXPECT_EQ(firstDifference(laplaceEdges(roi), lap), "");
+  EXPECT_EQ(firstDifference(robinsonEdges(roi), rob), "");
+}
+
+TEST_P(BackendParityKernels, DescriptorsOfRandomOddSizedImages) {
+  BACKEND_OR_RETURN(backend, GetParam());
+  const DescriptorConfig dc;
+  const SamplingPattern patterns[] = {localPattern(dc.local_radius, dc.local_sigma),
+                                      areaPattern(dc.area_radius, dc.area_sigma)};
+  unsigned seed = 10;
+  for (const cv::Size s : kOddSizes) {
+    // Few distinct values: ties (which are "not greater") are frequent, as in real edge images.
+    for (const int max_value : {1020, 3}) {
+      const cv::Mat edges = randomImage(s.width, s.height, CV_16UC1, max_value, seed++);
+      for (const SamplingPattern& p : patterns)
+        EXPECT_EQ(firstDifference(computeDescriptors(edges, p), backend->descriptors(edges, p)), "")
+            << s << " values 0.." << max_value;
+    }
+  }
+  // 16-bit values beyond the edge range: the kernels must compare all 16 bits.
+  const cv::Mat wide = randomImage(45, 29, CV_16UC1, 65535, 77);
+  EXPECT_EQ(firstDifference(computeDescriptors(wide, patterns[1]),
+                            backend->descriptors(wide, patterns[1])),
+            "");
+}
+
+TEST_P(BackendParityKernels, PrematchOfRandomDescriptors) {
+  BACKEND_OR_RETURN(backend, GetParam());
+  unsigned seed = 100;
+  CostVolume reused;  // one output across sizes: reallocation and reuse both happen
+  for (const cv::Size s : kOddSizes) {
+    DescriptorImage rl, ol, ra, oa;
+    randomDescriptorPair(s.width, s.height, seed++, rl, ol);
+    randomDescriptorPair(s.width, s.height, seed++, ra, oa);
+    for (const int max_d : kDisparities) {
+      if (max_d >= s.width && max_d != 1) continue;  // 1 everywhere: also "no match inside" cases
+      for (const bool rgb_is_left : {true, false})
+        for (const double weight : {0.4, 0.0, 1.0}) {
+          const CostVolume expected = prematchCosts(rl, ra, ol, oa, max_d, weight, rgb_is_left);
+          backend->prematch(rl, ra, ol, oa, max_d, weight, rgb_is_left, reused);
+          ASSERT_EQ(firstDifference(expected, reused), "")
+              << s << " max disparity " << max_d << (rgb_is_left ? " rgb left" : " rgb right")
+              << " weight " << weight;
+        }
+    }
+  }
+}
+
+// Frames of alternating sizes through one backend: buffers grown for a large frame must give
+// the same results when a smaller one follows, and after it the large one again.
+TEST_P(BackendParityKernels, BuffersReusedAcrossFrameSizes) {
+  BACKEND_OR_RETURN(backend, GetParam());
+  const SamplingPattern p = localPattern(4, 1.8);
+  CostVolume out;
+  for (const cv::Size s : {cv::Size(300, 200), cv::Size(17, 3), cv::Size(300, 200)}) {
+    const cv::Mat gray = randomImage(s.width, s.height, CV_8UC1, 255, 5);
+    cv::Mat lap, rob;
+    backend->edges(gray, lap, rob);
+    ASSERT_EQ(firstDifference(laplaceEdges(gray), lap), "") << s;
+    ASSERT_EQ(firstDifference(robinsonEdges(gray), rob), "") << s;
+    const DescriptorImage d = backend->descriptors(lap, p);
+    ASSERT_EQ(firstDifference(computeDescriptors(lap, p), d), "") << s;
+    const int max_d = std::min(64, s.width - 1);
+    backend->prematch(d, d, d, d, max_d, 0.4, true, out);
+    ASSERT_EQ(firstDifference(prematchCosts(d, d, d, d, max_d, 0.4, true), out), "") << s;
+  }
+}
+
+// The front of the pipeline on real pairs: enhance (CPU), then every backend stage compared.
+TEST_P(BackendParityKernels, RealPairsEveryStage) {
+  const fs::path folder = kDataDir / "xspectral-middlebury";
+  if (!fs::is_directory(folder)) {
+    if (std::getenv("CI") != nullptr) FAIL() << "data folder " << folder << " is missing";
+    GTEST_SKIP() << "data folder missing: " << folder;
+  }
+  BACKEND_OR_RETURN(backend, GetParam());
+  const Config config;
+  const DescriptorConfig& dc = config.descriptor;
+  const SamplingPattern lp = localPattern(dc.local_radius, dc.local_sigma);
+  const SamplingPattern ap = areaPattern(dc.area_radius, dc.area_sigma);
+  int scenes = 0;
+  for (const char* scene : {"teddy", "cones"}) {
+    const fs::path dir = folder / scene;
+    if (!fs::exists(dir / "rgb.png")) continue;
+    ++scenes;
+    const cv::Mat rgb = cv::imread((dir / "rgb.png").string(), cv::IMREAD_COLOR);
+    const cv::Mat nir = cv::imread((dir / "nir.png").string(), cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(rgb.empty());
+    ASSERT_FALSE(nir.empty());
+    const cv::Mat gray[2] = {toGray(enhanceImage(rgb, config.enhance)),
+                             enhanceImage(nir, config.enhance)};
+    DescriptorImage local[2], area[2];
+    for (int v = 0; v < 2; ++v) {
+      cv::Mat lap, rob;
+      backend->edges(gray[v], lap, rob);
+      const cv::Mat ref_lap = laplaceEdges(gray[v]), ref_rob = robinsonEdges(gray[v]);
+      ASSERT_EQ(firstDifference(ref_lap, lap), "") << scene << " view " << v;
+      ASSERT_EQ(firstDifference(ref_rob, rob), "") << scene << " view " << v;
+      local[v] = backend->descriptors(lap, lp);
+      area[v] = backend->descriptors(rob, ap);
+      ASSERT_EQ(firstDifference(computeDescriptors(ref_lap, lp), local[v]), "") << scene;
+      ASSERT_EQ(firstDifference(computeDescriptors(ref_rob, ap), area[v]), "") << scene;
+    }
+    CostVolume out;
+    for (const int max_d : kDisparities) {
+      if (max_d >= rgb.cols) continue;
+      for (const bool rgb_is_left : {true, false}) {
+        const CostVolume expected = prematchCosts(local[0], area[0], local[1], area[1], max_d,
+                                                  dc.local_weight, rgb_is_left);
+        backend->prematch(local[0], area[0], local[1], area[1], max_d, dc.local_weight, rgb_is_left,
+                          out);
+        ASSERT_EQ(firstDifference(expected, out), "")
+            << scene << " max disparity " << max_d << (rgb_is_left ? " rgb left" : " rgb right");
+      }
+    }
+  }
+  EXPECT_GT(scenes, 0) << "no teddy/cones pair in " << folder;
+}
+
+// The cost volume of the pipeline's default size (1280x1024, 101 disparities: 132 MB, more than
+// one 64 MiB tile) comes out whole and equal.
+TEST_P(BackendParityKernels, FullSizeVolumeInTiles) {
+  BACKEND_OR_RETURN(backend, GetParam());
+  DescriptorImage rl, ol, ra, oa;
+  randomDescriptorPair(1280, 1024, 7, rl, ol);
+  randomDescriptorPair(1280, 1024, 8, ra, oa);
+  CostVolume out;
+  backend->prematch(rl, ra, ol, oa, 100, 0.4, true, out);
+  EXPECT_EQ(firstDifference(prematchCosts(rl, ra, ol, oa, 100, 0.4, true), out), "");
+}
+
+INSTANTIATE_TEST_SUITE_P(BackendParity, BackendParityKernels,
+                         ::testing::ValuesIn(computeBackends()), [](const auto& info) {
+                           return info.param == "none-built" ? std::string("none") : info.param;
+                         });
+
+// ---- The factory and the CLI ---------------------------------------------------------------
+
+TEST(BackendParityFactory, CpuAndAutoAlwaysWork) {
+  EXPECT_EQ(createBackend("cpu")->name(), "cpu");
+  const auto a = createBackend("auto");
+  ASSERT_NE(a, nullptr);
+  EXPECT_FALSE(a->deviceDescription().empty());
+}
+
+TEST(BackendParityFactory, UnknownBackendAndDeviceAreInputErrors) {
+  try {
+    createBackend("warp-drive");
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("warp-drive"), std::string::npos) << e.what();
+  }
+  for (const std::string& name : computeBackends()) {
+    if (name == "none-built") continue;
+    try {
+      createBackend(name, "no-such-device-anywhere");
+      FAIL() << name << ": no exception";
+    } catch (const InputError& e) {
+      // Either no driver at all, or the selector matches nothing: both name the problem.
+      EXPECT_FALSE(std::string(e.what()).empty());
+    }
+  }
+}
+
+TEST(BackendParityFactory, DevicesListedInCi) {
+  std::vector<std::string> problems;
+  const std::vector<DeviceInfo> devices = listDevices(&problems);
+  for (const DeviceInfo& d : devices) {
+    EXPECT_FALSE(d.name.empty());
+    EXPECT_GT(d.max_work_group_size, 0u) << d.name;
+    EXPECT_GT(d.max_allocation, 0u) << d.name;
+  }
+  if (std::getenv("CI") != nullptr) {
+    for (const std::string& p : problems) ADD_FAILURE() << p;
+    EXPECT_GE(devices.size(), computeBackends().size());
+  }
+}
+
+class BackendParityCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("msstereo-backend-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  // Runs `process` on the teddy pair with `backend`, returns the exit status; stdout/err in log.
+  int process(const std::string& backend, const fs::path& out) {
+    const fs::path teddy = kDataDir / "xspectral-middlebury" / "teddy";
+    const std::string cmd =
+        std::string("'") + MSSTEREO_CLI + "' process --rgb '" + (teddy / "rgb.png").string() +
+        "' --nir '" + (teddy / "nir.png").string() + "' --out '" + out.string() +
+        "' --rectified --focal 1000 --baseline 0.1 --max-disparity 64 --config '" +
+        (kRepoRoot / "tools/configs/middlebury-indoor.yaml").string() + "' --quiet --backend " +
+        backend + " > '" + (dir_ / "log.txt").string() + "' 2>&1";
+    return std::system(cmd.c_str());
+  }
+  static std::string bytes(const fs::path& file) {
+    std::ifstream f(file, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  }
+  fs::path dir_;
+};
+
+// Every backend kernel is bit-exact (the tests above), so the disparity maps are not merely close:
+// the files must be byte-identical.
+TEST_F(BackendParityCli, ProcessGivesTheSameDisparityAsCpu) {
+  if (!fs::exists(kDataDir / "xspectral-middlebury" / "teddy" / "rgb.png")) {
+    if (std::getenv("CI") != nullptr) FAIL() << "teddy pair missing in " << kDataDir;
+    GTEST_SKIP() << "teddy pair missing in " << kDataDir;
+  }
+  ASSERT_EQ(process("cpu", dir_ / "cpu"), 0) << bytes(dir_ / "log.txt");
+  const std::string expected = bytes(dir_ / "cpu" / "disparity.pfm");
+  ASSERT_GT(expected.size(), 1000u);
+  for (const std::string& name : computeBackends()) {
+    if (name == "none-built") continue;
+    if (!backendOrReport(name)) continue;
+    ASSERT_EQ(process(name, dir_ / name), 0) << name << ": " << bytes(dir_ / "log.txt");
+    EXPECT_TRUE(bytes(dir_ / name / "disparity.pfm") == expected)
+        << "--backend " << name << " wrote a different disparity.pfm than --backend cpu";
+    EXPECT_TRUE(bytes(dir_ / name / "disparity16.png") == bytes(dir_ / "cpu" / "disparity16.png"))
+        << name;
+  }
+}
+
+TEST_F(BackendParityCli, UnknownBackendIsUsageError) {
+  const std::string cmd = std::string("'") + MSSTEREO_CLI +
+                          "' process --rgb a.png --nir b.png --out x --rectified --focal 1 "
+                          "--baseline 1 --backend warp-drive > '" +
+                          (dir_ / "log.txt").string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_NE(bytes(dir_ / "log.txt").find("warp-drive"), std::string::npos)
+      << bytes(dir_ / "log.txt");
+}
+
+TEST_F(BackendParityCli, DevicesCommandListsWhatItFinds) {
+  const std::string cmd =
+      std::string("'") + MSSTEREO_CLI + "' devices > '" + (dir_ / "log.txt").string() + "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << bytes(dir_ / "log.txt");
+  const std::string out = bytes(dir_ / "log.txt");
+  EXPECT_NE(out.find("backends built: cpu"), std::string::npos) << out;
+  if (std::getenv("CI") != nullptr)
+    for (const std::string& name : computeBackends())
+      EXPECT_NE(out.find(name + " 0: "), std::string::npos) << out;
+}
+
+}  // namespace
