@@ -8,6 +8,8 @@ bash tools/setup.sh
 if [ "${1:-}" = "--sanitize" ]; then
   export BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  # Driver libraries (PoCL, LLVM, Vulkan loader, lavapipe) hold memory until exit; see the file.
+  export LSAN_OPTIONS=suppressions=$PWD/tools/lsan.supp:print_suppressions=0
   bash tools/build.sh -DMSSTEREO_SANITIZE=ON -DMSSTEREO_BUILD_BENCH=OFF
 else
   export BUILD_DIR=build
