@@ -10,9 +10,11 @@ if [ "${1:-}" = "--sanitize" ]; then
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   # Driver libraries (PoCL, LLVM, Vulkan loader, lavapipe) hold memory until exit; see the file.
   export LSAN_OPTIONS=suppressions=$PWD/tools/lsan.supp:print_suppressions=0
-  bash tools/build.sh -DMSSTEREO_SANITIZE=ON -DMSSTEREO_BUILD_BENCH=OFF
+  bash tools/build.sh -DMSSTEREO_SANITIZE=ON -DMSSTEREO_BUILD_TESTS=ON -DMSSTEREO_BUILD_BENCH=OFF
 else
   export BUILD_DIR=build
-  bash tools/build.sh
+  # Explicit options: tools/demo.sh configures the same folder without tests, and CMake's cache
+  # would otherwise keep that.
+  bash tools/build.sh -DMSSTEREO_SANITIZE=OFF -DMSSTEREO_BUILD_TESTS=ON -DMSSTEREO_BUILD_BENCH=ON
 fi
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)"
+ctest --test-dir "$BUILD_DIR" --output-on-failure --no-tests=error -j"$(nproc)"
