@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "msstereo/backend.hpp"
+#include "msstereo/matching.hpp"
 
 namespace msstereo::backends {
 
@@ -31,5 +32,17 @@ void listOpenclDevices(std::vector<DeviceInfo>& out, std::vector<std::string>* p
 std::unique_ptr<ComputeBackend> makeVulkanBackend(const std::string& selector, bool gpu_only);
 void listVulkanDevices(std::vector<DeviceInfo>& out, std::vector<std::string>* problems);
 #endif
+
+/// Sizes `v` for a frame of ref_width x ref_height pixels and disparities 0..max_disparity, reusing
+/// its storage; returns the number of pixels. Shared by the device backends' prematch.
+inline std::size_t shapeCostVolume(CostVolume& v, int ref_width, int ref_height,
+                                   int max_disparity) {
+  v.width = ref_width;
+  v.height = ref_height;
+  v.disparities = max_disparity + 1;
+  const std::size_t n = static_cast<std::size_t>(v.width) * v.height;
+  v.cost.resize(n * v.disparities);
+  return n;
+}
 
 }  // namespace msstereo::backends

@@ -189,12 +189,8 @@ class OpenclBackend final : public ComputeBackend {
                 const DescriptorImage& other_local, const DescriptorImage& other_area,
                 int max_disparity, double local_weight, bool rgb_is_left, CostVolume& v) override {
     CV_Assert(max_disparity >= 0);
-    v.width = ref_local.width;
-    v.height = ref_local.height;
-    v.disparities = max_disparity + 1;
-    const std::size_t n = static_cast<std::size_t>(v.width) * v.height;
+    const std::size_t n = shapeCostVolume(v, ref_local.width, ref_local.height, max_disparity);
     const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
-    v.cost.resize(n * v.disparities);
     if (n == 0) return;
     // The volume is produced in tiles of rows when the device cannot allocate all of it.
     // Tiles of at most 64 MiB: device memory stays bounded whatever the frame, and the tests

@@ -253,12 +253,8 @@ class VulkanBackend final : public ComputeBackend {
                 const DescriptorImage& other_local, const DescriptorImage& other_area,
                 int max_disparity, double local_weight, bool rgb_is_left, CostVolume& v) override {
     CV_Assert(max_disparity >= 0);
-    v.width = ref_local.width;
-    v.height = ref_local.height;
-    v.disparities = max_disparity + 1;
-    const std::size_t n = static_cast<std::size_t>(v.width) * v.height;
+    const std::size_t n = shapeCostVolume(v, ref_local.width, ref_local.height, max_disparity);
     const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
-    v.cost.resize(n * v.disparities);
     if (n == 0) return;
     fitsOneBuffer(8 * n, "descriptor image");
     const VkDeviceSize tile_limit = std::min<VkDeviceSize>(kMaxTileBytes, max_range_) - 4;
