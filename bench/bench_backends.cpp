@@ -4,7 +4,8 @@
 // (whatever device createBackend picks first; a backend that is missing reports an error row).
 // Counters: pixels/s (edges: both edge images of one view; descriptors: one descriptor image) and
 // pixel-disparities/s for pre-matching. Back-end set-up (kernel builds) is outside the timing;
-// the first call of each benchmark warms the buffers.
+// the first call of each benchmark warms the buffers. The CPU column is the process CPU time of all
+// threads (driver threads included), which stays meaningful when the machine is busy.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core/utility.hpp>
@@ -107,8 +108,20 @@ void BM_BackendPrematch(benchmark::State& state) {
       double(kW) * kH * (kMaxD + 1), benchmark::Counter::kIsIterationInvariantRate);
 }
 
-BENCHMARK(BM_BackendEdges)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_BackendDescriptors)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_BackendPrematch)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BackendEdges)
+    ->DenseRange(0, 3)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_BackendDescriptors)
+    ->DenseRange(0, 3)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_BackendPrematch)
+    ->DenseRange(0, 3)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 }  // namespace

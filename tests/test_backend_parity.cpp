@@ -17,6 +17,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -51,8 +52,21 @@ const fs::path kDataDir = MSSTEREO_DATA_DIR;
 const fs::path kRepoRoot = fs::path(__FILE__).parent_path().parent_path();
 
 // The backend, or nullptr after skipping (outside CI) or failing (CI) with the driver's reason.
+// "opencl-copy" is the opencl backend with its zero-copy path off (device buffers and copies).
 std::unique_ptr<ComputeBackend> backendOrReport(const std::string& name) {
   try {
+    if (name == "opencl-copy") {
+      setenv("MSSTEREO_OPENCL_ZERO_COPY", "0", 1);
+      std::unique_ptr<ComputeBackend> b;
+      try {
+        b = createBackend("opencl");
+      } catch (...) {
+        unsetenv("MSSTEREO_OPENCL_ZERO_COPY");
+        throw;
+      }
+      unsetenv("MSSTEREO_OPENCL_ZERO_COPY");
+      return b;
+    }
     return createBackend(name);
   } catch (const InputError& e) {
     if (std::getenv("CI") != nullptr)
@@ -146,6 +160,15 @@ std::vector<std::string> computeBackends() {
   for (const std::string& b : builtBackends())
     if (b != "cpu" && b != "auto") out.push_back(b);
   if (out.empty()) out.push_back("none-built");  // keeps the suite instantiated; skips itself
+  return out;
+}
+
+// The kernel suite's parameters: every API, and opencl once more with zero-copy off. On
+// host-unified devices (PoCL) opencl works in the caller's memory; the copying path that
+// discrete GPUs take is tested that way.
+std::vector<std::string> kernelBackends() {
+  std::vector<std::string> out = computeBackends();
+  if (std::find(out.begin(), out.end(), "opencl") != out.end()) out.push_back("opencl-copy");
   return out;
 }
 
@@ -245,6 +268,34 @@ TEST_P(BackendParityKernels, BuffersReusedAcrossFrameSizes) {
   }
 }
 
+// The pipeline passes the same descriptor images and cost volume every frame, and host-unified
+// OpenCL devices then work in that storage itself: results must not depend on what the storage
+// held before, and a change the host makes in place between two calls must be seen.
+TEST_P(BackendParityKernels, OutputsReusedInPlaceFollowHostChanges) {
+  BACKEND_OR_RETURN(backend, GetParam());
+  const SamplingPattern p = areaPattern(7, 3.5);
+  DescriptorImage d;
+  d.width = 40;
+  d.height = 30;
+  d.bits.assign(40 * 30, ~std::uint64_t{0});  // stale content of another size
+  for (const cv::Size s : {cv::Size(61, 37), cv::Size(61, 37), cv::Size(23, 41)}) {
+    const cv::Mat edges = randomImage(s.width, s.height, CV_16UC1, 1020, s.area());
+    backend->descriptors(edges, p, d);
+    ASSERT_EQ(firstDifference(computeDescriptors(edges, p), d), "") << s;
+  }
+  DescriptorImage rl, ol, ra, oa;
+  randomDescriptorPair(63, 21, 5, rl, ol);
+  randomDescriptorPair(63, 21, 6, ra, oa);
+  CostVolume out;
+  for (int round = 0; round < 3; ++round) {
+    backend->prematch(rl, ra, ol, oa, 20, 0.4, true, out);
+    ASSERT_EQ(firstDifference(prematchCosts(rl, ra, ol, oa, 20, 0.4, true), out), "") << round;
+    for (std::size_t i = round; i < ol.bits.size(); i += 3) ol.bits[i] ^= 0x00ff00ff00ff00ffull;
+    ra.bits[round] = ~ra.bits[round];
+    std::fill(out.cost.begin(), out.cost.end(), std::uint8_t{7});
+  }
+}
+
 // The front of the pipeline on real pairs: enhance (CPU), then every backend stage compared.
 TEST_P(BackendParityKernels, RealPairsEveryStage) {
   const fs::path folder = kDataDir / "xspectral-middlebury";
@@ -308,9 +359,11 @@ TEST_P(BackendParityKernels, FullSizeVolumeInTiles) {
   EXPECT_EQ(firstDifference(prematchCosts(rl, ra, ol, oa, 100, 0.4, true), out), "");
 }
 
-INSTANTIATE_TEST_SUITE_P(BackendParity, BackendParityKernels,
-                         ::testing::ValuesIn(computeBackends()), [](const auto& info) {
-                           return info.param == "none-built" ? std::string("none") : info.param;
+INSTANTIATE_TEST_SUITE_P(BackendParity, BackendParityKernels, ::testing::ValuesIn(kernelBackends()),
+                         [](const auto& info) {
+                           if (info.param == "none-built") return std::string("none");
+                           if (info.param == "opencl-copy") return std::string("opencl_copy");
+                           return info.param;
                          });
 
 // ---- The factory and the CLI ---------------------------------------------------------------
@@ -423,9 +476,10 @@ TEST_F(BackendParityCli, DevicesCommandListsWhatItFinds) {
   ASSERT_EQ(std::system(cmd.c_str()), 0) << bytes(dir_ / "log.txt");
   const std::string out = bytes(dir_ / "log.txt");
   EXPECT_NE(out.find("backends built: cpu"), std::string::npos) << out;
-  if (std::getenv("CI") != nullptr)
+  if (std::getenv("CI") != nullptr) {
     for (const std::string& name : computeBackends())
       EXPECT_NE(out.find(name + " 0: "), std::string::npos) << out;
+  }
 }
 
 }  // namespace

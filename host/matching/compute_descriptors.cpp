@@ -10,16 +10,17 @@
 
 namespace msstereo {
 
-DescriptorImage computeDescriptors(const cv::Mat& edges16, const SamplingPattern& pattern) {
+void computeDescriptors(const cv::Mat& edges16, const SamplingPattern& pattern,
+                        DescriptorImage& out) {
   CV_Assert(edges16.type() == CV_16UC1);
-  DescriptorImage out;
   out.width = edges16.cols;
   out.height = edges16.rows;
-  out.bits.assign(static_cast<std::size_t>(out.width) * out.height, 0);
+  out.bits.resize(static_cast<std::size_t>(out.width) * out.height);
   const int w = out.width, h = out.height;
   int r = 0;
   for (const SamplePair& s : pattern)
-    r = std::max({r, std::abs(int(s.ax)), std::abs(int(s.ay)), std::abs(int(s.bx)), std::abs(int(s.by))});
+    r = std::max(
+        {r, std::abs(int(s.ax)), std::abs(int(s.ay)), std::abs(int(s.bx)), std::abs(int(s.by))});
   // A replicated border of the pattern's reach turns "nearest border pixel" into plain indexing,
   // and one comparison for a whole row at a time vectorises.
   cv::Mat padded;
@@ -27,6 +28,7 @@ DescriptorImage computeDescriptors(const cv::Mat& edges16, const SamplingPattern
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       std::uint64_t* o = out.bits.data() + static_cast<std::size_t>(y) * w;
+      std::fill(o, o + w, std::uint64_t{0});  // the storage is reused from the previous frame
       for (int i = 0; i < 64; ++i) {
         const SamplePair& s = pattern[i];
         const std::uint16_t* pa = padded.ptr<std::uint16_t>(y + r + s.ay) + r + s.ax;
@@ -35,7 +37,6 @@ DescriptorImage computeDescriptors(const cv::Mat& edges16, const SamplingPattern
       }
     }
   });
-  return out;
 }
 
 }  // namespace msstereo

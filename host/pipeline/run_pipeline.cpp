@@ -52,6 +52,8 @@ struct Pipeline::Workspace {
   std::unique_ptr<ComputeBackend> backend;
   CostVolume raw, boxed, costs;
   LargeBuffer<std::uint16_t> path_sums;
+  // Reused too: on host-unified OpenCL devices the kernels write and read them in place.
+  DescriptorImage loc_rgb, loc_nir, area_rgb, area_nir;
 };
 
 Pipeline::Pipeline(Config config) : config_(std::move(config)), workspace_(new Workspace) {
@@ -104,12 +106,14 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   const DescriptorConfig& dc = config.descriptor;
   const SamplingPattern lp = localPattern(dc.local_radius, dc.local_sigma);
   const SamplingPattern ap = areaPattern(dc.area_radius, dc.area_sigma);
-  const DescriptorImage loc_rgb = backend.descriptors(lap_rgb, lp), loc_nir = backend.descriptors(lap_nir, lp);
-  const DescriptorImage area_rgb = backend.descriptors(rob_rgb, ap), area_nir = backend.descriptors(rob_nir, ap);
+  backend.descriptors(lap_rgb, lp, ws.loc_rgb);
+  backend.descriptors(lap_nir, lp, ws.loc_nir);
+  backend.descriptors(rob_rgb, ap, ws.area_rgb);
+  backend.descriptors(rob_nir, ap, ws.area_nir);
   clock.lap("descriptors");
 
-  backend.prematch(loc_rgb, area_rgb, loc_nir, area_nir, config.max_disparity, dc.local_weight,
-                   rgb_is_left, ws.raw);
+  backend.prematch(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, config.max_disparity,
+                   dc.local_weight, rgb_is_left, ws.raw);
   clock.lap("prematch");
   const AggregationConfig& ag = config.aggregation;
   const CostVolume* current = &ws.raw;
@@ -131,9 +135,11 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   clock.lap("superpixel_stats");
 
   const int border = std::max(dc.local_radius, dc.area_radius);
-  const int no_overlap = config.exclusion.no_overlap_columns < 0 ? config.max_disparity
-                                                                 : config.exclusion.no_overlap_columns;
-  r.excluded = exclusionMask(rgb.size(), config.exclusion.gray_card_rows, border, no_overlap, rgb_is_left);
+  const int no_overlap = config.exclusion.no_overlap_columns < 0
+                             ? config.max_disparity
+                             : config.exclusion.no_overlap_columns;
+  r.excluded =
+      exclusionMask(rgb.size(), config.exclusion.gray_card_rows, border, no_overlap, rgb_is_left);
   cv::Mat invalid;
   cv::bitwise_or(r.excluded, r.sky, invalid);
   clock.lap("exclusion");
@@ -152,7 +158,8 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
 
   std::vector<cv::Mat> bgr;
   cv::split(rgb, bgr);
-  r.ndvi = computeNdvi(r.disparity, unitScale(bgr[2]), unitScale(nir), rgb_is_left, config.ndvi.min_signal);
+  r.ndvi = computeNdvi(r.disparity, unitScale(bgr[2]), unitScale(nir), rgb_is_left,
+                       config.ndvi.min_signal);
   r.classes = classifyVegetation(r.ndvi, r.sky, config.ndvi.threshold);
   clock.lap("ndvi");
   return r;

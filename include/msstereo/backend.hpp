@@ -40,8 +40,16 @@ class ComputeBackend {
   /// laplaceEdges and robinsonEdges of an 8-bit gray image (CV_8UC1 -> two CV_16UC1).
   virtual void edges(const cv::Mat& gray8, cv::Mat& laplace16, cv::Mat& robinson16) = 0;
 
-  /// computeDescriptors of a CV_16UC1 edge image.
-  virtual DescriptorImage descriptors(const cv::Mat& edges16, const SamplingPattern& pattern) = 0;
+  /// computeDescriptors of a CV_16UC1 edge image into `out`, whose storage is reused when the
+  /// size is unchanged (a fresh 10 MB image per call costs page faults on every frame).
+  virtual void descriptors(const cv::Mat& edges16, const SamplingPattern& pattern,
+                           DescriptorImage& out) = 0;
+  /// The same, into a new image.
+  DescriptorImage descriptors(const cv::Mat& edges16, const SamplingPattern& pattern) {
+    DescriptorImage out;
+    descriptors(edges16, pattern, out);
+    return out;
+  }
 
   /// prematchCosts; `out` is resized only when its size changes.
   virtual void prematch(const DescriptorImage& ref_local, const DescriptorImage& ref_area,

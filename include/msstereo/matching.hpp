@@ -2,9 +2,9 @@
 // pipeline (pipeline.hpp) calls them in order. Conventions in types.hpp.
 #pragma once
 
-#include <opencv2/core.hpp>
 #include <array>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "msstereo/config.hpp"
@@ -36,7 +36,14 @@ struct DescriptorImage {
 
 /// Binary descriptor of a CV_16UC1 edge image with the given pattern; samples outside the image
 /// use the nearest border pixel.
-DescriptorImage computeDescriptors(const cv::Mat& edges16, const SamplingPattern& pattern);
+/// Writes into `out`, reusing its storage (no allocation when the size is unchanged).
+void computeDescriptors(const cv::Mat& edges16, const SamplingPattern& pattern,
+                        DescriptorImage& out);
+inline DescriptorImage computeDescriptors(const cv::Mat& edges16, const SamplingPattern& pattern) {
+  DescriptorImage out;
+  computeDescriptors(edges16, pattern, out);
+  return out;
+}
 
 // ---- Pre-matching ------------------------------------------------------------------------
 
@@ -70,8 +77,9 @@ void prematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_
                    const DescriptorImage& other_local, const DescriptorImage& other_area,
                    int max_disparity, double local_weight, bool rgb_is_left, CostVolume& out);
 inline CostVolume prematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
-                                const DescriptorImage& other_local, const DescriptorImage& other_area,
-                                int max_disparity, double local_weight, bool rgb_is_left) {
+                                const DescriptorImage& other_local,
+                                const DescriptorImage& other_area, int max_disparity,
+                                double local_weight, bool rgb_is_left) {
   CostVolume out;
   prematchCosts(ref_local, ref_area, other_local, other_area, max_disparity, local_weight,
                 rgb_is_left, out);
@@ -116,9 +124,9 @@ Superpixels meanShiftSuperpixels(const cv::Mat& enhanced_rgb8, const Segmentatio
 struct SuperpixelStats {
   std::vector<int> pixel_count;
   std::vector<cv::Vec3f> mean_bgr;
-  std::vector<float> color_variance;   ///< mean of the three channel variances
-  std::vector<float> mean_hue;         ///< degrees 0..360, circular mean
-  std::vector<float> hue_concentration;///< 0..1 (1 = all pixels the same hue)
+  std::vector<float> color_variance;         ///< mean of the three channel variances
+  std::vector<float> mean_hue;               ///< degrees 0..360, circular mean
+  std::vector<float> hue_concentration;      ///< 0..1 (1 = all pixels the same hue)
   std::vector<std::vector<int>> neighbours;  ///< 4-adjacent labels, sorted, unique
 };
 SuperpixelStats computeSuperpixelStats(const Superpixels& superpixels, const cv::Mat& rgb8);

@@ -14,8 +14,9 @@ class CpuBackend final : public ComputeBackend {
     laplace16 = laplaceEdges(gray8);
     robinson16 = robinsonEdges(gray8);
   }
-  DescriptorImage descriptors(const cv::Mat& edges16, const SamplingPattern& pattern) override {
-    return computeDescriptors(edges16, pattern);
+  void descriptors(const cv::Mat& edges16, const SamplingPattern& pattern,
+                   DescriptorImage& out) override {
+    computeDescriptors(edges16, pattern, out);
   }
   void prematch(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
                 const DescriptorImage& other_local, const DescriptorImage& other_area,

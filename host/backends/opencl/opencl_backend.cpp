@@ -73,6 +73,50 @@ struct Buffer {
   }
 };
 
+// Buffers over host memory (CL_MEM_USE_HOST_PTR) on devices that share memory with the host
+// (PoCL, integrated GPUs): kernels read and write the caller's storage directly, which saves a
+// copy of every descriptor image and of the 132 MB cost volume per frame. A buffer is kept while
+// the caller passes the same storage, as the pipeline does from frame to frame; the descriptor
+// image a kernel writes is then the very buffer the pre-matching reads.
+class HostBufferCache {
+ public:
+  // Returned by value (a retained handle): an eviction cannot release a buffer still in use.
+  cl::Buffer get(const cl::Context& context, void* host, std::size_t bytes) {
+    auto hit = std::find_if(entries_.begin(), entries_.end(),
+                            [&](const Entry& e) { return e.ptr == host && e.bytes == bytes; });
+    if (hit != entries_.end()) {
+      std::rotate(hit, hit + 1, entries_.end());  // most recently used last
+      return entries_.back().buffer;
+    }
+    if (entries_.size() == kCapacity) entries_.erase(entries_.begin());  // least recently used
+    entries_.push_back(
+        {host, bytes, cl::Buffer(context, CL_MEM_READ_WRITE | CL_MEM_USE_HOST_PTR, bytes, host)});
+    return entries_.back().buffer;
+  }
+
+ private:
+  static constexpr std::size_t kCapacity = 16;  // four descriptor images, cost tiles, spares
+  struct Entry {
+    const void* ptr;
+    std::size_t bytes;
+    cl::Buffer buffer;
+  };
+  std::vector<Entry> entries_;
+};
+
+// Mapping is what OpenCL defines as the synchronisation of a host-pointer buffer with its host
+// memory; on a host-unified device it returns the host pointer itself and copies nothing.
+void syncToHost(cl::CommandQueue& q, const cl::Buffer& b, void* host, std::size_t bytes) {
+  void* mapped = q.enqueueMapBuffer(b, CL_TRUE, CL_MAP_READ, 0, bytes);
+  if (mapped != host) std::memcpy(host, mapped, bytes);  // a driver that keeps its own copy
+  q.enqueueUnmapMemObject(b, mapped);
+}
+void syncToDevice(cl::CommandQueue& q, const cl::Buffer& b, const void* host, std::size_t bytes) {
+  void* mapped = q.enqueueMapBuffer(b, CL_TRUE, CL_MAP_WRITE, 0, bytes);
+  if (mapped != host) std::memcpy(mapped, host, bytes);
+  q.enqueueUnmapMemObject(b, mapped);
+}
+
 // Runtime failures of OpenCL calls become one readable exception (exit code 1: internal error).
 [[noreturn]] void rethrow(const cl::Error& e) {
   throw std::runtime_error(std::string("OpenCL: ") + e.what() + " failed with error " +
@@ -88,6 +132,11 @@ class OpenclBackend final : public ComputeBackend {
     context_ = cl::Context(device_);
     queue_ = cl::CommandQueue(context_, device_);
     max_alloc_ = device_.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
+    // MSSTEREO_OPENCL_ZERO_COPY=0 forces device buffers and copies: a way round a driver whose
+    // host-pointer buffers misbehave, and how the tests reach that path on PoCL.
+    const char* zero_copy = std::getenv("MSSTEREO_OPENCL_ZERO_COPY");
+    host_unified_ = device_.getInfo<CL_DEVICE_HOST_UNIFIED_MEMORY>() == CL_TRUE &&
+                    !(zero_copy != nullptr && std::string(zero_copy) == "0");
     program_ = cl::Program(context_, std::string(kOpenclSource));
     try {
       program_.build({device_}, "-cl-std=CL1.2");
@@ -144,14 +193,14 @@ class OpenclBackend final : public ComputeBackend {
     }
   }
 
-  DescriptorImage descriptors(const cv::Mat& edges16, const SamplingPattern& pattern) override {
+  void descriptors(const cv::Mat& edges16, const SamplingPattern& pattern,
+                   DescriptorImage& out) override {
     CV_Assert(edges16.type() == CV_16UC1);
-    DescriptorImage out;
     out.width = edges16.cols;
     out.height = edges16.rows;
     const std::size_t n = static_cast<std::size_t>(out.width) * out.height;
     out.bits.resize(n);
-    if (n == 0) return out;
+    if (n == 0) return;
     std::array<cl_char4, 64> pairs;
     int reach = 0;
     for (int i = 0; i < 64; ++i) {
@@ -166,7 +215,9 @@ class OpenclBackend final : public ComputeBackend {
     try {
       edges_.reserve(context_, CL_MEM_READ_ONLY, padded_bytes);
       pattern_.reserve(context_, CL_MEM_READ_ONLY, sizeof(pairs));
-      desc_.reserve(context_, CL_MEM_WRITE_ONLY, 8 * n);
+      if (!host_unified_) desc_.reserve(context_, CL_MEM_WRITE_ONLY, 8 * n);
+      const cl::Buffer dst =
+          host_unified_ ? wrapped_.get(context_, out.bits.data(), 8 * n) : desc_.buffer;
       queue_.enqueueWriteBuffer(edges_.buffer, CL_FALSE, 0, padded_bytes, padded_.data);
       queue_.enqueueWriteBuffer(pattern_.buffer, CL_FALSE, 0, sizeof(pairs), pairs.data());
       descriptors_.setArg(0, edges_.buffer);
@@ -174,15 +225,17 @@ class OpenclBackend final : public ComputeBackend {
       descriptors_.setArg(2, cl_int(out.height));
       descriptors_.setArg(3, cl_int(reach));
       descriptors_.setArg(4, pattern_.buffer);
-      descriptors_.setArg(5, desc_.buffer);
+      descriptors_.setArg(5, dst);
       queue_.enqueueNDRangeKernel(descriptors_, cl::NullRange,
                                   cl::NDRange(roundUp((out.width + 7) / 8, group_), out.height),
                                   cl::NDRange(group_, 1));
-      queue_.enqueueReadBuffer(desc_.buffer, CL_TRUE, 0, 8 * n, out.bits.data());
+      if (host_unified_)
+        syncToHost(queue_, dst, out.bits.data(), 8 * n);
+      else
+        queue_.enqueueReadBuffer(desc_.buffer, CL_TRUE, 0, 8 * n, out.bits.data());
     } catch (const cl::Error& e) {
       rethrow(e);
     }
-    return out;
   }
 
   void prematch(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
@@ -193,34 +246,52 @@ class OpenclBackend final : public ComputeBackend {
     const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
     if (n == 0) return;
     // The volume is produced in tiles of rows when the device cannot allocate all of it.
-    // Tiles of at most 64 MiB: device memory stays bounded whatever the frame, and the tests
-    // reach the multi-tile path at sizes they can afford.
-    const std::uint64_t tile_limit = std::min<std::uint64_t>(max_alloc_, std::uint64_t{64} << 20);
+    // Device-memory tiles are at most 64 MiB: device memory stays bounded whatever the frame, and
+    // the tests reach the multi-tile path at sizes they can afford. On host-unified devices the
+    // tiles are windows onto the caller's volume, limited only by the device's allocation size.
+    const std::uint64_t tile_limit =
+        host_unified_ ? max_alloc_ : std::min<std::uint64_t>(max_alloc_, std::uint64_t{64} << 20);
     const int tile_rows = static_cast<int>(
         std::min<std::uint64_t>(v.height, std::max<std::uint64_t>(1, tile_limit / row_bytes)));
     try {
       const DescriptorImage* inputs[4] = {&ref_local, &ref_area, &other_local, &other_area};
+      cl::Buffer wrapped_inputs[4];  // held until the kernels have run
       for (int i = 0; i < 4; ++i) {
         CV_Assert(inputs[i]->width == v.width && inputs[i]->height == v.height);
-        in_[i].reserve(context_, CL_MEM_READ_ONLY, 8 * n);
-        queue_.enqueueWriteBuffer(in_[i].buffer, CL_FALSE, 0, 8 * n, inputs[i]->bits.data());
-        prematch_.setArg(i, in_[i].buffer);
+        if (host_unified_) {
+          // The host may have written the image since (the tests do): synchronise, no copy.
+          void* bits = const_cast<std::uint64_t*>(inputs[i]->bits.data());
+          wrapped_inputs[i] = wrapped_.get(context_, bits, 8 * n);
+          syncToDevice(queue_, wrapped_inputs[i], bits, 8 * n);
+          prematch_.setArg(i, wrapped_inputs[i]);
+        } else {
+          in_[i].reserve(context_, CL_MEM_READ_ONLY, 8 * n);
+          queue_.enqueueWriteBuffer(in_[i].buffer, CL_FALSE, 0, 8 * n, inputs[i]->bits.data());
+          prematch_.setArg(i, in_[i].buffer);
+        }
       }
       prematch_.setArg(4, cl_int(v.width));
       prematch_.setArg(5, cl_int(v.disparities));
       prematch_.setArg(6, cl_int(quantizedLocalWeight(local_weight)));
       prematch_.setArg(7, cl_int(rgb_is_left ? 1 : 0));
-      cost_.reserve(context_, CL_MEM_WRITE_ONLY, tile_rows * row_bytes);
-      prematch_.setArg(9, cost_.buffer);
+      if (!host_unified_) cost_.reserve(context_, CL_MEM_WRITE_ONLY, tile_rows * row_bytes);
       for (int y0 = 0; y0 < v.height; y0 += tile_rows) {
         const int rows = std::min(tile_rows, v.height - y0);
+        std::uint8_t* dst = v.cost.data() + static_cast<std::size_t>(y0) * row_bytes;
+        const std::size_t bytes = rows * row_bytes;
         prematch_.setArg(8, cl_int(y0));
+        const cl::Buffer tile = host_unified_ ? wrapped_.get(context_, dst, bytes) : cost_.buffer;
+        prematch_.setArg(9, tile);
         queue_.enqueueNDRangeKernel(prematch_, cl::NullRange,
                                     cl::NDRange(roundUp(v.width, group_), rows),
                                     cl::NDRange(group_, 1));
-        queue_.enqueueReadBuffer(cost_.buffer, CL_TRUE, 0, rows * row_bytes,
-                                 v.cost.data() + static_cast<std::size_t>(y0) * row_bytes);
+        if (host_unified_) {
+          syncToHost(queue_, tile, dst, bytes);
+        } else {
+          queue_.enqueueReadBuffer(cost_.buffer, CL_TRUE, 0, bytes, dst);
+        }
       }
+      queue_.finish();
     } catch (const cl::Error& e) {
       rethrow(e);
     }
@@ -234,9 +305,11 @@ class OpenclBackend final : public ComputeBackend {
   cl::Kernel laplace_, robinson_, descriptors_, prematch_;
   std::string description_;
   std::uint64_t max_alloc_ = 0;
+  bool host_unified_ = false;  ///< device memory is host memory: wrap instead of copying
   std::size_t group_ = 1;
   cv::Mat padded_;  // host-side padded edge image, reused
   Buffer gray_, lap_, rob_, edges_, pattern_, desc_, in_[4], cost_;
+  HostBufferCache wrapped_;  // host-unified devices: descriptor images and cost tiles
 };
 
 }  // namespace

@@ -219,7 +219,8 @@ class VulkanBackend final : public ComputeBackend {
     std::memcpy(robinson16.data, rob_.mapped, 2 * n);
   }
 
-  DescriptorImage descriptors(const cv::Mat& edges16, const SamplingPattern& pattern) override {
+  void descriptors(const cv::Mat& edges16, const SamplingPattern& pattern,
+                   DescriptorImage& out) override {
     CV_Assert(edges16.type() == CV_16UC1);
     const cv::Mat src = edges16.isContinuous() ? edges16 : edges16.clone();
     const std::size_t n = src.total();
@@ -240,13 +241,11 @@ class VulkanBackend final : public ComputeBackend {
     p.height = src.rows;
     p.count = static_cast<std::uint32_t>(n);
     run(descriptors_, {&edges_, &pattern_, &desc_}, p, p.count);
-    DescriptorImage out;
     out.width = src.cols;
     out.height = src.rows;
     out.bits.resize(n);
     // uvec2 (low word first) is the memory layout of a little-endian uint64.
     std::memcpy(out.bits.data(), desc_.mapped, 8 * n);
-    return out;
   }
 
   void prematch(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
