@@ -1,8 +1,11 @@
 #version 450
 // prematchCosts (host/matching/prematch_costs.cpp) for one tile of rows starting at first_row:
-// invocation k writes cost bytes 4k..4k+3 of the tile ([y][x][d], d fastest) as one word.
-// Hamming distances use bitCount on the two 32-bit halves: bitCount of a 64-bit integer is not
-// valid SPIR-V for Vulkan. combinedCost's division by 16384 is a shift (the sum is >= 0).
+// invocation k writes cost bytes 16k..16k+15 of the tile ([y][x][d], d fastest) as four words.
+// The byte's pixel and disparity are divided out once per invocation and then stepped: integer
+// division does not vectorise on CPU drivers such as lavapipe, and was most of the time when it
+// ran for every byte. Hamming distances use bitCount on the two 32-bit halves: bitCount of a
+// 64-bit integer is not valid SPIR-V for Vulkan. combinedCost's division by 16384 is a shift
+// (the sum is never negative).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
@@ -17,26 +20,40 @@ uint hamming(uvec2 a, uvec2 b) {
   return uint(bitCount(v.x) + bitCount(v.y));
 }
 
-uint costAt(uint byte_in_tile) {
-  if (byte_in_tile >= pc.bytes) return 0u;  // padding of the last word
-  const uint D = uint(pc.disparities), W = uint(pc.width);
-  const uint pixel_in_tile = byte_in_tile / D;
-  const int d = int(byte_in_tile - pixel_in_tile * D);
-  const uint row = pixel_in_tile / W;
-  const int x = int(pixel_in_tile - row * W);
-  const int xo = pc.rgb_is_left != 0 ? x - d : x + d;
-  if (xo < 0 || xo >= pc.width) return 255u;  // CostVolume::kMaxCost
-  const uint p = (uint(pc.first_row) + row) * W;
-  const uint l = hamming(ref_local[p + uint(x)], other_local[p + uint(xo)]);
-  const uint a = hamming(ref_area[p + uint(x)], other_area[p + uint(xo)]);
-  return ((uint(pc.weight) * l + uint(256 - pc.weight) * a) * 255u) >> 14;
-}
-
 void main() {
   const uint k = flatIndex();
   if (k >= pc.count) return;
-  // The tile's byte count need not be a multiple of 4: the last word is padded.
-  uint word = 0u;
-  for (uint j = 0u; j < 4u; ++j) word |= costAt(4u * k + j) << (8u * j);
-  dst[k] = word;
+  const uint D = uint(pc.disparities), W = uint(pc.width);
+  uint b = 16u * k;
+  const uint pixel_in_tile = b / D;
+  uint d = b - pixel_in_tile * D;
+  uint row = pixel_in_tile / W;
+  uint x = pixel_in_tile - row * W;
+  const uint wl = uint(pc.weight) * 255u, wa = uint(256 - pc.weight) * 255u;
+  // The host pads the buffer to whole groups of four words; bytes past the tile stay 0.
+  for (uint w = 0u; w < 4u; ++w) {
+    uint word = 0u;
+    for (uint j = 0u; j < 4u; ++j, ++b) {
+      uint cost = 0u;
+      if (b < pc.bytes) {
+        const int xo = pc.rgb_is_left != 0 ? int(x) - int(d) : int(x + d);
+        cost = 255u;  // CostVolume::kMaxCost: the match lies outside the other image
+        if (xo >= 0 && xo < pc.width) {
+          const uint p = (uint(pc.first_row) + row) * W;
+          const uint l = hamming(ref_local[p + x], other_local[p + uint(xo)]);
+          const uint a = hamming(ref_area[p + x], other_area[p + uint(xo)]);
+          cost = (wl * l + wa * a) >> 14;
+        }
+      }
+      word |= cost << (8u * j);
+      if (++d == D) {
+        d = 0u;
+        if (++x == W) {
+          x = 0u;
+          ++row;
+        }
+      }
+    }
+    dst[4u * k + w] = word;
+  }
 }

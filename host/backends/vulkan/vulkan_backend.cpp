@@ -256,7 +256,8 @@ class VulkanBackend final : public ComputeBackend {
     const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
     if (n == 0) return;
     fitsOneBuffer(8 * n, "descriptor image");
-    const VkDeviceSize tile_limit = std::min<VkDeviceSize>(kMaxTileBytes, max_range_) - 4;
+    // Minus one group of 16 bytes: the shader writes whole groups (padding after the tile).
+    const VkDeviceSize tile_limit = std::min<VkDeviceSize>(kMaxTileBytes, max_range_) - 16;
     if (row_bytes > tile_limit)
       throw InputError("one row of the cost volume (" + std::to_string(row_bytes) +
                        " bytes) exceeds the Vulkan device's storage buffer range");
@@ -268,7 +269,7 @@ class VulkanBackend final : public ComputeBackend {
       reserve(in_[i], 8 * n);
       std::memcpy(in_[i].mapped, inputs[i]->bits.data(), 8 * n);
     }
-    reserve(cost_, roundUp4(static_cast<VkDeviceSize>(tile_rows) * row_bytes));
+    reserve(cost_, (static_cast<VkDeviceSize>(tile_rows) * row_bytes + 15) / 16 * 16);
     Params p;
     p.width = v.width;
     p.height = v.height;
@@ -280,7 +281,7 @@ class VulkanBackend final : public ComputeBackend {
       const std::size_t bytes = static_cast<std::size_t>(rows) * row_bytes;
       p.first_row = y0;
       p.bytes = static_cast<std::uint32_t>(bytes);
-      p.count = static_cast<std::uint32_t>((bytes + 3) / 4);  // four cost bytes per invocation
+      p.count = static_cast<std::uint32_t>((bytes + 15) / 16);  // 16 cost bytes per invocation
       run(prematch_, {&in_[0], &in_[1], &in_[2], &in_[3], &cost_}, p, p.count);
       std::memcpy(v.cost.data() + static_cast<std::size_t>(y0) * row_bytes, cost_.mapped, bytes);
     }
