@@ -1,11 +1,12 @@
-// Throughput of the three backend kernels (edges, descriptors, pre-matching) per compute backend
+// Throughput of the backend kernels (edges, descriptors, pre-matching, parabola inputs) per backend
 // at 1280x1024 with 100 disparities, with the CPU reference single-threaded and on all cores in
 // the same run as baselines. Arg: 0 = cpu, 1 thread; 1 = cpu, all cores; 2 = opencl; 3 = vulkan
 // (whatever device createBackend picks first; a backend that is missing reports an error row).
 // Counters: pixels/s (edges: both edge images of one view; descriptors: one descriptor image) and
-// pixel-disparities/s for pre-matching. Back-end set-up (kernel builds) is outside the timing;
-// the first call of each benchmark warms the buffers. The CPU column is the process CPU time of all
-// threads (driver threads included), which stays meaningful when the machine is busy.
+// pixel-disparities/s for pre-matching; parabola inputs: pixels/s. Back-end set-up (kernel builds)
+// is outside the timing; the first call of each benchmark warms the buffers. The CPU column is the
+// process CPU time of all threads (driver threads included), which stays meaningful when the
+// machine is busy.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core/utility.hpp>
@@ -108,6 +109,25 @@ void BM_BackendPrematch(benchmark::State& state) {
       double(kW) * kH * (kMaxD + 1), benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// The subpixel stage's integer search (parabola inputs) over the pre-match volume, radius 2.
+void BM_BackendParabolaInputs(benchmark::State& state) {
+  msstereo::ComputeBackend* b = backend(state);
+  if (!b) return;
+  const Views& v = views();
+  static msstereo::CostVolume costs;
+  if (costs.cost.empty()) msstereo::prematchCosts(v.rl, v.ra, v.ol, v.oa, kMaxD, 0.4, true, costs);
+  cv::Mat coarse(kH, kW, CV_32FC1);
+  cv::RNG(3).fill(coarse, cv::RNG::UNIFORM, 0.f, float(kMaxD));
+  cv::Mat out;
+  b->parabolaInputs(costs, coarse, 2, out);  // first call allocates
+  for (auto _ : state) {
+    b->parabolaInputs(costs, coarse, 2, out);
+    benchmark::DoNotOptimize(out.data);
+  }
+  state.counters["pixels/s"] =
+      benchmark::Counter(double(kW) * kH, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 BENCHMARK(BM_BackendEdges)
     ->DenseRange(0, 3)
     ->Unit(benchmark::kMillisecond)
@@ -119,6 +139,11 @@ BENCHMARK(BM_BackendDescriptors)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
 BENCHMARK(BM_BackendPrematch)
+    ->DenseRange(0, 3)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_BackendParabolaInputs)
     ->DenseRange(0, 3)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()

@@ -16,6 +16,7 @@ layout(push_constant) uniform Params {
   int first_row;    // first row of this tile of the cost volume
   uint count;       // invocations that have work
   uint bytes;       // prematch: cost bytes in this tile
+  int radius;       // parabola_inputs: search radius around the coarse disparity
 } pc;
 
 // Dispatches are 2D when one dimension would exceed maxComputeWorkGroupCount[0]; this is the

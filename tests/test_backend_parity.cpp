@@ -18,10 +18,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -93,6 +95,52 @@ std::string firstDifference(const cv::Mat& expected, const cv::Mat& actual) {
                std::to_string(expected.at<std::uint16_t>(y, x)) + ", got " +
                std::to_string(actual.at<std::uint16_t>(y, x));
   return "";
+}
+
+// Where two CV_16SC4 parabola-input images first differ, or "" when equal.
+std::string firstParabolaDifference(const cv::Mat& expected, const cv::Mat& actual) {
+  if (expected.size() != actual.size() || expected.type() != CV_16SC4 || actual.type() != CV_16SC4)
+    return "size or type differs";
+  for (int y = 0; y < expected.rows; ++y)
+    for (int x = 0; x < expected.cols; ++x) {
+      const cv::Vec4s e = expected.at<cv::Vec4s>(y, x), a = actual.at<cv::Vec4s>(y, x);
+      if (e != a) {
+        std::ostringstream s;
+        s << "(" << x << "," << y << "): expected " << e << ", got " << a;
+        return s.str();
+      }
+    }
+  return "";
+}
+
+// A coarse disparity map for the subpixel search: values over -2..D+2 with exact halves, values
+// a hair below a half, NaN and infinities, as the rounding and the clamping must match.
+cv::Mat randomCoarse(int w, int h, int disparities, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> value(-2.f, disparities + 2.f);
+  cv::Mat m(h, w, CV_32FC1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float v = value(rng);
+      switch (rng() % 8) {
+        case 0:
+          v = std::floor(v) + 0.5f;
+          break;
+        case 1:
+          v = std::nextafter(std::floor(v) + 0.5f, -1e9f);
+          break;
+        case 2:
+          v = std::numeric_limits<float>::quiet_NaN();
+          break;
+        case 3:
+          v = (rng() % 2 ? 1.f : -1.f) * std::numeric_limits<float>::infinity();
+          break;
+        default:
+          break;
+      }
+      m.at<float>(y, x) = v;
+    }
+  return m;
 }
 
 std::string firstDifference(const DescriptorImage& expected, const DescriptorImage& actual) {
@@ -248,6 +296,39 @@ TEST_P(BackendParityKernels, PrematchOfRandomDescriptors) {
   }
 }
 
+TEST_P(BackendParityKernels, ParabolaInputsOfRandomVolumes) {
+  BACKEND_OR_RETURN(backend, GetParam());
+  unsigned seed = 300;
+  cv::Mat reused;  // one output across sizes
+  for (const cv::Size s : kOddSizes) {
+    DescriptorImage rl, ol, ra, oa;
+    randomDescriptorPair(s.width, s.height, seed++, rl, ol);
+    randomDescriptorPair(s.width, s.height, seed++, ra, oa);
+    for (const int max_d : kDisparities) {
+      if (max_d >= s.width && max_d != 1) continue;
+      const CostVolume v = prematchCosts(rl, ra, ol, oa, max_d, 0.4, true);
+      const cv::Mat coarse = randomCoarse(s.width, s.height, v.disparities, seed++);
+      for (const int radius : {0, 2, 7}) {
+        cv::Mat expected;
+        parabolaInputs(coarse, v, radius, expected);
+        backend->parabolaInputs(v, coarse, radius, reused);
+        ASSERT_EQ(firstParabolaDifference(expected, reused), "")
+            << s << " max disparity " << max_d << " radius " << radius;
+      }
+    }
+  }
+  // A coarse map that is a view into a larger one (not continuous).
+  DescriptorImage rl, ol;
+  randomDescriptorPair(37, 23, seed, rl, ol);
+  const CostVolume v = prematchCosts(rl, rl, ol, ol, 20, 0.4, false);
+  const cv::Mat coarse = randomCoarse(50, 30, 21, seed)(cv::Rect(5, 4, 37, 23));
+  ASSERT_FALSE(coarse.isContinuous());
+  cv::Mat expected;
+  parabolaInputs(coarse, v, 3, expected);
+  backend->parabolaInputs(v, coarse, 3, reused);
+  EXPECT_EQ(firstParabolaDifference(expected, reused), "") << "non-continuous coarse map";
+}
+
 // Frames of alternating sizes through one backend: buffers grown for a large frame must give
 // the same results when a smaller one follows, and after it the large one again.
 TEST_P(BackendParityKernels, BuffersReusedAcrossFrameSizes) {
@@ -357,6 +438,12 @@ TEST_P(BackendParityKernels, FullSizeVolumeInTiles) {
   CostVolume out;
   backend->prematch(rl, ra, ol, oa, 100, 0.4, true, out);
   EXPECT_EQ(firstDifference(prematchCosts(rl, ra, ol, oa, 100, 0.4, true), out), "");
+  // The subpixel search reads the same volume in the same tiles.
+  const cv::Mat coarse = randomCoarse(1280, 1024, 101, 9);
+  cv::Mat expected, actual;
+  parabolaInputs(coarse, out, 2, expected);
+  backend->parabolaInputs(out, coarse, 2, actual);
+  EXPECT_EQ(firstParabolaDifference(expected, actual), "");
 }
 
 INSTANTIATE_TEST_SUITE_P(BackendParity, BackendParityKernels, ::testing::ValuesIn(kernelBackends()),

@@ -507,6 +507,35 @@ TEST(MatchingSubpixel, RecoversParabolaMinimum) {
   EXPECT_NEAR(r0.at<float>(0, 3), 7.5f, 1e-6f);  // at 8: (73, 137, 221): clamped -0.5
 }
 
+// The integer half that the kernels must reproduce: rounding of the coarse value (half away
+// from zero, exact just below a half), ties to the first disparity, kMaxCost past the ends.
+TEST(MatchingSubpixel, ParabolaInputsRoundHalfAwayAndMarkEnds) {
+  const int nd = 6;
+  CostVolume v;
+  v.width = 6;
+  v.height = 1;
+  v.disparities = nd;
+  v.cost.assign(6 * nd, 0);
+  for (int x = 0; x < 6; ++x)
+    for (int d = 0; d < nd; ++d) v.at(x, 0)[d] = static_cast<std::uint8_t>(10 * d + 1);
+  std::fill(v.at(2, 0) + 1, v.at(2, 0) + 4, std::uint8_t{3});  // a tie at 1, 2, 3
+  const cv::Mat coarse = (cv::Mat_<float>(1, 6) << 0.49999997f, 0.5f, 2.5f, -0.5f, 1e30f, kNaN);
+  cv::Mat in;
+  msstereo::parabolaInputs(coarse, v, 0, in);
+  ASSERT_EQ(in.type(), CV_16SC4);
+  EXPECT_EQ(in.at<cv::Vec4s>(0, 0), cv::Vec4s(0, 255, 1, 11)) << "0.49999997 rounds to 0";
+  EXPECT_EQ(in.at<cv::Vec4s>(0, 1), cv::Vec4s(1, 1, 11, 21)) << "0.5 rounds up";
+  EXPECT_EQ(in.at<cv::Vec4s>(0, 2), cv::Vec4s(3, 3, 3, 41)) << "2.5 rounds to 3";
+  EXPECT_EQ(in.at<cv::Vec4s>(0, 3), cv::Vec4s(0, 255, 1, 11)) << "-0.5 -> -1, clamped to 0";
+  EXPECT_EQ(in.at<cv::Vec4s>(0, 4), cv::Vec4s(5, 41, 51, 255)) << "huge -> last disparity";
+  EXPECT_EQ(in.at<cv::Vec4s>(0, 5)[0], -1) << "NaN";
+  msstereo::parabolaInputs(coarse, v, 2, in);
+  EXPECT_EQ(in.at<cv::Vec4s>(0, 2), cv::Vec4s(1, 1, 3, 3)) << "first of the equal costs";
+  const cv::Mat out = msstereo::subpixelFromParabola(in, nd);
+  EXPECT_TRUE(std::isnan(out.at<float>(0, 5)));
+  EXPECT_FLOAT_EQ(out.at<float>(0, 0), 0.f);
+}
+
 TEST(MatchingSubpixel, CoarseDisparityBeyondRangeStaysInRange) {
   // A coarse disparity whose search window lies above 0..max must not give a disparity beyond
   // max (nor read costs beyond the pixel's own). The pixel is the last one of the volume, so an

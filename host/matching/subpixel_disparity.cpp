@@ -18,43 +18,69 @@ float parabolaOffset(float c_minus, float c0, float c_plus) {
   return std::max(-0.5f, std::min(0.5f, off));
 }
 
-cv::Mat subpixelDisparity(const cv::Mat& coarse_disparity, const CostVolume& costs, int radius) {
+// std::lround's rounding (half away from zero), written so that the kernels can do exactly the
+// same in float: v - trunc(v) is exact, where v + 0.5 would round for values just below a half.
+int roundHalfAway(float v) {
+  const float t = std::trunc(v);
+  return static_cast<int>(t) + (std::fabs(v - t) >= 0.5f ? (v < 0.f ? -1 : 1) : 0);
+}
+
+void parabolaInputs(const cv::Mat& coarse_disparity, const CostVolume& costs, int radius,
+                    cv::Mat& out) {
   CV_Assert(coarse_disparity.type() == CV_32FC1 && coarse_disparity.cols == costs.width &&
-            coarse_disparity.rows == costs.height);
-  cv::Mat out(coarse_disparity.size(), CV_32FC1);
+            coarse_disparity.rows == costs.height && radius >= 0);
+  out.create(coarse_disparity.size(), CV_16SC4);
   const int nd = costs.disparities;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float limit = static_cast<float>(nd) + 1.f;  // beyond it, clamping gives nd - 1 anyway
   cv::parallel_for_(cv::Range(0, out.rows), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       const float* in = coarse_disparity.ptr<float>(y);
-      float* o = out.ptr<float>(y);
+      cv::Vec4s* o = out.ptr<cv::Vec4s>(y);
       for (int x = 0; x < out.cols; ++x) {
-        if (std::isnan(in[x])) {
-          o[x] = nan;
+        if (!std::isfinite(in[x])) {
+          o[x] = cv::Vec4s(-1, CostVolume::kMaxCost, CostVolume::kMaxCost, CostVolume::kMaxCost);
           continue;
         }
         const std::uint8_t* c = costs.at(x, y);
-        if (!std::isfinite(in[x])) {
-          o[x] = nan;
-          continue;
-        }
         // Clamped so a coarse value outside 0..max still searches inside this pixel's costs.
-        const int d0 = std::min(nd - 1, std::max(0, static_cast<int>(std::lround(in[x]))));
+        const int r = roundHalfAway(std::max(-1.f, std::min(limit, in[x])));
+        const int d0 = std::min(nd - 1, std::max(0, r));
         const int lo = std::max(0, d0 - radius), hi = std::min(nd - 1, d0 + radius);
         int best = lo;
         for (int d = lo + 1; d <= hi; ++d)
           if (c[d] < c[best]) best = d;
-        if (c[best] >= CostVolume::kMaxCost) {
-          o[x] = nan;  // the match would lie outside the NIR image
-          continue;
-        }
-        float off = 0.f;
-        if (best > 0 && best < nd - 1) off = parabolaOffset(c[best - 1], c[best], c[best + 1]);
-        o[x] = static_cast<float>(best) + off;
+        o[x] = cv::Vec4s(static_cast<short>(best), best > 0 ? c[best - 1] : CostVolume::kMaxCost,
+                         c[best], best < nd - 1 ? c[best + 1] : CostVolume::kMaxCost);
       }
     }
   });
+}
+
+cv::Mat subpixelFromParabola(const cv::Mat& parabola_inputs, int disparities) {
+  CV_Assert(parabola_inputs.type() == CV_16SC4);
+  cv::Mat out(parabola_inputs.size(), CV_32FC1);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int y = 0; y < out.rows; ++y) {
+    const cv::Vec4s* in = parabola_inputs.ptr<cv::Vec4s>(y);
+    float* o = out.ptr<float>(y);
+    for (int x = 0; x < out.cols; ++x) {
+      const int best = in[x][0];
+      if (best < 0 || in[x][2] >= CostVolume::kMaxCost) {
+        o[x] = nan;
+        continue;
+      }
+      float off = 0.f;
+      if (best > 0 && best < disparities - 1) off = parabolaOffset(in[x][1], in[x][2], in[x][3]);
+      o[x] = static_cast<float>(best) + off;
+    }
+  }
   return out;
+}
+
+cv::Mat subpixelDisparity(const cv::Mat& coarse_disparity, const CostVolume& costs, int radius) {
+  cv::Mat inputs;
+  parabolaInputs(coarse_disparity, costs, radius, inputs);
+  return subpixelFromParabola(inputs, costs.disparities);
 }
 
 }  // namespace msstereo

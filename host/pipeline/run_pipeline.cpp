@@ -54,6 +54,7 @@ struct Pipeline::Workspace {
   LargeBuffer<std::uint16_t> path_sums;
   // Reused too: on host-unified OpenCL devices the kernels write and read them in place.
   DescriptorImage loc_rgb, loc_nir, area_rgb, area_nir;
+  cv::Mat parabola;  // CV_16SC4 parabola inputs
 };
 
 Pipeline::Pipeline(Config config) : config_(std::move(config)), workspace_(new Workspace) {
@@ -153,7 +154,9 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   const cv::Mat coarse = paintSuperpixelDisparity(clustered, sp, invalid);
   clock.lap("refine_clusters");
 
-  r.disparity = subpixelDisparity(coarse, costs, config.subpixel.search_radius);
+  // The integer search runs on the backend, the parabola on the host (subpixelDisparity's halves).
+  backend.parabolaInputs(costs, coarse, config.subpixel.search_radius, ws.parabola);
+  r.disparity = subpixelFromParabola(ws.parabola, costs.disparities);
   clock.lap("subpixel");
 
   std::vector<cv::Mat> bgr;

@@ -1,5 +1,6 @@
 // Compute backends for the data-parallel front of the matcher: the Laplace and Robinson edge
-// images, the binary descriptors and the Hamming pre-matching. The CPU reference stages
+// images, the binary descriptors, the Hamming pre-matching and the integer search of the
+// subpixel stage (the parabola inputs). The CPU reference stages
 // (preprocess.hpp, matching.hpp) are the specification: every backend returns the same integers,
 // element for element (tests/test_backend_parity.cpp holds them to it).
 //
@@ -50,6 +51,11 @@ class ComputeBackend {
     descriptors(edges16, pattern, out);
     return out;
   }
+
+  /// parabolaInputs (matching.hpp) of a cost volume around a CV_32FC1 coarse disparity map;
+  /// `out` (CV_16SC4) is reallocated only when its size changes.
+  virtual void parabolaInputs(const CostVolume& costs, const cv::Mat& coarse_disparity, int radius,
+                              cv::Mat& out) = 0;
 
   /// prematchCosts; `out` is resized only when its size changes.
   virtual void prematch(const DescriptorImage& ref_local, const DescriptorImage& ref_area,

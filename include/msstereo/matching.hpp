@@ -171,8 +171,22 @@ SuperpixelDisparity refineClusters(const SuperpixelDisparity& input, const Super
 
 // ---- Subpixel ----------------------------------------------------------------------------
 
+/// The integer half of subpixelDisparity, which the compute backends also run: per pixel of a
+/// CV_32FC1 coarse map, the disparity `best` of least cost within +-radius of the coarse value
+/// (rounded half away from zero, then clamped to 0..D-1; the first of equal costs wins) and the
+/// costs at best-1, best and best+1. Out: CV_16SC4 (best, c_minus, c0, c_plus); best = -1 where the
+/// coarse value is not finite; c_minus / c_plus = kMaxCost where best-1 / best+1 is outside 0..D-1.
+void parabolaInputs(const cv::Mat& coarse_disparity, const CostVolume& costs, int radius,
+                    cv::Mat& out);
+
+/// The float half: best + parabolaOffset(c_minus, c0, c_plus), without the offset at the ends of
+/// 0..D-1 (D = disparities); NaN where best = -1 or c0 = kMaxCost (the match would lie outside
+/// the NIR image).
+cv::Mat subpixelFromParabola(const cv::Mat& parabola_inputs, int disparities);
+
 /// Per pixel: the best cost within +-radius of the coarse disparity, refined by the parabola
-/// through it and its two neighbours (offset clamped to +-0.5). NaN stays NaN.
+/// through it and its two neighbours (offset clamped to +-0.5). NaN stays NaN. Equal to
+/// subpixelFromParabola(parabolaInputs(...)).
 cv::Mat subpixelDisparity(const cv::Mat& coarse_disparity, const CostVolume& costs, int radius);
 
 /// Parabola vertex offset in [-0.5, 0.5] through (−1,c_minus), (0,c0), (1,c_plus).

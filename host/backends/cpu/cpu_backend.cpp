@@ -18,6 +18,10 @@ class CpuBackend final : public ComputeBackend {
                    DescriptorImage& out) override {
     computeDescriptors(edges16, pattern, out);
   }
+  void parabolaInputs(const CostVolume& costs, const cv::Mat& coarse_disparity, int radius,
+                      cv::Mat& out) override {
+    msstereo::parabolaInputs(coarse_disparity, costs, radius, out);
+  }
   void prematch(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
                 const DescriptorImage& other_local, const DescriptorImage& other_area,
                 int max_disparity, double local_weight, bool rgb_is_left,

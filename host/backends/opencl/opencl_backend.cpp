@@ -152,10 +152,11 @@ class OpenclBackend final : public ComputeBackend {
     robinson_ = cl::Kernel(program_, "robinson");
     descriptors_ = cl::Kernel(program_, "descriptors");
     prematch_ = cl::Kernel(program_, "prematch");
+    parabola_ = cl::Kernel(program_, "parabola_inputs");
     // Work-group width: 64 where the device allows it (PoCL vectorises across a work-group),
     // otherwise the largest the kernels accept; never an assumption about a particular device.
     group_ = 64;
-    for (cl::Kernel* k : {&laplace_, &robinson_, &descriptors_, &prematch_})
+    for (cl::Kernel* k : {&laplace_, &robinson_, &descriptors_, &prematch_, &parabola_})
       group_ =
           std::min<std::size_t>(group_, k->getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device_));
     group_ = std::min<std::size_t>(group_, device_.getInfo<CL_DEVICE_MAX_WORK_ITEM_SIZES>()[0]);
@@ -245,14 +246,8 @@ class OpenclBackend final : public ComputeBackend {
     const std::size_t n = shapeCostVolume(v, ref_local.width, ref_local.height, max_disparity);
     const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
     if (n == 0) return;
-    // The volume is produced in tiles of rows when the device cannot allocate all of it.
-    // Device-memory tiles are at most 64 MiB: device memory stays bounded whatever the frame, and
-    // the tests reach the multi-tile path at sizes they can afford. On host-unified devices the
-    // tiles are windows onto the caller's volume, limited only by the device's allocation size.
-    const std::uint64_t tile_limit =
-        host_unified_ ? max_alloc_ : std::min<std::uint64_t>(max_alloc_, std::uint64_t{64} << 20);
-    const int tile_rows = static_cast<int>(
-        std::min<std::uint64_t>(v.height, std::max<std::uint64_t>(1, tile_limit / row_bytes)));
+    // Tiles of rows (tileRows); on host-unified devices windows onto the caller's volume.
+    const int tile_rows = tileRows(v.height, row_bytes);
     try {
       const DescriptorImage* inputs[4] = {&ref_local, &ref_area, &other_local, &other_area};
       cl::Buffer wrapped_inputs[4];  // held until the kernels have run
@@ -274,7 +269,7 @@ class OpenclBackend final : public ComputeBackend {
       prematch_.setArg(5, cl_int(v.disparities));
       prematch_.setArg(6, cl_int(quantizedLocalWeight(local_weight)));
       prematch_.setArg(7, cl_int(rgb_is_left ? 1 : 0));
-      if (!host_unified_) cost_.reserve(context_, CL_MEM_WRITE_ONLY, tile_rows * row_bytes);
+      if (!host_unified_) cost_.reserve(context_, CL_MEM_READ_WRITE, tile_rows * row_bytes);
       for (int y0 = 0; y0 < v.height; y0 += tile_rows) {
         const int rows = std::min(tile_rows, v.height - y0);
         std::uint8_t* dst = v.cost.data() + static_cast<std::size_t>(y0) * row_bytes;
@@ -297,18 +292,86 @@ class OpenclBackend final : public ComputeBackend {
     }
   }
 
+  void parabolaInputs(const CostVolume& v, const cv::Mat& coarse_disparity, int radius,
+                      cv::Mat& out) override {
+    CV_Assert(coarse_disparity.type() == CV_32FC1 && coarse_disparity.cols == v.width &&
+              coarse_disparity.rows == v.height && radius >= 0);
+    out.create(coarse_disparity.size(), CV_16SC4);
+    const cv::Mat src =
+        coarse_disparity.isContinuous() ? coarse_disparity : coarse_disparity.clone();
+    const std::size_t n = src.total();
+    if (n == 0) return;
+    const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
+    const int tile_rows = tileRows(v.height, row_bytes);
+    try {
+      cl::Buffer coarse_buffer, out_buffer;
+      if (host_unified_) {
+        coarse_buffer = wrapped_.get(context_, src.data, 4 * n);
+        syncToDevice(queue_, coarse_buffer, src.data, 4 * n);
+        out_buffer = wrapped_.get(context_, out.data, 8 * n);
+      } else {
+        coarse_.reserve(context_, CL_MEM_READ_ONLY, 4 * n);
+        parabola_out_.reserve(context_, CL_MEM_WRITE_ONLY, 8 * n);
+        cost_.reserve(context_, CL_MEM_READ_WRITE, tile_rows * row_bytes);
+        queue_.enqueueWriteBuffer(coarse_.buffer, CL_FALSE, 0, 4 * n, src.data);
+        coarse_buffer = coarse_.buffer;
+        out_buffer = parabola_out_.buffer;
+      }
+      parabola_.setArg(1, coarse_buffer);
+      parabola_.setArg(2, cl_int(v.width));
+      parabola_.setArg(3, cl_int(v.disparities));
+      parabola_.setArg(4, cl_int(radius));
+      parabola_.setArg(7, out_buffer);
+      for (int y0 = 0; y0 < v.height; y0 += tile_rows) {
+        const int rows = std::min(tile_rows, v.height - y0);
+        auto* tile_data =
+            const_cast<std::uint8_t*>(v.cost.data()) + static_cast<std::size_t>(y0) * row_bytes;
+        const std::size_t bytes = rows * row_bytes;
+        cl::Buffer tile = cost_.buffer;
+        if (host_unified_) {
+          tile = wrapped_.get(context_, tile_data, bytes);
+          syncToDevice(queue_, tile, tile_data, bytes);
+        } else {
+          queue_.enqueueWriteBuffer(cost_.buffer, CL_FALSE, 0, bytes, tile_data);
+        }
+        parabola_.setArg(0, tile);
+        parabola_.setArg(5, cl_int(y0));
+        parabola_.setArg(6, cl_int(rows));
+        queue_.enqueueNDRangeKernel(parabola_, cl::NullRange,
+                                    cl::NDRange(roundUp(v.width, group_), rows),
+                                    cl::NDRange(group_, 1));
+      }
+      if (host_unified_)
+        syncToHost(queue_, out_buffer, out.data, 8 * n);
+      else
+        queue_.enqueueReadBuffer(parabola_out_.buffer, CL_TRUE, 0, 8 * n, out.data);
+    } catch (const cl::Error& e) {
+      rethrow(e);
+    }
+  }
+
  private:
+  // Rows per tile of a cost volume: all of it where the device can allocate it (host memory on
+  // host-unified devices), otherwise tiles of at most 64 MiB, so device memory stays bounded
+  // whatever the frame and the tests reach the multi-tile path at sizes they can afford.
+  int tileRows(int height, std::size_t row_bytes) const {
+    const std::uint64_t limit =
+        host_unified_ ? max_alloc_ : std::min<std::uint64_t>(max_alloc_, std::uint64_t{64} << 20);
+    return static_cast<int>(
+        std::min<std::uint64_t>(height, std::max<std::uint64_t>(1, limit / row_bytes)));
+  }
+
   cl::Device device_;
   cl::Context context_;
   cl::CommandQueue queue_;
   cl::Program program_;
-  cl::Kernel laplace_, robinson_, descriptors_, prematch_;
+  cl::Kernel laplace_, robinson_, descriptors_, prematch_, parabola_;
   std::string description_;
   std::uint64_t max_alloc_ = 0;
   bool host_unified_ = false;  ///< device memory is host memory: wrap instead of copying
   std::size_t group_ = 1;
   cv::Mat padded_;  // host-side padded edge image, reused
-  Buffer gray_, lap_, rob_, edges_, pattern_, desc_, in_[4], cost_;
+  Buffer gray_, lap_, rob_, edges_, pattern_, desc_, in_[4], cost_, coarse_, parabola_out_;
   HostBufferCache wrapped_;  // host-unified devices: descriptor images and cost tiles
 };
 

@@ -17,6 +17,7 @@
 #include "msstereo/types.hpp"
 #include "shaders/descriptors_spv.h"
 #include "shaders/laplace_spv.h"
+#include "shaders/parabola_inputs_spv.h"
 #include "shaders/prematch_spv.h"
 #include "shaders/robinson_spv.h"
 
@@ -160,6 +161,7 @@ struct Instance {
 struct Params {
   std::int32_t width = 0, height = 0, disparities = 0, weight = 0, rgb_is_left = 0, first_row = 0;
   std::uint32_t count = 0, bytes = 0;
+  std::int32_t radius = 0;
 };
 
 struct Buffer {
@@ -287,6 +289,43 @@ class VulkanBackend final : public ComputeBackend {
     }
   }
 
+  void parabolaInputs(const CostVolume& v, const cv::Mat& coarse_disparity, int radius,
+                      cv::Mat& out) override {
+    CV_Assert(coarse_disparity.type() == CV_32FC1 && coarse_disparity.cols == v.width &&
+              coarse_disparity.rows == v.height && radius >= 0);
+    out.create(coarse_disparity.size(), CV_16SC4);
+    const cv::Mat src =
+        coarse_disparity.isContinuous() ? coarse_disparity : coarse_disparity.clone();
+    const std::size_t n = src.total();
+    if (n == 0) return;
+    fitsOneBuffer(8 * n, "parabola input image");
+    const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
+    const VkDeviceSize tile_limit = std::min<VkDeviceSize>(kMaxTileBytes, max_range_) - 16;
+    if (row_bytes > tile_limit)
+      throw InputError("one row of the cost volume (" + std::to_string(row_bytes) +
+                       " bytes) exceeds the Vulkan device's storage buffer range");
+    const int tile_rows =
+        static_cast<int>(std::min<VkDeviceSize>(v.height, tile_limit / row_bytes));
+    reserve(coarse_, 4 * n);
+    reserve(parabola_out_, 8 * n);
+    reserve(cost_, (static_cast<VkDeviceSize>(tile_rows) * row_bytes + 15) / 16 * 16);
+    std::memcpy(coarse_.mapped, src.data, 4 * n);
+    Params p;
+    p.width = v.width;
+    p.height = v.height;
+    p.disparities = v.disparities;
+    p.radius = radius;
+    for (int y0 = 0; y0 < v.height; y0 += tile_rows) {
+      const int rows = std::min(tile_rows, v.height - y0);
+      std::memcpy(cost_.mapped, v.cost.data() + static_cast<std::size_t>(y0) * row_bytes,
+                  static_cast<std::size_t>(rows) * row_bytes);
+      p.first_row = y0;
+      p.count = static_cast<std::uint32_t>(rows) * static_cast<std::uint32_t>(v.width);
+      run(parabola_, {&cost_, &coarse_, &parabola_out_}, p, p.count);
+    }
+    std::memcpy(out.data, parabola_out_.mapped, 8 * n);  // uvec2 per pixel = CV_16SC4's bytes
+  }
+
  private:
   void setUp() {
     VkPhysicalDeviceProperties props;
@@ -353,10 +392,10 @@ class VulkanBackend final : public ComputeBackend {
     auto fence_info = vkStruct<VkFenceCreateInfo>(VK_STRUCTURE_TYPE_FENCE_CREATE_INFO);
     check(vkCreateFence(device_, &fence_info, nullptr, &fence_), "vkCreateFence");
 
-    VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 + 2 + 3 + 5};
+    VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 + 2 + 3 + 5 + 3};
     auto dp_info =
         vkStruct<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
-    dp_info.maxSets = 4;
+    dp_info.maxSets = 5;
     dp_info.poolSizeCount = 1;
     dp_info.pPoolSizes = &pool_size;
     check(vkCreateDescriptorPool(device_, &dp_info, nullptr, &descriptor_pool_),
@@ -369,6 +408,7 @@ class VulkanBackend final : public ComputeBackend {
     makeKernel(robinson_, kSpirv_robinson, sizeof(kSpirv_robinson), 2);
     makeKernel(descriptors_, kSpirv_descriptors, sizeof(kSpirv_descriptors), 3);
     makeKernel(prematch_, kSpirv_prematch, sizeof(kSpirv_prematch), 5);
+    makeKernel(parabola_, kSpirv_parabola_inputs, sizeof(kSpirv_parabola_inputs), 3);
     throwOnValidationErrors();
   }
 
@@ -511,9 +551,9 @@ class VulkanBackend final : public ComputeBackend {
     if (device_) {
       vkDeviceWaitIdle(device_);
       for (Buffer* b : {&gray_, &lap_, &rob_, &edges_, &pattern_, &desc_, &in_[0], &in_[1], &in_[2],
-                        &in_[3], &cost_})
+                        &in_[3], &cost_, &coarse_, &parabola_out_})
         release(*b);
-      for (Kernel* k : {&laplace_, &robinson_, &descriptors_, &prematch_}) {
+      for (Kernel* k : {&laplace_, &robinson_, &descriptors_, &prematch_, &parabola_}) {
         if (k->pipeline) vkDestroyPipeline(device_, k->pipeline, nullptr);
         if (k->layout) vkDestroyPipelineLayout(device_, k->layout, nullptr);
         if (k->set_layout) vkDestroyDescriptorSetLayout(device_, k->set_layout, nullptr);
@@ -544,8 +584,8 @@ class VulkanBackend final : public ComputeBackend {
   VkCommandBuffer command_buffer_ = VK_NULL_HANDLE;
   VkFence fence_ = VK_NULL_HANDLE;
   VkDescriptorPool descriptor_pool_ = VK_NULL_HANDLE;
-  Kernel laplace_, robinson_, descriptors_, prematch_;
-  Buffer gray_, lap_, rob_, edges_, pattern_, desc_, in_[4], cost_;
+  Kernel laplace_, robinson_, descriptors_, prematch_, parabola_;
+  Buffer gray_, lap_, rob_, edges_, pattern_, desc_, in_[4], cost_, coarse_, parabola_out_;
 };
 
 }  // namespace
