@@ -1,12 +1,12 @@
-// Throughput of the backend kernels (edges, descriptors, pre-matching, parabola inputs) per backend
+// Throughput of the backend kernels (median, edges, descriptors, pre-matching, parabola inputs)
 // at 1280x1024 with 100 disparities, with the CPU reference single-threaded and on all cores in
 // the same run as baselines. Arg: 0 = cpu, 1 thread; 1 = cpu, all cores; 2 = opencl; 3 = vulkan
 // (whatever device createBackend picks first; a backend that is missing reports an error row).
 // Counters: pixels/s (edges: both edge images of one view; descriptors: one descriptor image) and
-// pixel-disparities/s for pre-matching; parabola inputs: pixels/s. Back-end set-up (kernel builds)
-// is outside the timing; the first call of each benchmark warms the buffers. The CPU column is the
-// process CPU time of all threads (driver threads included), which stays meaningful when the
-// machine is busy.
+// pixel-disparities/s for pre-matching; median (3x3 of a BGR image), parabola inputs: pixels/s.
+// Back-end set-up (kernel builds) is outside the timing; the first call of each benchmark warms the
+// buffers. The CPU column is the process CPU time of all threads (driver threads included), which
+// stays meaningful when the machine is busy.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core/utility.hpp>
@@ -109,6 +109,25 @@ void BM_BackendPrematch(benchmark::State& state) {
       double(kW) * kH * (kMaxD + 1), benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// The enhancement's median filter (3x3) of a 1280x1024 BGR image.
+void BM_BackendMedian(benchmark::State& state) {
+  msstereo::ComputeBackend* b = backend(state);
+  if (!b) return;
+  static const cv::Mat bgr = [] {
+    cv::Mat m(kH, kW, CV_8UC3);
+    cv::RNG(5).fill(m, cv::RNG::UNIFORM, 0, 256);
+    return m;
+  }();
+  cv::Mat out;
+  b->median(bgr, 3, out);  // first call allocates
+  for (auto _ : state) {
+    b->median(bgr, 3, out);
+    benchmark::DoNotOptimize(out.data);
+  }
+  state.counters["pixels/s"] =
+      benchmark::Counter(double(kW) * kH, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 // The subpixel stage's integer search (parabola inputs) over the pre-match volume, radius 2.
 void BM_BackendParabolaInputs(benchmark::State& state) {
   msstereo::ComputeBackend* b = backend(state);
@@ -139,6 +158,11 @@ BENCHMARK(BM_BackendDescriptors)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
 BENCHMARK(BM_BackendPrematch)
+    ->DenseRange(0, 3)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_BackendMedian)
     ->DenseRange(0, 3)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()

@@ -17,6 +17,8 @@ layout(push_constant) uniform Params {
   uint count;       // invocations that have work
   uint bytes;       // prematch: cost bytes in this tile
   int radius;       // parabola_inputs: search radius around the coarse disparity
+  int channels;     // median: interleaved channels of the 8-bit image
+  int ksize;        // median: window side (odd)
 } pc;
 
 // Dispatches are 2D when one dimension would exceed maxComputeWorkGroupCount[0]; this is the

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -30,6 +31,7 @@
 #include "msstereo/backend.hpp"
 #include "msstereo/config.hpp"
 #include "msstereo/matching.hpp"
+#include "msstereo/pipeline.hpp"
 #include "msstereo/preprocess.hpp"
 #include "msstereo/types.hpp"
 
@@ -221,6 +223,39 @@ std::vector<std::string> kernelBackends() {
 }
 
 class BackendParityKernels : public ::testing::TestWithParam<std::string> {};
+
+// The enhancement's median filter against OpenCV's medianBlur (what the reference calls): 1 and 3
+// channels, every window the config allows, odd sizes, a ROI, and a real image.
+TEST_P(BackendParityKernels, MedianOfRandomOddSizedImages) {
+  BACKEND_OR_RETURN(backend, GetParam());
+  unsigned seed = 500;
+  cv::Mat out;  // reused across sizes and types
+  for (const cv::Size s : kOddSizes)
+    for (const int type : {CV_8UC1, CV_8UC3})
+      for (const int max_value : {255, 2}) {  // 2: many ties
+        const cv::Mat image = randomImage(s.width, s.height, type, max_value, seed++);
+        for (const int k : {3, 5, 7}) {
+          backend->median(image, k, out);
+          ASSERT_EQ(out.type(), image.type());
+          ASSERT_EQ(cv::norm(medianFilter(image, k), out, cv::NORM_INF), 0.0)
+              << s << " channels " << image.channels() << " ksize " << k;
+        }
+      }
+  const cv::Mat wide = randomImage(640, 50, CV_8UC3, 255, 9);
+  const cv::Mat roi = wide(cv::Rect(3, 2, 631, 45));
+  backend->median(roi, 5, out);
+  EXPECT_EQ(cv::norm(medianFilter(roi, 5), out, cv::NORM_INF), 0.0) << "ROI";
+  backend->median(roi, 1, out);
+  EXPECT_EQ(cv::norm(roi, out, cv::NORM_INF), 0.0) << "ksize 1 copies";
+  const fs::path rgb = kDataDir / "xspectral-middlebury" / "teddy" / "rgb.png";
+  if (fs::exists(rgb)) {
+    const cv::Mat real = cv::imread(rgb.string(), cv::IMREAD_COLOR);
+    backend->median(real, 3, out);
+    EXPECT_EQ(cv::norm(medianFilter(real, 3), out, cv::NORM_INF), 0.0) << rgb;
+  } else if (std::getenv("CI") != nullptr) {
+    ADD_FAILURE() << rgb << " is missing";
+  }
+}
 
 TEST_P(BackendParityKernels, EdgesOfRandomOddSizedImages) {
   BACKEND_OR_RETURN(backend, GetParam());
@@ -426,6 +461,36 @@ TEST_P(BackendParityKernels, RealPairsEveryStage) {
     }
   }
   EXPECT_GT(scenes, 0) << "no teddy/cones pair in " << folder;
+}
+
+// The library pipeline with the median filter on (off by default, so the CLI test above does not
+// reach it) and two frames through one Pipeline: every backend gives the cpu's disparity, bit for
+// bit (NaN where the cpu has NaN), on the first and on the reused second frame.
+TEST_P(BackendParityKernels, PipelineWithMedianEqualsCpu) {
+  const fs::path dir = kDataDir / "xspectral-middlebury" / "teddy";
+  if (!fs::exists(dir / "rgb.png")) {
+    if (std::getenv("CI") != nullptr) FAIL() << "teddy pair missing in " << dir;
+    GTEST_SKIP() << "teddy pair missing in " << dir;
+  }
+  BACKEND_OR_RETURN(probe, GetParam());
+  const cv::Mat rgb = cv::imread((dir / "rgb.png").string(), cv::IMREAD_COLOR);
+  const cv::Mat nir = cv::imread((dir / "nir.png").string(), cv::IMREAD_GRAYSCALE);
+  Config config;
+  config.max_disparity = 64;
+  config.sky.enabled = false;
+  config.enhance.median_kernel = 3;
+  const cv::Mat expected = Pipeline(config).run(rgb, nir, true).disparity;
+  if (GetParam() == "opencl-copy") setenv("MSSTEREO_OPENCL_ZERO_COPY", "0", 1);
+  config.backend = GetParam() == "opencl-copy" ? "opencl" : GetParam();
+  Pipeline pipeline(config);
+  unsetenv("MSSTEREO_OPENCL_ZERO_COPY");
+  for (int frame = 0; frame < 2; ++frame) {
+    const cv::Mat actual = pipeline.run(rgb, nir, true).disparity;
+    ASSERT_EQ(actual.size(), expected.size());
+    ASSERT_EQ(actual.type(), CV_32FC1);
+    EXPECT_EQ(std::memcmp(actual.data, expected.data, expected.total() * sizeof(float)), 0)
+        << "frame " << frame;
+  }
 }
 
 // The cost volume of the pipeline's default size (1280x1024, 101 disparities: 132 MB, more than

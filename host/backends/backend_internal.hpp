@@ -33,6 +33,21 @@ std::unique_ptr<ComputeBackend> makeVulkanBackend(const std::string& selector, b
 void listVulkanDevices(std::vector<DeviceInfo>& out, std::vector<std::string>* problems);
 #endif
 
+/// Checks a median call's arguments as medianFilter does and gives `out` the input's size and type
+/// (continuous). Returns false when nothing is left to do: an empty image, or ksize 0 or 1 (then
+/// `out` is a copy of the input).
+inline bool prepareMedian(const cv::Mat& image8, int ksize, cv::Mat& out) {
+  CV_Assert(image8.depth() == CV_8U && (image8.channels() == 1 || image8.channels() == 3));
+  CV_Assert(ksize >= 0 && ksize <= 7 && (ksize <= 1 || ksize % 2 == 1));
+  if (ksize <= 1 || image8.empty()) {
+    image8.copyTo(out);
+    return false;
+  }
+  if (!out.isContinuous() || out.data == image8.data) out.release();
+  out.create(image8.size(), image8.type());
+  return true;
+}
+
 /// Sizes `v` for a frame of ref_width x ref_height pixels and disparities 0..max_disparity, reusing
 /// its storage; returns the number of pixels. Shared by the device backends' prematch.
 inline std::size_t shapeCostVolume(CostVolume& v, int ref_width, int ref_height,

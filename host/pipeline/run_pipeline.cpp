@@ -93,12 +93,21 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   r.sky = computeSkyMask(r.rgb8, config.sky);
   clock.lap("sky_mask");
 
-  const cv::Mat en_rgb = enhanceImage(r.rgb8, config.enhance);
-  const cv::Mat en_nir = enhanceImage(nir8, config.enhance);
+  // enhanceImage in its two halves: CLAHE on the host, the median filter on the backend.
+  ComputeBackend& backend = *ws.backend;
+  cv::Mat en_rgb = enhanceContrast(r.rgb8, config.enhance);
+  cv::Mat en_nir = enhanceContrast(nir8, config.enhance);
+  if (config.enhance.median_kernel > 1) {
+    cv::Mat filtered;
+    backend.median(en_rgb, config.enhance.median_kernel | 1, filtered);
+    en_rgb = filtered;
+    filtered = cv::Mat();
+    backend.median(en_nir, config.enhance.median_kernel | 1, filtered);
+    en_nir = filtered;
+  }
   clock.lap("enhance");
 
   const cv::Mat gray_rgb = toGray(en_rgb);
-  ComputeBackend& backend = *ws.backend;
   cv::Mat lap_rgb, rob_rgb, lap_nir, rob_nir;
   backend.edges(gray_rgb, lap_rgb, rob_rgb);
   backend.edges(en_nir, lap_nir, rob_nir);

@@ -8,7 +8,7 @@
 
 namespace msstereo {
 
-cv::Mat enhanceImage(const cv::Mat& image8, const EnhanceConfig& config) {
+cv::Mat enhanceContrast(const cv::Mat& image8, const EnhanceConfig& config) {
   CV_Assert(image8.depth() == CV_8U && (image8.channels() == 1 || image8.channels() == 3));
   const int tiles = std::max(1, config.clahe_tiles);
   cv::Ptr<cv::CLAHE> clahe = cv::createCLAHE(config.clahe_clip, cv::Size(tiles, tiles));
@@ -24,8 +24,21 @@ cv::Mat enhanceImage(const cv::Mat& image8, const EnhanceConfig& config) {
     cv::merge(planes, lab);
     cv::cvtColor(lab, out, cv::COLOR_Lab2BGR);
   }
-  if (config.median_kernel > 1) cv::medianBlur(out, out, config.median_kernel | 1);
   return out;
+}
+
+cv::Mat medianFilter(const cv::Mat& image8, int ksize) {
+  CV_Assert(image8.depth() == CV_8U && (image8.channels() == 1 || image8.channels() == 3));
+  CV_Assert(ksize >= 0 && ksize <= 7 && (ksize <= 1 || ksize % 2 == 1));
+  if (ksize <= 1) return image8;
+  cv::Mat out;
+  cv::medianBlur(image8, out, ksize);
+  return out;
+}
+
+cv::Mat enhanceImage(const cv::Mat& image8, const EnhanceConfig& config) {
+  const cv::Mat out = enhanceContrast(image8, config);
+  return config.median_kernel > 1 ? medianFilter(out, config.median_kernel | 1) : out;
 }
 
 cv::Mat to8Bit(const cv::Mat& image) {

@@ -1,8 +1,8 @@
-// Compute backends for the data-parallel front of the matcher: the Laplace and Robinson edge
-// images, the binary descriptors, the Hamming pre-matching and the integer search of the
-// subpixel stage (the parabola inputs). The CPU reference stages
-// (preprocess.hpp, matching.hpp) are the specification: every backend returns the same integers,
-// element for element (tests/test_backend_parity.cpp holds them to it).
+// Compute backends for the data-parallel front of the matcher: the median filter of the
+// enhancement, the Laplace and Robinson edge images, the binary descriptors, the Hamming
+// pre-matching and the integer search of the subpixel stage (the parabola inputs). The CPU
+// reference stages (preprocess.hpp, matching.hpp) are the specification: every backend returns the
+// same integers, element for element (tests/test_backend_parity.cpp holds them to it).
 //
 // Backends: "cpu" (the reference functions themselves), "opencl" (OpenCL 1.2 C kernels, e.g. PoCL
 // on the CPU or a GPU driver), "vulkan" (GLSL compute shaders as SPIR-V, e.g. Mesa lavapipe or
@@ -37,6 +37,10 @@ class ComputeBackend {
   virtual std::string name() const = 0;
   /// Human-readable device, e.g. "OpenCL: pthread-skylake (Portable Computing Language)".
   virtual std::string deviceDescription() const = 0;
+
+  /// medianFilter (preprocess.hpp), the filter half of enhanceImage, of an 8-bit 1- or 3-channel
+  /// image with an odd ksize of 3..7 (0 or 1: a copy).
+  virtual void median(const cv::Mat& image8, int ksize, cv::Mat& out) = 0;
 
   /// laplaceEdges and robinsonEdges of an 8-bit gray image (CV_8UC1 -> two CV_16UC1).
   virtual void edges(const cv::Mat& gray8, cv::Mat& laplace16, cv::Mat& robinson16) = 0;

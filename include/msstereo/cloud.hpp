@@ -4,9 +4,9 @@
 // Malformed inputs (types, sizes, geometry, class values) throw InputError.
 #pragma once
 
-#include <opencv2/core.hpp>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <opencv2/core.hpp>
 #include <string>
 
 #include "msstereo/types.hpp"

@@ -11,71 +11,73 @@ namespace msstereo {
 /// lower part of the image.
 struct SkyConfig {
   bool enabled = true;
-  int downscale = 4;                 ///< the RGB image is shrunk by this factor first
-  double blur_sigma = 1.5;           ///< Gaussian blur on the small image (pixels of the small image)
-  int blue_hue_min = 85;             ///< OpenCV hue (0..179) range counted as "bluish"
+  int downscale = 4;        ///< the RGB image is shrunk by this factor first
+  double blur_sigma = 1.5;  ///< Gaussian blur on the small image (pixels of the small image)
+  int blue_hue_min = 85;    ///< OpenCV hue (0..179) range counted as "bluish"
   int blue_hue_max = 135;
-  int blue_saturation_max = 170;     ///< a saturated blue is a blue object, not sky
-  int grey_saturation_max = 35;      ///< grey/white sky (overcast)
-  int value_min = 130;               ///< sky is bright
-  double never_sky_below = 0.45;     ///< fraction of the height from the top below which nothing is sky
-  bool connected_to_top = true;      ///< keep only sky regions touching the top band (our choice: a blue
-                                     ///< car or a white wall lower down is not sky)
+  int blue_saturation_max = 170;  ///< a saturated blue is a blue object, not sky
+  int grey_saturation_max = 35;   ///< grey/white sky (overcast)
+  int value_min = 130;            ///< sky is bright
+  double never_sky_below =
+      0.45;                      ///< fraction of the height from the top below which nothing is sky
+  bool connected_to_top = true;  ///< keep only sky regions touching the top band (our choice: a
+                                 ///< blue car or a white wall lower down is not sky)
 };
 
 /// enhanceImage: contrast enhancement (CLAHE) and filtering, for both views.
 struct EnhanceConfig {
   double clahe_clip = 2.0;
-  int clahe_tiles = 8;               ///< tiles per image side
-  int median_kernel = 0;             ///< 0 or 1 disables the median filter (off: it
-                                     ///< erased fine texture the matcher needs)
+  int clahe_tiles = 8;    ///< tiles per image side
+  int median_kernel = 0;  ///< 0 or 1 disables the median filter (off: it
+                          ///< erased fine texture the matcher needs)
 };
 
 /// Binary descriptors and pre-matching.
 struct DescriptorConfig {
-  int local_radius = 4;              ///< local descriptor window: (2r+1)^2, comparisons centre-weighted
-  double local_sigma = 1.8;          ///< spread of the local sampling pattern (pixels)
-  int area_radius = 7;               ///< area descriptor window: wider spread
+  int local_radius = 4;      ///< local descriptor window: (2r+1)^2, comparisons centre-weighted
+  double local_sigma = 1.8;  ///< spread of the local sampling pattern (pixels)
+  int area_radius = 7;       ///< area descriptor window: wider spread
   double area_sigma = 3.5;
-  double local_weight = 0.4;         ///< weight of the local (Laplace) Hamming distance; area gets 1-w
+  double local_weight = 0.4;  ///< weight of the local (Laplace) Hamming distance; area gets 1-w
 };
 
 /// Cost aggregation before the winner-takes-all used by the superpixel histograms and subpixel
 /// stage. Not in the paper (it matches single pixels); a small box keeps single-pixel Hamming noise
 /// out of the histograms.
 struct AggregationConfig {
-  std::string method = "sgm";        ///< "none" (the paper), "box" or "sgm" (box, then semi-global)
-  int box_radius = 2;                ///< box window radius for "box" and before "sgm"; 0 = off
-  int sgm_p1 = 40;                   ///< semi-global penalty for a disparity change of 1 (0..255 scale)
-  int sgm_p2 = 300;                  ///< semi-global penalty for larger changes
+  std::string method = "sgm";  ///< "none" (the paper), "box" or "sgm" (box, then semi-global)
+  int box_radius = 2;          ///< box window radius for "box" and before "sgm"; 0 = off
+  int sgm_p1 = 40;             ///< semi-global penalty for a disparity change of 1 (0..255 scale)
+  int sgm_p2 = 300;            ///< semi-global penalty for larger changes
 };
 
 /// Mean-shift superpixels on the downsampled enhanced RGB image.
 struct SegmentationConfig {
-  int downsample = 2;                ///< image is shrunk by this factor before mean shift
-  double spatial_radius = 5.0;       ///< mean-shift spatial window (small-image pixels)
-  double color_radius = 10.0;        ///< mean-shift colour window
-  double merge_color_distance = 8.0; ///< neighbouring filtered pixels closer than this join one region
-  int min_region_pixels = 6;         ///< smaller regions merge into their most similar neighbour
-                                     ///< (small-image pixels)
+  int downsample = 2;           ///< image is shrunk by this factor before mean shift
+  double spatial_radius = 5.0;  ///< mean-shift spatial window (small-image pixels)
+  double color_radius = 10.0;   ///< mean-shift colour window
+  double merge_color_distance =
+      8.0;                    ///< neighbouring filtered pixels closer than this join one region
+  int min_region_pixels = 6;  ///< smaller regions merge into their most similar neighbour
+                              ///< (small-image pixels)
 };
 
 /// Exclusion zones (paper): gray-card band, border of half the descriptor size, no-overlap band.
 struct ExclusionConfig {
-  int gray_card_rows = 0;            ///< rows at the top covered by the gray card (0 = none)
-  int no_overlap_columns = -1;       ///< width of the band without overlap on the NIR-facing side;
-                                     ///< -1 = max disparity (the paper), 0 = none
+  int gray_card_rows = 0;       ///< rows at the top covered by the gray card (0 = none)
+  int no_overlap_columns = -1;  ///< width of the band without overlap on the NIR-facing side;
+                                ///< -1 = max disparity (the paper), 0 = none
 };
 
 /// Superpixel disparity from histograms of pixel minima (paper).
 struct SuperpixelMatchConfig {
-  double minima_tolerance = 0.08;    ///< also keep pixel minima within this fraction of the cost
-                                     ///< scale above the pixel's best cost
+  double minima_tolerance = 0.08;  ///< also keep pixel minima within this fraction of the cost
+                                   ///< scale above the pixel's best cost
   int max_minima_per_pixel = 3;
-  double cost_tolerance = 0.10;      ///< disparities whose mean cost is within this fraction of the
-                                     ///< superpixel's minimum mean cost enter the second histogram
-  int histogram_bins = 16;           ///< bins over 0..max disparity
-  double min_support = 0.15;         ///< fraction of the superpixel's pixels the winning bin needs
+  double cost_tolerance = 0.10;  ///< disparities whose mean cost is within this fraction of the
+                                 ///< superpixel's minimum mean cost enter the second histogram
+  int histogram_bins = 16;       ///< bins over 0..max disparity
+  double min_support = 0.15;     ///< fraction of the superpixel's pixels the winning bin needs
 };
 
 /// First refinement: voting among neighbouring superpixels of similar mean hue and variance.
@@ -92,27 +94,27 @@ struct RefineVoteConfig {
 /// small erroneous clusters using similar neighbours.
 struct RefineClusterConfig {
   bool enabled = true;
-  double gradient_threshold = 3.0;   ///< a disparity step larger than this is a cluster border
-  double max_cluster_fraction = 0.004; ///< clusters smaller than this share of the valid pixels are
-                                     ///< candidates for elimination
-  bool keep_confident_thin = true;   ///< our fix for the paper's lost thin objects: a small cluster
-                                     ///< whose pixels match well is kept
-  double confident_cost = 0.25;      ///< "matches well": mean best cost below this fraction of scale
+  double gradient_threshold = 3.0;      ///< a disparity step larger than this is a cluster border
+  double max_cluster_fraction = 0.004;  ///< clusters smaller than this share of the valid pixels
+                                        ///< are candidates for elimination
+  bool keep_confident_thin = true;  ///< our fix for the paper's lost thin objects: a small cluster
+                                    ///< whose pixels match well is kept
+  double confident_cost = 0.25;     ///< "matches well": mean best cost below this fraction of scale
 };
 
 /// Subpixel disparity: parabola through the pre-match costs around the found disparity.
 struct SubpixelConfig {
-  int search_radius = 2;             ///< pixel-level search around the superpixel disparity
+  int search_radius = 2;  ///< pixel-level search around the superpixel disparity
 };
 
 /// NDVI and classification.
 struct NdviConfig {
-  double threshold = 0.2;            ///< NDVI above this is vegetation
-  double min_signal = 0.02;          ///< NIR + RED below this (0..1 scale) gives no NDVI value
+  double threshold = 0.2;    ///< NDVI above this is vegetation
+  double min_signal = 0.02;  ///< NIR + RED below this (0..1 scale) gives no NDVI value
 };
 
 struct Config {
-  int max_disparity = 100;           ///< disparities 0..max are searched (paper: 100)
+  int max_disparity = 100;  ///< disparities 0..max are searched (paper: 100)
   SkyConfig sky;
   EnhanceConfig enhance;
   DescriptorConfig descriptor;
@@ -124,11 +126,11 @@ struct Config {
   RefineClusterConfig refine_cluster;
   SubpixelConfig subpixel;
   NdviConfig ndvi;
-  std::string backend = "cpu";       ///< compute backend for edges, descriptors, pre-matching:
-                                     ///< cpu | opencl | vulkan | auto (backend.hpp)
-  std::string device = "0";          ///< device of the backend: index (0 = the first) or part of
-                                     ///< its name (a non-empty default: YAML reads "" back as null)
-  int threads = 0;                   ///< worker threads for the CPU stages; 0 = all cores
+  std::string backend = "cpu";  ///< compute backend for edges, descriptors, pre-matching:
+                                ///< cpu | opencl | vulkan | auto (backend.hpp)
+  std::string device = "0";     ///< device of the backend: index (0 = the first) or part of
+                                ///< its name (a non-empty default: YAML reads "" back as null)
+  int threads = 0;              ///< worker threads for the CPU stages; 0 = all cores
 };
 
 /// Loads a YAML config on top of the defaults. Throws InputError naming the file and the key.
@@ -137,7 +139,8 @@ Config loadConfig(const std::string& path);
 /// The config as YAML text (every key, with comments), loadable by loadConfig.
 std::string configToYaml(const Config& config);
 
-/// Checks ranges; throws InputError naming the parameter ("max_disparity", "descriptor.local_weight").
+/// Checks ranges; throws InputError naming the parameter ("max_disparity",
+/// "descriptor.local_weight").
 void validateConfig(const Config& config);
 
 }  // namespace msstereo

@@ -6,12 +6,12 @@
 namespace msstereo {
 
 struct DisparityScores {
-  long known = 0;        ///< ground-truth pixels considered (finite GT, mask set if given)
-  long estimated = 0;    ///< of those, pixels with an estimate
+  long known = 0;      ///< ground-truth pixels considered (finite GT, mask set if given)
+  long estimated = 0;  ///< of those, pixels with an estimate
   double bad05 = 0, bad1 = 0, bad2 = 0, bad4 = 0;  ///< percent of known pixels; missing = bad
-  double mean_error = 0; ///< mean |d - gt| over estimated known pixels
+  double mean_error = 0;                           ///< mean |d - gt| over estimated known pixels
   double rms_error = 0;
-  double density = 0;    ///< percent of known pixels with an estimate
+  double density = 0;  ///< percent of known pixels with an estimate
 };
 
 /// Scores a CV_32FC1 estimate (NaN = none) against a CV_32FC1 ground truth (NaN/inf = unknown).

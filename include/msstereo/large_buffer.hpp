@@ -20,9 +20,13 @@ struct HugePageAllocator {
   T* allocate(std::size_t n);
   void deallocate(T* p, std::size_t) { std::free(p); }
   template <class U>
-  bool operator==(const HugePageAllocator<U>&) const { return true; }
+  bool operator==(const HugePageAllocator<U>&) const {
+    return true;
+  }
   template <class U>
-  bool operator!=(const HugePageAllocator<U>&) const { return false; }
+  bool operator!=(const HugePageAllocator<U>&) const {
+    return false;
+  }
 };
 
 /// Advises the kernel to back [p, p+bytes) with huge pages where it can (no-op elsewhere).
@@ -33,7 +37,9 @@ T* HugePageAllocator<T>::allocate(std::size_t n) {
   const std::size_t bytes = n * sizeof(T);
   constexpr std::size_t kHuge = std::size_t{2} << 20;
   void* p = nullptr;
-  const std::size_t align = bytes >= kHuge ? kHuge : alignof(std::max_align_t) < 64 ? 64 : alignof(std::max_align_t);
+  const std::size_t align = bytes >= kHuge                   ? kHuge
+                            : alignof(std::max_align_t) < 64 ? 64
+                                                             : alignof(std::max_align_t);
   if (posix_memalign(&p, align, bytes ? bytes : 1) != 0) throw std::bad_alloc();
   if (bytes >= kHuge) adviseHugePages(p, bytes);
   return static_cast<T*>(p);

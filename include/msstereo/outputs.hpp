@@ -18,6 +18,7 @@ const std::vector<std::string>& outputFileNames();
 /// name and renamed; if anything fails, the files of this call that were already renamed are
 /// removed again (and the folder, if this call created it), then the error propagates.
 void writeOutputs(const std::string& dir, const PipelineResult& result,
-                  const StereoGeometry& geometry, int max_disparity, const std::string& report_json);
+                  const StereoGeometry& geometry, int max_disparity,
+                  const std::string& report_json);
 
 }  // namespace msstereo

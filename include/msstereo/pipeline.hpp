@@ -3,8 +3,8 @@
 // preprocess.hpp or vegetation.hpp, and each is timed.
 #pragma once
 
-#include <opencv2/core.hpp>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -19,13 +19,13 @@ struct StageTiming {
 };
 
 struct PipelineResult {
-  cv::Mat rgb8;           ///< reference view, 8-bit BGR (for pictures and coloured clouds)
-  cv::Mat sky;            ///< CV_8UC1, 255 = sky
-  cv::Mat excluded;       ///< CV_8UC1, 255 = exclusion zone
-  cv::Mat disparity;      ///< CV_32FC1 subpixel disparity, NaN = invalid
+  cv::Mat rgb8;              ///< reference view, 8-bit BGR (for pictures and coloured clouds)
+  cv::Mat sky;               ///< CV_8UC1, 255 = sky
+  cv::Mat excluded;          ///< CV_8UC1, 255 = exclusion zone
+  cv::Mat disparity;         ///< CV_32FC1 subpixel disparity, NaN = invalid
   cv::Mat disparity_stage1;  ///< CV_32FC1 after the first refinement (for inspection)
-  cv::Mat ndvi;           ///< CV_32FC1, NaN = no value
-  cv::Mat classes;        ///< CV_8UC1 PixelClass
+  cv::Mat ndvi;              ///< CV_32FC1, NaN = no value
+  cv::Mat classes;           ///< CV_8UC1 PixelClass
   int superpixels = 0;
   std::vector<StageTiming> timings;  ///< one entry per stage, in order
 };
@@ -50,9 +50,9 @@ class Pipeline {
   std::unique_ptr<Workspace> workspace_;
 };
 
-/// Runs the pipeline once (a fresh Pipeline). Inputs are rectified; rgb is 8/16-bit with 3 channels, nir 8/16-bit with one
-/// channel (callers reduce 3-channel NIR files). Throws InputError for unusable inputs (sizes
-/// differ, max disparity not below the width).
+/// Runs the pipeline once (a fresh Pipeline). Inputs are rectified; rgb is 8/16-bit with 3
+/// channels, nir 8/16-bit with one channel (callers reduce 3-channel NIR files). Throws InputError
+/// for unusable inputs (sizes differ, max disparity not below the width).
 PipelineResult runPipeline(const cv::Mat& rgb, const cv::Mat& nir, const Config& config,
                            bool rgb_is_left);
 

@@ -13,8 +13,16 @@ namespace msstereo {
 cv::Mat computeSkyMask(const cv::Mat& rgb8, const SkyConfig& config);
 
 /// Contrast enhancement (CLAHE; on the L channel for colour) followed by a median filter.
-/// Input 8-bit, 1 or 3 channels; output the same type.
+/// Input 8-bit, 1 or 3 channels; output the same type. = medianFilter(enhanceContrast(...)).
 cv::Mat enhanceImage(const cv::Mat& image8, const EnhanceConfig& config);
+
+/// The contrast half of enhanceImage (CLAHE only).
+cv::Mat enhanceContrast(const cv::Mat& image8, const EnhanceConfig& config);
+
+/// The filter half: the median of each channel over a ksize x ksize window (ksize odd, 3..7;
+/// border pixels replicated), what cv::medianBlur computes; ksize 0 or 1 returns the input. The
+/// compute backends run it too.
+cv::Mat medianFilter(const cv::Mat& image8, int ksize);
 
 /// |Laplacian| with the 4-neighbour kernel [0 1 0; 1 -4 1; 0 1 0] of an 8-bit gray image:
 /// CV_16UC1, values 0..1020.

@@ -10,6 +10,9 @@ class CpuBackend final : public ComputeBackend {
  public:
   std::string name() const override { return "cpu"; }
   std::string deviceDescription() const override { return "CPU reference (OpenCV threads)"; }
+  void median(const cv::Mat& image8, int ksize, cv::Mat& out) override {
+    out = medianFilter(image8, ksize).clone();  // a copy, as the device backends return
+  }
   void edges(const cv::Mat& gray8, cv::Mat& laplace16, cv::Mat& robinson16) override {
     laplace16 = laplaceEdges(gray8);
     robinson16 = robinsonEdges(gray8);

@@ -153,10 +153,11 @@ class OpenclBackend final : public ComputeBackend {
     descriptors_ = cl::Kernel(program_, "descriptors");
     prematch_ = cl::Kernel(program_, "prematch");
     parabola_ = cl::Kernel(program_, "parabola_inputs");
+    median_ = cl::Kernel(program_, "median");
     // Work-group width: 64 where the device allows it (PoCL vectorises across a work-group),
     // otherwise the largest the kernels accept; never an assumption about a particular device.
     group_ = 64;
-    for (cl::Kernel* k : {&laplace_, &robinson_, &descriptors_, &prematch_, &parabola_})
+    for (cl::Kernel* k : {&laplace_, &robinson_, &descriptors_, &prematch_, &parabola_, &median_})
       group_ =
           std::min<std::size_t>(group_, k->getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device_));
     group_ = std::min<std::size_t>(group_, device_.getInfo<CL_DEVICE_MAX_WORK_ITEM_SIZES>()[0]);
@@ -292,6 +293,29 @@ class OpenclBackend final : public ComputeBackend {
     }
   }
 
+  void median(const cv::Mat& image8, int ksize, cv::Mat& out) override {
+    if (!prepareMedian(image8, ksize, out)) return;
+    const cv::Mat src = image8.isContinuous() ? image8 : image8.clone();
+    const std::size_t n = src.total() * src.channels();
+    try {
+      median_in_.reserve(context_, CL_MEM_READ_ONLY, n);
+      median_out_.reserve(context_, CL_MEM_WRITE_ONLY, n);
+      queue_.enqueueWriteBuffer(median_in_.buffer, CL_FALSE, 0, n, src.data);
+      median_.setArg(0, median_in_.buffer);
+      median_.setArg(1, cl_int(src.cols));
+      median_.setArg(2, cl_int(src.rows));
+      median_.setArg(3, cl_int(src.channels()));
+      median_.setArg(4, cl_int(ksize));
+      median_.setArg(5, median_out_.buffer);
+      queue_.enqueueNDRangeKernel(median_, cl::NullRange,
+                                  cl::NDRange(roundUp(src.cols * src.channels(), group_), src.rows),
+                                  cl::NDRange(group_, 1));
+      queue_.enqueueReadBuffer(median_out_.buffer, CL_TRUE, 0, n, out.data);
+    } catch (const cl::Error& e) {
+      rethrow(e);
+    }
+  }
+
   void parabolaInputs(const CostVolume& v, const cv::Mat& coarse_disparity, int radius,
                       cv::Mat& out) override {
     CV_Assert(coarse_disparity.type() == CV_32FC1 && coarse_disparity.cols == v.width &&
@@ -365,13 +389,14 @@ class OpenclBackend final : public ComputeBackend {
   cl::Context context_;
   cl::CommandQueue queue_;
   cl::Program program_;
-  cl::Kernel laplace_, robinson_, descriptors_, prematch_, parabola_;
+  cl::Kernel laplace_, robinson_, descriptors_, prematch_, parabola_, median_;
   std::string description_;
   std::uint64_t max_alloc_ = 0;
   bool host_unified_ = false;  ///< device memory is host memory: wrap instead of copying
   std::size_t group_ = 1;
   cv::Mat padded_;  // host-side padded edge image, reused
-  Buffer gray_, lap_, rob_, edges_, pattern_, desc_, in_[4], cost_, coarse_, parabola_out_;
+  Buffer gray_, lap_, rob_, edges_, pattern_, desc_, in_[4], cost_, coarse_, parabola_out_,
+      median_in_, median_out_;
   HostBufferCache wrapped_;  // host-unified devices: descriptor images and cost tiles
 };
 

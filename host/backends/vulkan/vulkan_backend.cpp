@@ -17,6 +17,7 @@
 #include "msstereo/types.hpp"
 #include "shaders/descriptors_spv.h"
 #include "shaders/laplace_spv.h"
+#include "shaders/median_spv.h"
 #include "shaders/parabola_inputs_spv.h"
 #include "shaders/prematch_spv.h"
 #include "shaders/robinson_spv.h"
@@ -162,6 +163,7 @@ struct Params {
   std::int32_t width = 0, height = 0, disparities = 0, weight = 0, rgb_is_left = 0, first_row = 0;
   std::uint32_t count = 0, bytes = 0;
   std::int32_t radius = 0;
+  std::int32_t channels = 0, ksize = 0;
 };
 
 struct Buffer {
@@ -289,6 +291,25 @@ class VulkanBackend final : public ComputeBackend {
     }
   }
 
+  void median(const cv::Mat& image8, int ksize, cv::Mat& out) override {
+    if (!prepareMedian(image8, ksize, out)) return;
+    const cv::Mat src = image8.isContinuous() ? image8 : image8.clone();
+    const std::size_t n = src.total() * src.channels();
+    fitsOneBuffer(n, "image");
+    reserve(median_in_, roundUp4(n));
+    reserve(median_out_, roundUp4(n));
+    std::memcpy(median_in_.mapped, src.data, n);
+    Params p;
+    p.width = src.cols;
+    p.height = src.rows;
+    p.channels = src.channels();
+    p.ksize = ksize;
+    p.bytes = static_cast<std::uint32_t>(n);
+    p.count = static_cast<std::uint32_t>((n + 3) / 4);  // four bytes per invocation
+    run(median_, {&median_in_, &median_out_}, p, p.count);
+    std::memcpy(out.data, median_out_.mapped, n);
+  }
+
   void parabolaInputs(const CostVolume& v, const cv::Mat& coarse_disparity, int radius,
                       cv::Mat& out) override {
     CV_Assert(coarse_disparity.type() == CV_32FC1 && coarse_disparity.cols == v.width &&
@@ -392,10 +413,10 @@ class VulkanBackend final : public ComputeBackend {
     auto fence_info = vkStruct<VkFenceCreateInfo>(VK_STRUCTURE_TYPE_FENCE_CREATE_INFO);
     check(vkCreateFence(device_, &fence_info, nullptr, &fence_), "vkCreateFence");
 
-    VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 + 2 + 3 + 5 + 3};
+    VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 + 2 + 3 + 5 + 3 + 2};
     auto dp_info =
         vkStruct<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
-    dp_info.maxSets = 5;
+    dp_info.maxSets = 6;
     dp_info.poolSizeCount = 1;
     dp_info.pPoolSizes = &pool_size;
     check(vkCreateDescriptorPool(device_, &dp_info, nullptr, &descriptor_pool_),
@@ -409,6 +430,7 @@ class VulkanBackend final : public ComputeBackend {
     makeKernel(descriptors_, kSpirv_descriptors, sizeof(kSpirv_descriptors), 3);
     makeKernel(prematch_, kSpirv_prematch, sizeof(kSpirv_prematch), 5);
     makeKernel(parabola_, kSpirv_parabola_inputs, sizeof(kSpirv_parabola_inputs), 3);
+    makeKernel(median_, kSpirv_median, sizeof(kSpirv_median), 2);
     throwOnValidationErrors();
   }
 
@@ -551,9 +573,9 @@ class VulkanBackend final : public ComputeBackend {
     if (device_) {
       vkDeviceWaitIdle(device_);
       for (Buffer* b : {&gray_, &lap_, &rob_, &edges_, &pattern_, &desc_, &in_[0], &in_[1], &in_[2],
-                        &in_[3], &cost_, &coarse_, &parabola_out_})
+                        &in_[3], &cost_, &coarse_, &parabola_out_, &median_in_, &median_out_})
         release(*b);
-      for (Kernel* k : {&laplace_, &robinson_, &descriptors_, &prematch_, &parabola_}) {
+      for (Kernel* k : {&laplace_, &robinson_, &descriptors_, &prematch_, &parabola_, &median_}) {
         if (k->pipeline) vkDestroyPipeline(device_, k->pipeline, nullptr);
         if (k->layout) vkDestroyPipelineLayout(device_, k->layout, nullptr);
         if (k->set_layout) vkDestroyDescriptorSetLayout(device_, k->set_layout, nullptr);
@@ -584,8 +606,9 @@ class VulkanBackend final : public ComputeBackend {
   VkCommandBuffer command_buffer_ = VK_NULL_HANDLE;
   VkFence fence_ = VK_NULL_HANDLE;
   VkDescriptorPool descriptor_pool_ = VK_NULL_HANDLE;
-  Kernel laplace_, robinson_, descriptors_, prematch_, parabola_;
-  Buffer gray_, lap_, rob_, edges_, pattern_, desc_, in_[4], cost_, coarse_, parabola_out_;
+  Kernel laplace_, robinson_, descriptors_, prematch_, parabola_, median_;
+  Buffer gray_, lap_, rob_, edges_, pattern_, desc_, in_[4], cost_, coarse_, parabola_out_,
+      median_in_, median_out_;
 };
 
 }  // namespace
