@@ -8,15 +8,21 @@
 
 #include "msstereo/evaluate.hpp"
 #include "msstereo/pipeline.hpp"
-#include "msstereo/synth.hpp"
+#include "msstereo/scene.hpp"
 
 namespace {
 
 using msstereo::Config;
 using msstereo::runPipeline;
 
-const msstereo::SynthScene& demoScene() {
-  static const msstereo::SynthScene scene = msstereo::renderDemoScene(msstereo::SynthOptions{});
+// The scene `msstereo demo` renders: post-hedge at 640x512 (f = 550 px), without the gray card.
+const msstereo::RenderedScene& demoScene() {
+  static const msstereo::RenderedScene scene = [] {
+    msstereo::SceneSpec spec = msstereo::namedScene("post-hedge");
+    msstereo::resizeSceneRig(spec, 640, 512);
+    spec.rig.gray_card_rows = 0;
+    return msstereo::renderScene(spec);
+  }();
   return scene;
 }
 
@@ -48,21 +54,22 @@ bool sameFloats(const cv::Mat& a, const cv::Mat& b) {
   return true;
 }
 
-// Floors recorded on 2026-12-14 (measured: bad-2 20.3 %, density 87.1 %, vegetation IoU 86.8 %);
-// a regression of the matcher or of the NDVI stage breaks them.
+// Floors recorded on 2026-12-14 on the demo's post-hedge scene (measured: bad-2 14.5 %, density
+// 87.7 %, vegetation IoU 86.8 %); a regression of the matcher or of the NDVI stage breaks them.
 TEST(PipelineDemoScene, DisparityAndClassesMeetRecordedFloors) {
   const auto& s = demoScene();
   const auto r = runPipeline(s.rgb, s.nir, demoConfig(), true);
   const auto scores = msstereo::scoreDisparity(r.disparity, s.gt_disparity);
-  std::printf("demo scene: bad-2 %.1f %%, density %.1f %%\n", scores.bad2, scores.density);
-  EXPECT_LE(scores.bad2, 26.0);
-  EXPECT_GE(scores.density, 82.0);
-  EXPECT_GE(vegetationIoU(r.classes, s.gt_classes), 80.0);
+  std::printf("demo scene: bad-2 %.1f %%, density %.1f %%, vegetation IoU %.1f %%\n", scores.bad2,
+              scores.density, vegetationIoU(r.classes, s.classes));
+  EXPECT_LE(scores.bad2, 18.0);
+  EXPECT_GE(scores.density, 84.0);
+  EXPECT_GE(vegetationIoU(r.classes, s.classes), 82.0);
   // Sky pixels of the scene are found by the sky mask and get no disparity.
   long sky_truth = 0, sky_found = 0;
   for (int y = 0; y < r.sky.rows; ++y)
     for (int x = 0; x < r.sky.cols; ++x)
-      if (s.gt_classes.at<std::uint8_t>(y, x) == msstereo::kClassSky) {
+      if (s.classes.at<std::uint8_t>(y, x) == msstereo::kClassSky) {
         ++sky_truth;
         sky_found += r.sky.at<std::uint8_t>(y, x) != 0;
         if (r.sky.at<std::uint8_t>(y, x)) EXPECT_TRUE(std::isnan(r.disparity.at<float>(y, x)));
@@ -80,8 +87,9 @@ TEST(PipelineDemoScene, RgbOnTheRightGivesMirroredResult) {
   cv::flip(s.gt_disparity, gt, 1);
   const auto r = runPipeline(rgb, nir, demoConfig(), false);
   const auto scores = msstereo::scoreDisparity(r.disparity, gt);
-  EXPECT_LE(scores.bad2, 30.0);
-  EXPECT_GE(scores.density, 80.0);
+  std::printf("mirrored demo scene: bad-2 %.1f %%, density %.1f %%\n", scores.bad2, scores.density);
+  EXPECT_LE(scores.bad2, 18.0);     // measured 14.4 %
+  EXPECT_GE(scores.density, 84.0);  // measured 87.7 %
 }
 
 // 16-bit files carry the same picture: 8-bit values times 257 must give identical disparity and

@@ -1,5 +1,6 @@
-// `msstereo demo`: the README's first command. Renders the built-in scene, runs `process` on it
-// exactly as a user would, and scores the result against the scene's ground truth.
+// `msstereo demo`: the README's first command. Renders a built-in simulated scene at reduced size,
+// writes it as `msstereo synth` does, runs `process` on it exactly as a user would, and scores the
+// result against the scene's ground truth.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -8,9 +9,8 @@
 #include "cli/commands.hpp"
 #include "cli/process_command.hpp"
 #include "cli/usage.hpp"
-#include "msstereo/evaluate.hpp"
-#include "msstereo/io.hpp"
-#include "msstereo/synth.hpp"
+#include "msstereo/scene.hpp"
+#include "msstereo/scene_scores.hpp"
 
 namespace fs = std::filesystem;
 
@@ -19,25 +19,24 @@ namespace msstereo::cli {
 int demoCommand(const std::vector<std::string>& args) {
   for (const auto& s : args)
     if (s == "--help") return std::cout << demoUsage(), 0;
-  Arguments a("demo", args, {"--out", "--seed", "--threads"}, {});
+  Arguments a("demo", args, {"--out", "--scene", "--seed", "--threads"}, {});
   const std::string out = a.get("--out", "msstereo-demo");
-  SynthOptions opt;
+  SceneSpec spec = namedScene(a.get("--scene", "post-hedge"));
   const int seed = a.getInt("--seed", 1);
   if (seed < 0) throw InputError("demo: --seed must be >= 0");
-  opt.seed = static_cast<std::uint32_t>(seed);
+  spec.seed = static_cast<std::uint32_t>(seed);
+  // Half the rig's resolution keeps the demo to a few seconds; the focal length halves with it.
+  resizeSceneRig(spec, 640, 512);
+  // No gray card: the sky mask floods from the image's top row, which the card would cover (the
+  // named scenes keep the card; their sky is then missed, see README "Scene simulator").
+  spec.rig.gray_card_rows = 0;
 
-  std::cout << "rendering demo scene " << opt.width << "x" << opt.height << " (seed " << opt.seed
-            << ") ...\n";
-  const SynthScene scene = renderDemoScene(opt);
+  std::cout << "rendering scene " << spec.name << " " << spec.rig.width << "x" << spec.rig.height
+            << " (seed " << spec.seed << ") ...\n";
+  const RenderedScene scene = renderScene(spec);
   const std::string in_dir = (fs::path(out) / "input").string();
-  std::error_code ec;
-  fs::create_directories(in_dir, ec);
-  if (ec) throw InputError("demo: cannot create '" + in_dir + "' (" + ec.message() + ")");
+  writeSceneFiles(in_dir, spec, scene);
   const std::string rgb = in_dir + "/rgb.png", nir = in_dir + "/nir.png";
-  writeImageAtomic(rgb, scene.rgb);
-  writeImageAtomic(nir, scene.nir);
-  writePfm(in_dir + "/gt.pfm", scene.gt_disparity);
-  writeImageAtomic(in_dir + "/gt_classes.png", scene.gt_classes);
 
   ProcessRequest req;
   req.rgb_path = rgb;
@@ -51,28 +50,22 @@ int demoCommand(const std::vector<std::string>& args) {
             << scene.geometry.baseline_m << " --max-disparity 64\n";
   const ProcessOutcome res = runProcess(req);
 
-  const DisparityScores s = scoreDisparity(res.result.disparity, scene.gt_disparity);
-  long inter = 0, uni = 0, agree = 0, both = 0;
-  const cv::Mat& cls = res.result.classes;
-  for (int y = 0; y < cls.rows; ++y)
-    for (int x = 0; x < cls.cols; ++x) {
-      const int c = cls.at<std::uint8_t>(y, x), g = scene.gt_classes.at<std::uint8_t>(y, x);
-      const bool pv = c == kClassVegetation, gv = g == kClassVegetation;
-      inter += pv && gv;
-      uni += pv || gv;
-      if ((c == kClassVegetation || c == kClassNonVegetation) && g != kClassSky) {
-        ++both;
-        agree += c == g;
-      }
-    }
-  std::printf("\ndisparity vs ground truth (%ld known pixels):\n", s.known);
-  std::printf("  bad-1 %.1f %%  bad-2 %.1f %%  bad-4 %.1f %%  mean error %.2f px  density %.1f %%\n",
-              s.bad1, s.bad2, s.bad4, s.mean_error, s.density);
-  std::printf("vegetation: IoU %.1f %%, class accuracy %.1f %% over %ld classified pixels\n",
-              uni ? 100.0 * inter / uni : 0.0, both ? 100.0 * agree / both : 0.0, both);
+  const SceneScores s = scoreScene(res.result.disparity, res.result.classes, scene.gt_disparity,
+                                   scene.classes, scene.thin_mask, scene.occlusion);
+  const DisparityScores& d = s.disparity;
+  std::printf("\ndisparity vs ground truth (%ld known pixels seen by both cameras):\n", d.known);
+  std::printf(
+      "  bad-1 %.1f %%  bad-2 %.1f %%  bad-4 %.1f %%  mean error %.2f px  density %.1f %%\n",
+      d.bad1, d.bad2, d.bad4, d.mean_error, d.density);
+  if (s.thin_pixels > 0) {
+    std::printf("thin objects: %.1f %% of %ld pixels within 2 px\n", s.thin_recall, s.thin_pixels);
+  }
+  std::printf("classes (IoU): vegetation %.1f %%, non-vegetation %.1f %%, sky %.1f %%\n",
+              s.iou_vegetation, s.iou_non_vegetation, s.iou_sky);
   std::printf("frame time %.0f ms (%d superpixels)\n", res.median_total_ms, res.result.superpixels);
-  std::cout << "inputs:  " << in_dir << "/ (rgb.png nir.png gt.pfm gt_classes.png)\n";
-  std::cout << "outputs: " << req.out_dir << "/ (overlay.png disparity.png clouds report.json ...)\n";
+  std::cout << "inputs:  " << in_dir << "/ (rgb.png nir.png gt.pfm gt_classes.png ...)\n";
+  std::cout << "outputs: " << req.out_dir
+            << "/ (overlay.png disparity.png clouds report.json ...)\n";
   return 0;
 }
 

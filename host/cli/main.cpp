@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
     if (command == "eval") return evalCommand(args);
     if (command == "devices") return devicesCommand(args);
     if (command == "calibrate") return calibrateCommand(args);
+    if (command == "synth") return synthCommand(args);
     if (command == "version" || command == "--version") {
       std::cout << "msstereo " << MSSTEREO_VERSION << "\n";
       return 0;

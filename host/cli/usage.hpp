@@ -16,6 +16,7 @@ commands:
   eval       score a disparity map against ground truth
   devices    list the OpenCL and Vulkan compute devices and their limits
   calibrate  target images of the stereo rig -> calibration folder for 'process --calib'
+  synth      render a simulated RGB/NIR scene of the rig with ground truth
   version    print the version
 
 'msstereo <command> --help' describes a command's options.
@@ -86,14 +87,36 @@ report.json, report.md and rectified_pair.png. 'msstereo process --calib CALIB_D
 }
 
 inline std::string demoUsage() {
-  return R"(usage: msstereo demo [--out DIR] [--seed S] [--threads N]
+  return R"(usage: msstereo demo [--out DIR] [--scene NAME] [--seed S] [--threads N]
 
-Renders a 640x512 RGB/NIR scene of known geometry (ground, grass tufts, a post, a hedge, sky),
-writes it with its ground truth to DIR/input/, runs 'process' on it into DIR/output/ and prints
-disparity and classification scores.
-  --out DIR    folder for inputs and outputs (default: msstereo-demo)
-  --seed S     scene seed (default 1)
-  --threads N  worker threads (default 0 = all cores)
+Renders a built-in scene (default post-hedge: a post in front of a hedge, grass tufts, sky; no
+gray card) at 640x512 (f = 550 px, 48 mm baseline), writes it with its ground truth to
+DIR/input/ (as 'msstereo synth' does), runs 'process' on it into DIR/output/ and prints
+disparity, thin-object and classification scores.
+  --out DIR     folder for inputs and outputs (default: msstereo-demo)
+  --scene NAME  built-in scene (see 'msstereo synth --list'; default post-hedge)
+  --seed S      scene seed (default 1)
+  --threads N   worker threads (default 0 = all cores)
+)";
+}
+
+inline std::string synthUsage() {
+  return R"(usage: msstereo synth --scene NAME|SCENE.yaml --out DIR [--seed S] [--width W --height H]
+       msstereo synth --list
+
+Renders a simulated scene seen by the RGB/NIR rig (default 1280x1024, f = 1100 px, baseline
+48 mm) by ray casting, with exact ground truth, into DIR/: rgb.png (left, 8-bit BGR), nir.png
+(right, 8 or 16 bit), gt.pfm (left-view disparity, inf = unknown), occlusion.png (255 = not seen
+by the right camera), gt_classes.png (0 unknown, 1 vegetation, 2 non-vegetation, 3 sky),
+object_ids.png (16 bit: 0 sky, 1 gray card, 2 ground, 3.. objects then grass patches),
+materials.png, thin_mask.png (255 = thin object), calib.yaml (for 'process --calib') and
+scene.yaml (the scene; '--scene DIR/scene.yaml' renders it again byte for byte).
+  --scene S     a built-in scene name, or a scene file (YAML, the format of scene.yaml)
+  --out DIR     output folder (created if missing)
+  --seed S      seed of grass placement, textures and sensor noise (default: the scene's, 1)
+  --width W     image width; the focal length scales with it (one of W, H keeps the aspect)
+  --height H    image height
+  --list        print the built-in scenes and exit
 )";
 }
 

@@ -22,6 +22,11 @@ constexpr std::uint32_t kSaltPost = 0xd3a2646cu;
 constexpr std::uint32_t kSaltWall = 0xfd7046c5u;
 constexpr std::uint32_t kSaltHedge = 0xb55a4f09u;
 constexpr std::uint32_t kSaltSky = 0x2545f491u;
+constexpr std::uint32_t kSaltBark = 0x9e3779b1u;
+constexpr std::uint32_t kSaltZinc = 0x7a3b9c4du;
+constexpr std::uint32_t kSaltMetal = 0x3c6ef35fu;
+constexpr std::uint32_t kSaltPanel = 0x4f1bbcdcu;
+constexpr std::uint32_t kSaltBlossom = 0x6b43a9b5u;
 
 float clampf(float v, float lo, float hi) {
   return std::min(hi, std::max(lo, v));
@@ -49,10 +54,11 @@ Spectrum mix(const Spectrum& a, const Spectrum& b, float t) {
 
 }  // namespace
 
-SurfaceSample groundMaterial(float x, float z, float footprint, std::uint32_t seed) {
+SurfaceSample groundMaterial(float x, float z, float footprint, std::uint32_t seed,
+                             float lawn_threshold, float gravel_threshold) {
   SurfaceSample s;
   const float lawn = fractalNoise(x, z, 0.55f, 2, footprint, seed ^ kSaltLawnMask);
-  if (lawn > 0.56f) {
+  if (lawn > lawn_threshold) {
     // Short grass: streaky, with dark gaps between leaves.
     const float leaves = fractalNoise(x, z, 45.0f, 4, footprint, seed ^ kSaltLawn);
     const float hue = valueNoise(x * 1.7f, z * 1.7f, seed ^ kSaltLawn ^ 0x5bd1e995u);
@@ -61,12 +67,13 @@ SurfaceSample groundMaterial(float x, float z, float footprint, std::uint32_t se
     const float clumps = fractalNoise(x, z, 9.0f, 2, footprint, seed ^ kSaltLawn ^ 0x2f8d3a1bu);
     s.albedo = green * (contrast(leaves, 2.2f) * contrast(clumps, 1.3f));
     s.cls = kClassVegetation;
+    s.material = SceneMaterial::kLawn;
     return s;
   }
   const float moisture = fractalNoise(x, z, 2.5f, 2, footprint, seed ^ kSaltMoisture);
   const float gravel =
       fractalNoise(x + 31.7f, z - 12.1f, 0.8f, 2, footprint, seed ^ kSaltGravelMask);
-  if (gravel > 0.57f) {
+  if (gravel > gravel_threshold) {
     // Pebbles of about 1.5 cm with their own tint, and dark gaps between them.
     const float cell = 1.0f / 65.0f;
     const float w = detailWeight(cell, footprint);
@@ -78,6 +85,7 @@ SurfaceSample groundMaterial(float x, float z, float footprint, std::uint32_t se
     const float tint = unitFromHash(id);
     const Spectrum grey{0.30f + 0.04f * tint, 0.29f + 0.02f * tint, 0.27f, 0.32f + 0.04f * tint};
     s.albedo = grey * ((0.5f + 0.85f * stone) * contrast(fine, 0.9f) * (0.85f + 0.3f * moisture));
+    s.material = SceneMaterial::kGravel;
     return s;
   }
   // Bare soil: damp patches, crumbs and clods.
@@ -142,7 +150,7 @@ Spectrum bladeMaterial(float tone, float along, float length_m, float footprint,
   return green * ((0.55f + 0.55f * along) * contrast(streak, 1.0f));
 }
 
-Spectrum skyRadiance(float dx, float dy, float dz, std::uint32_t seed) {
+Spectrum skyRadiance(float dx, float dy, float dz, std::uint32_t seed, float clouds) {
   const float elevation = std::max(dy, 0.0f);
   const Spectrum horizon{0.52f, 0.54f, 0.57f, 0.36f};
   const Spectrum zenith{0.30f, 0.40f, 0.58f, 0.26f};
@@ -151,7 +159,69 @@ Spectrum skyRadiance(float dx, float dy, float dz, std::uint32_t seed) {
   // Clouds on a virtual ceiling: only the direction matters, so both views see the same sky.
   const float k = 1.0f / (elevation + 0.15f);
   const float c = fractalNoise(dx * k, dz * k, 0.8f, 3, 1e-4f, seed ^ kSaltSky);
-  return mix(clear, cloud, 0.8f * smoothstep(0.5f, 0.7f, c));
+  return mix(clear, cloud, 0.8f * smoothstep(0.7f - 0.4f * clouds, 0.9f - 0.4f * clouds, c));
+}
+
+Spectrum barkMaterial(float u, float y, float footprint, std::uint32_t seed) {
+  // Furrows run up the trunk: cells long in y. Moss grows in patches, mostly low on the trunk.
+  const float furrows = fractalNoise(u, y * 0.12f, 30.0f, 3, footprint, seed ^ kSaltBark);
+  const float ridges = fractalNoise(u, y, 12.0f, 3, footprint, seed ^ kSaltBark ^ 0x1d8e4e27u);
+  const float moss_noise = fractalNoise(u, y, 4.0f, 2, footprint, seed ^ kSaltBark ^ 0x2a9c1b7fu);
+  const float moss = smoothstep(0.55f, 0.62f, moss_noise + 0.12f * (1.0f - clampf(y, 0, 1)));
+  const Spectrum bark{0.16f, 0.12f, 0.09f, 0.22f};
+  const Spectrum green_moss{0.08f, 0.12f, 0.05f, 0.34f};
+  return mix(bark, green_moss, moss) * (contrast(furrows, 2.6f) * contrast(ridges, 1.2f));
+}
+
+Spectrum galvanisedMaterial(float u, float y, float footprint, std::uint32_t seed) {
+  constexpr float kPitch = 0.00125f;
+  const float w = detailWeight(0.5f * kPitch, footprint);
+  const float thread = 0.5f + 0.5f * std::sin(y * (6.2831853f / kPitch));
+  const float spangle = fractalNoise(u, y, 180.0f, 2, footprint, seed ^ kSaltZinc);
+  const float stains = fractalNoise(u, y, 9.0f, 3, footprint, seed ^ kSaltZinc ^ 0x5851f42du);
+  const Spectrum zinc{0.50f, 0.50f, 0.50f, 0.52f};
+  return zinc *
+         ((1.0f + 0.45f * w * (thread - 0.5f)) * contrast(spangle, 1.2f) * contrast(stains, 1.6f));
+}
+
+Spectrum paintedMetalMaterial(float u, float y, float footprint, std::uint32_t seed) {
+  const float brush = fractalNoise(u * 0.2f, y, 40.0f, 3, footprint, seed ^ kSaltMetal);
+  const float dirt = fractalNoise(u, y, 6.0f, 3, footprint, seed ^ kSaltMetal ^ 0x14057b7eu);
+  const Spectrum paint{0.35f, 0.36f, 0.38f, 0.37f};
+  return paint * (contrast(brush, 1.4f) * contrast(dirt, 1.8f));
+}
+
+Spectrum solarGlassMaterial(float u, float v, float footprint, std::uint32_t seed) {
+  constexpr float kCell = 0.156f, kGap = 0.004f, kBusbar = 0.0015f;
+  const float cu = u - std::floor(u / kCell) * kCell, cv = v - std::floor(v / kCell) * kCell;
+  const float gap = std::min(std::min(cu, kCell - cu), std::min(cv, kCell - cv)) < 0.5f * kGap
+                        ? detailWeight(kGap, footprint)
+                        : 0.0f;
+  const float bus = std::fmod(cu, kCell / 3.0f) < kBusbar ? detailWeight(kBusbar, footprint) : 0.0f;
+  const float haze = fractalNoise(u, v, 5.0f, 3, footprint, seed ^ kSaltPanel);
+  const Spectrum glass{0.05f, 0.06f, 0.10f, 0.06f};
+  const Spectrum backsheet{0.60f, 0.60f, 0.60f, 0.62f};
+  const Spectrum busbar{0.45f, 0.45f, 0.46f, 0.47f};
+  return mix(mix(glass * contrast(haze, 1.5f), backsheet, gap), busbar, 0.7f * bus);
+}
+
+Spectrum dryBladeMaterial(float tone, float along, float length_m, float footprint,
+                          std::uint32_t blade_seed) {
+  const float streak = fractalNoise(along * length_m, 0.71f, 40.0f, 2, footprint, blade_seed);
+  const Spectrum straw{0.33f + 0.06f * tone, 0.29f + 0.04f * tone, 0.16f + 0.02f * tone,
+                       0.43f + 0.06f * tone};
+  return straw * ((0.6f + 0.5f * along) * contrast(streak, 1.0f));
+}
+
+Spectrum blossomMaterial(float tone, float u, float v, float footprint, std::uint32_t seed) {
+  // Petals around a darker centre.
+  const float du = u - 0.5f, dv = v - 0.5f;
+  const float centre = 1.0f - smoothstep(0.05f, 0.12f, du * du + dv * dv);
+  const float petals =
+      fractalNoise(u * 0.02f, v * 0.02f, 300.0f, 2, footprint, seed ^ kSaltBlossom);
+  const Spectrum petal{0.70f + 0.04f * tone, 0.64f + 0.04f * tone, 0.36f + 0.04f * tone,
+                       0.76f + 0.04f * tone};
+  return petal * ((1.0f - 0.4f * centre) * contrast(petals, 0.8f));
 }
 
 }  // namespace msstereo::synth

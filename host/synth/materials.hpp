@@ -4,6 +4,7 @@
 
 #include <cstdint>
 
+#include "msstereo/scene.hpp"
 #include "msstereo/types.hpp"
 
 namespace msstereo::synth {
@@ -21,10 +22,14 @@ inline Spectrum operator*(const Spectrum& s, float k) {
 struct SurfaceSample {
   Spectrum albedo;
   PixelClass cls = kClassNonVegetation;
+  SceneMaterial material = SceneMaterial::kSoil;
 };
 
-/// Ground at (x, z) on the ground plane: bare soil, gravel patches and patches of short lawn.
-SurfaceSample groundMaterial(float x, float z, float footprint, std::uint32_t seed);
+/// Ground at (x, z) on the ground plane: bare soil, gravel patches and patches of short lawn. The
+/// thresholds (on a smooth noise around 0.5) set how much of the ground is lawn, and how much of
+/// the rest is gravel: higher thresholds, less cover.
+SurfaceSample groundMaterial(float x, float z, float footprint, std::uint32_t seed,
+                             float lawn_threshold = 0.56f, float gravel_threshold = 0.57f);
 
 /// Painted wooden post; `u` runs across the face, `y` up, both in metres.
 Spectrum postMaterial(float u, float y, float footprint, std::uint32_t seed);
@@ -44,6 +49,27 @@ Spectrum bladeMaterial(float tone, float along, float length_m, float footprint,
                        std::uint32_t blade_seed);
 
 /// Sky radiance for a unit viewing direction (y up), relative to the sun-lit white level.
-Spectrum skyRadiance(float dx, float dy, float dz, std::uint32_t seed);
+/// Mossy bark of a trunk; `u` runs around the trunk (arc length), `y` up, both in metres.
+Spectrum barkMaterial(float u, float y, float footprint, std::uint32_t seed);
+
+/// Galvanised steel of a screw rod or rail: zinc spangle and, along `y`, the M8 thread (1.25 mm
+/// pitch), which fades where a pixel covers more than half a turn.
+Spectrum galvanisedMaterial(float u, float y, float footprint, std::uint32_t seed);
+
+/// Painted sheet metal with brush marks.
+Spectrum paintedMetalMaterial(float u, float y, float footprint, std::uint32_t seed);
+
+/// Front of a solar panel: dark glass over 156 mm cells, light gaps between cells, thin busbars.
+Spectrum solarGlassMaterial(float u, float v, float footprint, std::uint32_t seed);
+
+/// A straw-coloured dry blade (same parameters as bladeMaterial).
+Spectrum dryBladeMaterial(float tone, float along, float length_m, float footprint,
+                          std::uint32_t blade_seed);
+
+/// A blossom; `u`, `v` (0..1) span the flower head.
+Spectrum blossomMaterial(float tone, float u, float v, float footprint, std::uint32_t seed);
+
+/// `clouds` 0 (clear) .. 1 (overcast) sets how much of the sky the clouds cover.
+Spectrum skyRadiance(float dx, float dy, float dz, std::uint32_t seed, float clouds = 0.5f);
 
 }  // namespace msstereo::synth

@@ -10,6 +10,7 @@
 
 #include "msstereo/synth.hpp"
 #include "synth/materials.hpp"
+#include "synth/ray_geometry.hpp"
 #include "synth/value_noise.hpp"
 
 namespace msstereo {
@@ -17,30 +18,14 @@ namespace {
 
 using synth::Spectrum;
 
-struct Vec3 {
-  double x = 0, y = 0, z = 0;
-};
-Vec3 operator+(Vec3 a, Vec3 b) {
-  return {a.x + b.x, a.y + b.y, a.z + b.z};
-}
-Vec3 operator-(Vec3 a, Vec3 b) {
-  return {a.x - b.x, a.y - b.y, a.z - b.z};
-}
-Vec3 operator*(Vec3 a, double k) {
-  return {a.x * k, a.y * k, a.z * k};
-}
-double dot(Vec3 a, Vec3 b) {
-  return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-Vec3 cross(Vec3 a, Vec3 b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-double length(Vec3 a) {
-  return std::sqrt(dot(a, a));
-}
-Vec3 normalized(Vec3 a) {
-  return a * (1.0 / length(a));
-}
+using synth::axisNormal;
+using synth::Box;
+using synth::cross;
+using synth::dot;
+using synth::hitBox;
+using synth::length;
+using synth::normalized;
+using synth::Vec3;
 
 // Sensor model: white level of a sun-lit white surface in digital numbers, per-camera gains
 // (the NIR camera is a little less sensitive) and read noise.
@@ -63,10 +48,6 @@ struct Camera {
     const double z = dot(q, ez);
     return {cx + f * dot(q, ex) / z, cy + f * dot(q, ey) / z};
   }
-};
-
-struct Box {
-  Vec3 lo, hi;
 };
 
 struct Blade {
@@ -102,41 +83,6 @@ double lambert(const Scene& s, Vec3 n) {
 // splits the foreshortening between the two image axes.
 float footprint(double t, double f, double cosine) {
   return static_cast<float>(t / f / std::sqrt(std::max(cosine, 0.05)));
-}
-
-// Slab test; on a hit returns the entry depth and the entered face's axis (0 x, 1 y, 2 z) and
-// outward sign.
-bool hitBox(const Box& b, Vec3 o, Vec3 d, double& t, int& axis, double& sign) {
-  const double lo[3] = {b.lo.x, b.lo.y, b.lo.z}, hi[3] = {b.hi.x, b.hi.y, b.hi.z};
-  const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
-  double t_near = -std::numeric_limits<double>::infinity();
-  double t_far = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(dd[a]) < 1e-15) {
-      if (oo[a] < lo[a] || oo[a] > hi[a]) return false;
-      continue;
-    }
-    double t0 = (lo[a] - oo[a]) / dd[a], t1 = (hi[a] - oo[a]) / dd[a];
-    double s = -1.0;
-    if (t0 > t1) {
-      std::swap(t0, t1);
-      s = 1.0;
-    }
-    if (t0 > t_near) {
-      t_near = t0;
-      axis = a;
-      sign = s;
-    }
-    t_far = std::min(t_far, t1);
-    if (t_near > t_far) return false;
-  }
-  if (t_near <= 0.0) return false;
-  t = t_near;
-  return true;
-}
-
-Vec3 axisNormal(int axis, double sign) {
-  return axis == 0 ? Vec3{sign, 0, 0} : axis == 1 ? Vec3{0, sign, 0} : Vec3{0, 0, sign};
 }
 
 // Face coordinates of a box face: across the face and up (or along z for a top face).
@@ -232,21 +178,9 @@ Sample castBase(const Scene& s, const Camera& cam, Vec3 d) {
   return out;
 }
 
-// Moller-Trumbore; `along` is the barycentric weight of the tip.
 bool hitBlade(const Blade& b, Vec3 o, Vec3 d, double& t, double& along) {
-  const Vec3 pvec = cross(d, b.e2);
-  const double det = dot(b.e1, pvec);
-  if (std::abs(det) < 1e-14) return false;
-  const double inv = 1.0 / det;
-  const Vec3 tvec = o - b.v0;
-  const double u = dot(tvec, pvec) * inv;
-  if (u < 0.0 || u > 1.0) return false;
-  const Vec3 qvec = cross(tvec, b.e1);
-  const double v = dot(d, qvec) * inv;
-  if (v < 0.0 || u + v > 1.0) return false;
-  t = dot(b.e2, qvec) * inv;
-  along = v;
-  return t > 0.0;
+  double u;
+  return synth::hitTriangle(b.v0, b.e1, b.e2, o, d, t, u, along);
 }
 
 Scene buildScene(const SynthOptions& opt) {
