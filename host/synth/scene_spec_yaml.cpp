@@ -202,6 +202,10 @@ void validateSceneSpec(const SceneSpec& s, const std::string& where) {
         range(o.tilt_deg, 0, 89, w, "tilt_deg");
         range(o.x1 - o.x0, 1e-3, 1000, w, "x1 - x0");
         break;
+      case SceneObject::Kind::kHedge:  // z1 (its back) only matters for shadows
+        range(o.x1 - o.x0, 1e-4, 1000, w, "x1 - x0");
+        range(o.height, 1e-3, 100, w, "height");
+        break;
       default:
         range(o.x1 - o.x0, 1e-4, 1000, w, "x1 - x0");
         range(o.z1 - o.z0, 1e-4, 1000, w, "z1 - z0");
