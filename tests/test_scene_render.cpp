@@ -25,7 +25,8 @@ using msstereo::SceneObject;
 using msstereo::SceneSpec;
 
 constexpr double kDeg = M_PI / 180.0;
-constexpr std::uint16_t kIdGround = 2, kIdFirstObject = 3;
+using msstereo::kObjectIdFirst;
+using msstereo::kObjectIdGround;
 
 bool sameBytes(const cv::Mat& a, const cv::Mat& b) {
   if (a.size() != b.size() || a.type() != b.type() || !a.isContinuous() || !b.isContinuous()) {
@@ -84,7 +85,7 @@ TEST(SceneGeometry, SlopedGroundDisparityIsAnalytic) {
   long checked = 0;
   for (int v = s.rig.gray_card_rows; v < s.rig.height; v += 3) {
     for (int u = 0; u < s.rig.width; u += 5) {
-      if (r.object_ids.at<std::uint16_t>(v, u) != kIdGround) continue;
+      if (r.object_ids.at<std::uint16_t>(v, u) != kObjectIdGround) continue;
       // Ray from (0, h, 0) meets Y = slope Z + cross X at depth h / (slope dz + cross dx - dy).
       const Ray d = pixelRay(s, u, v);
       const double z = h / (s.ground_slope * d.z + s.ground_cross_slope * d.x - d.y);
@@ -107,7 +108,7 @@ TEST(SceneGeometry, BoxFacePlaneDisparityIsAnalytic) {
   long front = 0, box = 0;
   for (int v = s.rig.gray_card_rows; v < s.rig.height; ++v) {
     for (int u = 0; u < s.rig.width; ++u) {
-      if (r.object_ids.at<std::uint16_t>(v, u) != kIdFirstObject) continue;
+      if (r.object_ids.at<std::uint16_t>(v, u) != kObjectIdFirst) continue;
       ++box;
       const Ray d = pixelRay(s, u, v);
       const double z = 2.0 / d.z;  // plane Z = 2 seen from Z = 0
@@ -130,7 +131,7 @@ TEST(SceneGeometry, RodDisparityMatchesFocalTimesBaselineOverDepth) {
   for (int v = s.rig.gray_card_rows; v < s.rig.height; ++v) {
     int width = 0;
     for (int u = 0; u < s.rig.width; ++u) {
-      if (r.object_ids.at<std::uint16_t>(v, u) != kIdFirstObject + 1) continue;
+      if (r.object_ids.at<std::uint16_t>(v, u) != kObjectIdFirst + 1) continue;
       ++width, ++pixels;
       EXPECT_EQ(r.thin_mask.at<std::uint8_t>(v, u), 255);
       // Back-project with z = f B / d: the point must lie on the rod's surface.
@@ -160,13 +161,13 @@ TEST(SceneGeometry, OcclusionMaskMarksTheBandBehindTheRod) {
   const int v = 200;
   int rod_left = -1;
   for (int u = 0; u < r.object_ids.cols; ++u)
-    if (r.object_ids.at<std::uint16_t>(v, u) == kIdFirstObject + 1) {
+    if (r.object_ids.at<std::uint16_t>(v, u) == kObjectIdFirst + 1) {
       rod_left = u;
       break;
     }
   ASSERT_GT(rod_left, 80);
   int rod_width = 0;
-  while (r.object_ids.at<std::uint16_t>(v, rod_left + rod_width) == kIdFirstObject + 1) ++rod_width;
+  while (r.object_ids.at<std::uint16_t>(v, rod_left + rod_width) == kObjectIdFirst + 1) ++rod_width;
   EXPECT_EQ(r.occlusion.at<std::uint8_t>(v, rod_left + rod_width / 2), 0);
   // The right camera sees the rod (disparity d_rod) in front of the background (d_bg) at
   // x - d_rod: the background pixels that map there lie d_rod - d_bg to the left of the rod.

@@ -30,7 +30,6 @@ constexpr double kWhiteLevel = 320.0;  ///< DN (8-bit scale) of a sun-lit white 
 constexpr float kNirRedLeak = 0.02f;   ///< the 715-780 nm filter passes a little deep red
 constexpr double kHedgeRelief = 0.15;  ///< depth of the hedge face's bumps and holes, metres
 constexpr int kBandRows = 8;           ///< rows per band of the blade lists
-constexpr std::uint16_t kIdSky = 0, kIdGrayCard = 1, kIdGround = 2, kIdFirstObject = 3;
 constexpr size_t kMaxBlades = 400000;
 
 struct Camera {
@@ -109,7 +108,7 @@ struct Hit {
   double t = std::numeric_limits<double>::infinity();
   Spectrum radiance;
   SceneMaterial material = SceneMaterial::kSky;
-  std::uint16_t id = kIdSky;
+  std::uint16_t id = kObjectIdSky;
   bool thin = false;
 };
 
@@ -315,7 +314,7 @@ Hit castBase(const World& w, const Camera& cam, Vec3 d) {
     h.t = t_ground;
     h.radiance = m.albedo * static_cast<float>(irradiance(w, n, sunVisible(w, p, nullptr)));
     h.material = m.material;
-    h.id = kIdGround;
+    h.id = kObjectIdGround;
     return h;
   }
   h.radiance =
@@ -405,7 +404,7 @@ World buildWorld(const SceneSpec& spec) {
   // 0.1; 0.5 cover puts the threshold at the noise median.
   w.lawn_threshold = static_cast<float>(0.5 + 0.22 * (0.5 - spec.lawn_cover));
   w.gravel_threshold = static_cast<float>(0.5 + 0.22 * (0.5 - spec.gravel_cover));
-  std::uint16_t id = kIdFirstObject;
+  std::uint16_t id = kObjectIdFirst;
   for (const SceneObject& ob : spec.objects) {
     Solid s{};
     s.kind = ob.kind;
@@ -491,6 +490,9 @@ BladeBounds bladeBounds(const World& w, const Camera& cam, int width, int height
       }
       x0 = std::min(x0, u), x1 = std::max(x1, u), y0 = std::min(y0, v), y1 = std::max(y1, v);
     }
+    // Corners just in front of the camera project far outside: clamp before converting to int.
+    x0 = std::clamp(x0, -1e6, 1e6), x1 = std::clamp(x1, -1e6, 1e6);
+    y0 = std::clamp(y0, -1e6, 1e6), y1 = std::clamp(y1, -1e6, 1e6);
     // Lens distortion bends the edges a little: pad the bounds.
     const double pad = 2.0 + (cam.distorted ? 0.02 * std::max(x1 - x0, y1 - y0) : 0.0);
     const int ix0 = std::max(0, static_cast<int>(std::floor(x0 - pad)));
@@ -535,7 +537,7 @@ View renderView(const World& w, const Camera& cam) {
           rad[x] = cv::Vec4f(card.red, card.green, card.blue, card.nir) * card_light;
           dep[x] = std::numeric_limits<double>::infinity();
           mat[x] = static_cast<std::uint8_t>(SceneMaterial::kGrayCard);
-          ids[x] = kIdGrayCard;
+          ids[x] = kObjectIdGrayCard;
           thin[x] = 0;
         }
         continue;

@@ -49,8 +49,9 @@ struct BandReflectance {
 BandReflectance materialReflectance(SceneMaterial material);
 /// Name used in scene files, e.g. "galvanised_steel".
 const char* materialName(SceneMaterial material);
-/// Ground-truth class of a material: living plant parts (green, dry, blossoms, hedge, lawn, moss)
-/// are vegetation even where their NDVI is low; the sky is sky.
+/// Ground-truth class of a material: plants (green and dry grass, blossoms, hedge, lawn) are
+/// vegetation even where their NDVI is low; a trunk is non-vegetation, moss or not (an obstacle);
+/// the sky is sky; the gray card is unknown.
 PixelClass materialClass(SceneMaterial material);
 
 /// Camera pair, exposure and sensor model.
@@ -115,6 +116,11 @@ struct SceneSpec {
   std::vector<SceneObject> objects;
   std::vector<GrassPatch> grass;
 };
+
+/// Values of RenderedScene::object_ids besides the objects (kObjectIdFirst + index in
+/// SceneSpec::objects) and the grass patches (after the objects, in order).
+constexpr std::uint16_t kObjectIdSky = 0, kObjectIdGrayCard = 1, kObjectIdGround = 2,
+                        kObjectIdFirst = 3;
 
 /// The rendered pair and its ground truth, all in the left (RGB) view unless said otherwise.
 struct RenderedScene {
