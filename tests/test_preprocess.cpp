@@ -91,6 +91,20 @@ TEST(PreprocessSky, TopBandIsSkyGroundIsNot) {
     }
 }
 
+// A dark gray card across the top rows (as the paper mounts it) hides the sky's connection to the
+// top edge: flooding starts below the card, and the card's rows are never sky.
+TEST(PreprocessSky, FloodStartsBelowTheGrayCard) {
+  cv::Mat img = skyScene(120, 160, 40);
+  img.rowRange(0, 10).setTo(cv::Scalar(40, 40, 40));
+  const SkyConfig config;
+  EXPECT_EQ(countNonZeroRows(computeSkyMask(img, config), 0, 120), 0) << "no sky on the top row";
+  const cv::Mat sky = computeSkyMask(img, config, 10);
+  EXPECT_EQ(countNonZeroRows(sky, 0, 10), 0) << "the card is not sky";
+  for (int y = 14; y < 32; ++y)
+    for (int x = 0; x < 160; ++x) ASSERT_EQ(sky.at<std::uint8_t>(y, x), 255) << x << "," << y;
+  EXPECT_EQ(countNonZeroRows(sky, 48, 120), 0);
+}
+
 TEST(PreprocessSky, NeverBelowLimit) {
   // The whole image has the sky colour; only the part above never_sky_below may be sky.
   const cv::Mat img(120, 160, CV_8UC3, cv::Scalar(kSkyColour[0], kSkyColour[1], kSkyColour[2]));

@@ -90,7 +90,7 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   r.rgb8 = to8Bit(rgb);
   const cv::Mat nir8 = to8Bit(nir);
 
-  r.sky = computeSkyMask(r.rgb8, config.sky);
+  r.sky = computeSkyMask(r.rgb8, config.sky, config.exclusion.gray_card_rows);
   clock.lap("sky_mask");
 
   // enhanceImage in its two halves: CLAHE on the host, the median filter on the backend.

@@ -7,15 +7,16 @@
 
 namespace msstereo {
 
-cv::Mat computeSkyMask(const cv::Mat& rgb8, const SkyConfig& config) {
+cv::Mat computeSkyMask(const cv::Mat& rgb8, const SkyConfig& config, int first_row) {
   CV_Assert(rgb8.type() == CV_8UC3);
   cv::Mat mask_full = cv::Mat::zeros(rgb8.size(), CV_8UC1);
   if (!config.enabled) return mask_full;
 
   const int factor = std::max(1, config.downscale);
   cv::Mat small;
-  cv::resize(rgb8, small, cv::Size(std::max(1, rgb8.cols / factor), std::max(1, rgb8.rows / factor)),
-             0, 0, cv::INTER_AREA);
+  cv::resize(rgb8, small,
+             cv::Size(std::max(1, rgb8.cols / factor), std::max(1, rgb8.rows / factor)), 0, 0,
+             cv::INTER_AREA);
   if (config.blur_sigma > 0) cv::GaussianBlur(small, small, cv::Size(0, 0), config.blur_sigma);
   cv::Mat hsv;
   cv::cvtColor(small, hsv, cv::COLOR_BGR2HSV);
@@ -35,12 +36,16 @@ cv::Mat computeSkyMask(const cv::Mat& rgb8, const SkyConfig& config) {
     }
   }
 
+  first_row = std::max(0, std::min(first_row, rgb8.rows));
   if (config.connected_to_top) {
-    // Flood from every sky pixel of the top row; whatever is not reached is dropped.
+    // Flood from every sky pixel of the first row that sees the scene (the first whole small row
+    // below a gray card); whatever is not reached is dropped. A card that hides the top rows
+    // would otherwise leave no sky to start from.
+    const int seed_row = std::min(sky.rows - 1, (first_row + factor - 1) / factor);
     cv::Mat reached = cv::Mat::zeros(sky.rows + 2, sky.cols + 2, CV_8UC1);
     for (int x = 0; x < sky.cols; ++x) {
-      if (sky.at<std::uint8_t>(0, x) && !reached.at<std::uint8_t>(1, x + 1)) {
-        cv::floodFill(sky, reached, cv::Point(x, 0), 255, nullptr, 0, 0,
+      if (sky.at<std::uint8_t>(seed_row, x) && !reached.at<std::uint8_t>(seed_row + 1, x + 1)) {
+        cv::floodFill(sky, reached, cv::Point(x, seed_row), 255, nullptr, 0, 0,
                       4 | cv::FLOODFILL_MASK_ONLY | (1 << 8));
       }
     }
@@ -52,6 +57,7 @@ cv::Mat computeSkyMask(const cv::Mat& rgb8, const SkyConfig& config) {
   // Re-apply the lower limit at full resolution so rounding of the small image cannot leak.
   const int full_last = static_cast<int>(rgb8.rows * config.never_sky_below);
   if (full_last < rgb8.rows) mask_full.rowRange(std::max(0, full_last), rgb8.rows).setTo(0);
+  mask_full.rowRange(0, first_row).setTo(0);  // the card, not the sky
   return mask_full;
 }
 

@@ -9,8 +9,10 @@
 
 namespace msstereo {
 
-/// Sky mask of a BGR image (8-bit): CV_8UC1, 255 = sky, same size as the input.
-cv::Mat computeSkyMask(const cv::Mat& rgb8, const SkyConfig& config);
+/// Sky mask of a BGR image (8-bit): CV_8UC1, 255 = sky, same size as the input. `first_row`: the
+/// first image row that can see the scene (below a gray card across the top, as the paper mounts
+/// it); with connected_to_top the sky is flooded from that row, and rows above it are never sky.
+cv::Mat computeSkyMask(const cv::Mat& rgb8, const SkyConfig& config, int first_row = 0);
 
 /// Contrast enhancement (CLAHE; on the L channel for colour) followed by a median filter.
 /// Input 8-bit, 1 or 3 channels; output the same type. = medianFilter(enhanceContrast(...)).
