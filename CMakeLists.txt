@@ -140,3 +140,16 @@ if(MSSTEREO_BUILD_BENCH)
     target_compile_definitions(msstereo_bench PRIVATE MSSTEREO_BENCH_DATA_DIR="${MSSTEREO_DATA_DIR}")
   endif()
 endif()
+
+# msstereo_compare (tools/compare): msstereo against OpenCV StereoSGBM and the contrib census
+# matcher on the same data; used by tools/make_results.sh for docs/RESULTS.md.
+option(MSSTEREO_BUILD_COMPARE "Build msstereo_compare (needs OpenCV contrib's stereo module)" ON)
+if(MSSTEREO_BUILD_COMPARE)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d stereo)
+  add_executable(msstereo_compare tools/compare/compare_matchers.cpp)
+  target_link_libraries(msstereo_compare PRIVATE msstereo opencv_stereo)
+  target_include_directories(msstereo_compare PRIVATE ${CMAKE_SOURCE_DIR}/host)
+  target_compile_definitions(msstereo_compare PRIVATE
+    MSSTEREO_COMPARE_DATA_DIR="${MSSTEREO_DATA_DIR}"
+    MSSTEREO_COMPARE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()

@@ -1,30 +1,53 @@
 // `msstereo eval`: scores from files, so every accuracy figure can be recomputed by anyone.
+// Dense (--gt), sparse (--points) and classification (--classes/--labels) modes can be combined
+// in one call; each adds its section to the table and the JSON.
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
 #include "cli/usage.hpp"
+#include "eval/scores_json.hpp"
 #include "msstereo/evaluate.hpp"
 #include "msstereo/io.hpp"
 
 namespace msstereo::cli {
 namespace {
 
-bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+// An 8-bit mask of the estimate's size; a 3-channel file is reduced to gray.
+cv::Mat readMask(const std::string& path, const std::string& what, cv::Size size) {
+  cv::Mat m = readImageChecked(path, what);
+  if (m.depth() != CV_8U || (m.channels() != 1 && m.channels() != 3))
+    throw InputError("eval: " + what + " '" + path + "' must be an 8-bit gray (or colour) image");
+  if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
+  if (m.size() != size)
+    throw InputError("eval: " + what + " '" + path + "' is " + std::to_string(m.cols) + "x" +
+                     std::to_string(m.rows) + ", the disparity " + std::to_string(size.width) +
+                     "x" + std::to_string(size.height));
+  return m;
 }
 
-cv::Mat readDisparityFile(const std::string& path, double scale, const std::string& what) {
-  if (endsWith(path, ".pfm")) return readPfm(path);
-  cv::Mat img = readImageChecked(path, what);
-  if (img.channels() != 1) throw InputError(what + " '" + path + "': must have one channel");
-  if (img.depth() == CV_16U && scale == 0) return readDisparity16(path);
-  cv::Mat out;
-  img.convertTo(out, CV_32F, 1.0 / (scale == 0 ? 1.0 : scale));
-  out.setTo(std::numeric_limits<float>::quiet_NaN(), img == 0);
-  return out;
+cv::Mat combine(const cv::Mat& a, const cv::Mat& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  return a & b;
+}
+
+void printScores(const char* title, const DisparityScores& s) {
+  std::printf("%-14s %9ld %9ld %7.2f %7.2f %7.2f %7.2f %8.3f %8.3f %7.2f\n", title, s.known,
+              s.estimated, s.bad05, s.bad1, s.bad2, s.bad4, s.mean_error, s.rms_error, s.density);
+}
+
+void printHeader() {
+  std::printf("%-14s %9s %9s %7s %7s %7s %7s %8s %8s %7s\n", "pixels", "known", "estimated",
+              "bad-0.5", "bad-1", "bad-2", "bad-4", "mean px", "RMS px", "dens %");
+}
+
+void printClass(const char* name, const ClassScores::PerClass& c) {
+  std::printf("%-15s %9ld %9ld %7.2f %9.2f %7.2f\n", name, c.truth, c.predicted, c.iou, c.precision,
+              c.recall);
 }
 
 }  // namespace
@@ -32,34 +55,137 @@ cv::Mat readDisparityFile(const std::string& path, double scale, const std::stri
 int evalCommand(const std::vector<std::string>& args) {
   for (const auto& s : args)
     if (s == "--help") return std::cout << evalUsage(), 0;
-  Arguments a("eval", args, {"--disparity", "--gt", "--gt-scale", "--mask"}, {"--json"});
-  const std::string dpath = a.require("--disparity"), gpath = a.require("--gt");
-  const double scale = a.getDouble("--gt-scale", 1.0);
-  if (scale <= 0) throw InputError("eval: --gt-scale must be > 0");
-  const cv::Mat est = readDisparityFile(dpath, 0, "disparity file");
-  const cv::Mat gt = readDisparityFile(gpath, scale, "ground-truth file");
-  if (est.size() != gt.size())
-    throw InputError("eval: disparity '" + dpath + "' and ground truth '" + gpath + "' differ in size");
-  cv::Mat mask;
-  if (a.has("--mask")) {
-    mask = readImageChecked(a.get("--mask"), "mask");
-    if (mask.type() != CV_8UC1 || mask.size() != est.size())
-      throw InputError("eval: mask '" + a.get("--mask") + "' must be 8-bit, one channel, same size");
+  Arguments a("eval", args,
+              {"--disparity", "--disparity-scale", "--gt", "--gt-scale", "--gt-right", "--mask",
+               "--occlusion", "--lr-tolerance", "--max-error-image", "--thin-mask", "--points",
+               "--points-reference", "--rgb-side", "--classes", "--labels"},
+              {"--json", "--gt-negate", "--gt-zero-unknown", "--disparity-negate"});
+  const bool dense = a.has("--gt"), sparse = a.has("--points"),
+             classes = a.has("--classes") || a.has("--labels");
+  for (const char* o : {"--gt-scale", "--gt-right", "--mask", "--occlusion", "--lr-tolerance",
+                        "--max-error-image", "--thin-mask"})
+    if (a.has(o) && !dense) throw InputError(std::string("eval: ") + o + " needs --gt");
+  if (!dense && !sparse && !classes)
+    throw InputError(
+        "eval: nothing to score: give --gt, --points or --classes/--labels (see "
+        "'msstereo eval --help')");
+  if (a.has("--occlusion") && a.has("--gt-right"))
+    throw InputError("eval: give either --occlusion or --gt-right, not both");
+  if (classes && !(a.has("--classes") && a.has("--labels")))
+    throw InputError("eval: --classes and --labels go together");
+  if ((dense || sparse) && !a.has("--disparity"))
+    throw InputError("eval: missing required option --disparity");
+
+  nlohmann::json j = nlohmann::json::object();
+  const bool json = a.has("--json");
+  cv::Mat est;
+  if (a.has("--disparity")) {
+    DisparityFileOptions o;
+    o.scale = a.getDouble("--disparity-scale", 0);
+    if (a.has("--disparity-scale") && o.scale <= 0)
+      throw InputError("eval: --disparity-scale must be > 0");
+    o.negate = a.has("--disparity-negate");
+    est = readDisparityMap(a.get("--disparity"), o, "disparity file");
   }
-  const DisparityScores s = scoreDisparity(est, gt, mask);
-  if (a.has("--json")) {
-    nlohmann::json j = {{"known", s.known},   {"estimated", s.estimated}, {"bad0.5", s.bad05},
-                        {"bad1", s.bad1},     {"bad2", s.bad2},           {"bad4", s.bad4},
-                        {"mean_error", s.mean_error}, {"rms_error", s.rms_error},
-                        {"density", s.density}};
-    std::cout << j.dump(2) << "\n";
-  } else {
-    std::printf("known %ld  estimated %ld\n", s.known, s.estimated);
-    std::printf("bad-0.5 %6.2f %%  bad-1 %6.2f %%  bad-2 %6.2f %%  bad-4 %6.2f %%\n", s.bad05, s.bad1,
-                s.bad2, s.bad4);
-    std::printf("mean error %.3f px  RMS %.3f px  density %.2f %%\n", s.mean_error, s.rms_error,
-                s.density);
+
+  if (dense) {
+    const std::string gpath = a.get("--gt");
+    DisparityFileOptions o;
+    o.scale = a.getDouble("--gt-scale", 0);
+    if (a.has("--gt-scale") && o.scale <= 0) throw InputError("eval: --gt-scale must be > 0");
+    o.negate = a.has("--gt-negate");
+    o.zero_is_unknown = a.has("--gt-zero-unknown");
+    const cv::Mat gt = readDisparityMap(gpath, o, "ground-truth file");
+    if (est.size() != gt.size())
+      throw InputError("eval: disparity '" + a.get("--disparity") + "' (" +
+                       std::to_string(est.cols) + "x" + std::to_string(est.rows) +
+                       ") and ground truth '" + gpath + "' (" + std::to_string(gt.cols) + "x" +
+                       std::to_string(gt.rows) + ") differ in size");
+    const cv::Mat mask =
+        a.has("--mask") ? readMask(a.get("--mask"), "mask", est.size()) : cv::Mat();
+    cv::Mat visible;
+    std::string visible_source;
+    if (a.has("--occlusion")) {
+      visible = readMask(a.get("--occlusion"), "occlusion mask", est.size()) == 255;
+      visible_source = "occlusion mask (255 = non-occluded)";
+    } else if (a.has("--gt-right")) {
+      const double tol = a.getDouble("--lr-tolerance", 1.0);
+      if (tol < 0) throw InputError("eval: --lr-tolerance must be >= 0");
+      const cv::Mat right =
+          readDisparityMap(a.get("--gt-right"), o, "right-view ground-truth file");
+      if (right.size() != gt.size())
+        throw InputError("eval: right-view ground truth '" + a.get("--gt-right") +
+                         "' differs in size from '" + gpath + "'");
+      visible = nonOccludedFromRightView(gt, right, tol);
+      visible_source = "left-right check of the two ground truths";
+    }
+    const DisparityScores all = scoreDisparity(est, gt, mask);
+    j = toJson(all);  // top level = all known pixels (kept for older scripts)
+    j["all"] = toJson(all);
+    if (!json) {
+      printHeader();
+      printScores("all", all);
+    }
+    if (!visible.empty()) {
+      const DisparityScores nonocc = scoreDisparity(est, gt, combine(mask, visible));
+      j["nonocc"] = toJson(nonocc);
+      j["nonocc_source"] = visible_source;
+      if (!json) printScores("non-occluded", nonocc);
+    }
+    if (a.has("--thin-mask")) {
+      // Thin objects: share of mask pixels within 2 px; a missing estimate is a miss.
+      const cv::Mat thin = readMask(a.get("--thin-mask"), "thin-object mask", est.size());
+      const DisparityScores t = scoreDisparity(est, gt, combine(mask, thin));
+      const double hit = t.known > 0 ? 100.0 - t.bad2 : 0.0;
+      j["thin"] = {{"pixels", t.known}, {"within_2px", hit}, {"scores", toJson(t)}};
+      if (!json) {
+        printScores("thin mask", t);
+        std::printf("thin-object score: %.2f %% of %ld mask pixels within 2 px\n", hit, t.known);
+      }
+    }
+    if (a.has("--max-error-image")) {
+      writeImageAtomic(a.get("--max-error-image"), renderErrorMap(est, gt, mask));
+      j["error_image"] = a.get("--max-error-image");
+    }
   }
+
+  if (sparse) {
+    const std::string ref = a.get("--points-reference", "first"),
+                      side = a.get("--rgb-side", "left");
+    if (ref != "first" && ref != "second")
+      throw InputError("eval: --points-reference must be first or second, got '" + ref + "'");
+    if (side != "left" && side != "right")
+      throw InputError("eval: --rgb-side must be left or right, got '" + side + "'");
+    const auto points = readPointMatches(a.get("--points"), ref == "first");
+    const PointScores p = scorePointMatches(est, points, side == "left");
+    j["points"] = toJson(p.scores);
+    j["points"]["outside"] = p.outside;
+    j["points"]["mean_abs_dy"] = p.mean_abs_dy;
+    if (!json) {
+      printHeader();
+      printScores("points", p.scores);
+      std::printf("points outside the image: %ld; mean |dy| of the matches %.2f px\n", p.outside,
+                  p.mean_abs_dy);
+    }
+  }
+
+  if (classes) {
+    const cv::Mat labels = readClassMap(a.get("--labels"), "label file");
+    const cv::Mat pred = readClassMap(a.get("--classes"), "class file", labels.size());
+    const ClassScores c = scoreClasses(pred, labels);
+    j["classes"] = toJson(c);
+    if (!json) {
+      std::printf("classes: %ld labelled pixels, %ld classified (%.2f %%), accuracy %.2f %%\n",
+                  c.labelled, c.classified, c.labelled ? 100.0 * c.classified / c.labelled : 0.0,
+                  c.accuracy);
+      std::printf("%-15s %9s %9s %7s %9s %7s\n", "class", "labelled", "predicted", "IoU %",
+                  "precision", "recall");
+      printClass("vegetation", c.vegetation);
+      printClass("non-vegetation", c.non_vegetation);
+      printClass("sky", c.sky);
+    }
+  }
+  if (json) std::cout << j.dump(2) << "\n";
   return 0;
 }
 

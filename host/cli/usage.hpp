@@ -98,16 +98,53 @@ disparity and classification scores.
 }
 
 inline std::string evalUsage() {
-  return R"(usage: msstereo eval --disparity D --gt GT [--gt-scale S] [--mask M.png] [--json]
+  return R"(usage: msstereo eval --disparity D --gt GT [--gt-scale S] [--gt-negate] [--gt-zero-unknown]
+                     [--mask M.png]
+                     [--occlusion OCC.png | --gt-right GT_RIGHT [--lr-tolerance T]]
+                     [--thin-mask M.png] [--max-error-image OUT.png] [--json]
+       msstereo eval --disparity D --points FILE [--points-reference first|second]
+                     [--rgb-side left|right] [--json]
+       msstereo eval --classes PRED.png --labels GT.png [--json]
 
-Scores a disparity map (PFM, or 16-bit KITTI PNG) against ground truth: bad-0.5/1/2/4 in percent
-of known pixels (a missing estimate counts as bad), mean and RMS error over estimated pixels,
-density.
-  --disparity FILE  estimate (.pfm, or .png = KITTI 16-bit)
-  --gt FILE         ground truth (.pfm with inf = unknown, or PNG/PGM divided by --gt-scale, 0 = unknown)
-  --gt-scale S      divisor for PNG/PGM ground truth (default 1; Middlebury teddy/cones: 4)
-  --mask FILE       only pixels where this 8-bit image is non-zero count
-  --json            print JSON instead of a table
+Dense mode (--gt): bad-0.5/1/2/4 in percent of known ground-truth pixels (a missing estimate
+counts as bad), mean and RMS error over estimated pixels, density; over all known pixels and,
+with --occlusion or --gt-right, over the non-occluded ones. The modes can be combined.
+  --disparity FILE       estimate: .pfm (inf = none), float32 .tif/.tiff (NaN/inf = none), or
+                         16-bit PNG (KITTI, value/256; 0 = none)
+  --disparity-scale S    divisor for an integer (PNG/PGM) estimate (default 256 for 16-bit, 1 for 8-bit)
+  --disparity-negate     the estimate file stores -d
+  --gt FILE              ground truth, same formats (.pfm, float .tif, PNG/PGM; 0 = unknown)
+  --gt-scale S           divisor for PNG/PGM ground truth (default 256 for 16-bit = KITTI, 1 for
+                         8-bit; Middlebury: tsukuba 16, venus 8, teddy/cones 4)
+  --gt-negate            the ground truth stores -d (the CNES Pandora convention); a map whose
+                         known values are all negative is refused with this hint
+  --gt-zero-unknown      0 in a float ground truth (.pfm/.tif) means unknown, as in the
+                         Middlebury-derived middlebury/cones-lr disp_*.tif (integer files: always)
+  --mask FILE            only pixels where this 8-bit image is non-zero count
+  --occlusion FILE       8-bit mask, 255 = non-occluded (Middlebury nonocc/occlusion images)
+  --gt-right FILE        right-view ground truth (same format and scale as --gt): non-occluded =
+                         left pixel (x, y) whose right truth at x - d agrees within --lr-tolerance
+  --lr-tolerance T       pixels (default 1)
+  --thin-mask FILE       8-bit mask of thin objects: thin-object score = percent of its known
+                         pixels whose estimate is within 2 px (missing = miss)
+  --max-error-image OUT  colour error map PNG: dark green <= 0.5 px, green <= 1, yellow <= 2,
+                         orange <= 4, red > 4, magenta no estimate, black unknown/masked
+Sparse mode (--points): one 'x1 y1 x2 y2' line per correspondence (# comments allowed).
+  --points-reference W   which pair is in the reference view of D: first (default) or second.
+                         DASC groundtruth.txt lists NIR img1 -> RGB img2: with msstereo's RGB
+                         reference use 'second'
+  --rgb-side SIDE        reference camera side: left (default): gt d = x_ref - x_other; right:
+                         x_other - x_ref. The estimate is read at the reference point rounded to
+                         the nearest pixel; points outside the image are counted, not scored
+Classification mode: IoU, precision, recall of vegetation, non-vegetation and sky over the
+labelled pixels (an unknown prediction is a miss), accuracy, share classified.
+  --classes FILE         prediction: classes.png of 'msstereo process' (colours, legend strip cut
+                         off), or an 8-bit image of PixelClass values (0 unknown, 1 vegetation,
+                         2 non-vegetation, 3 sky)
+  --labels FILE          labels: PixelClass values (0 = unlabelled, not scored), a 0/255 vegetation
+                         mask (255 vegetation, 0 non-vegetation) or a rendered classes image
+  --json                 print JSON instead of tables (top-level keys = all-pixel scores; sections
+                         all, nonocc, thin, points, classes)
 )";
 }
 

@@ -6,7 +6,8 @@
 
 namespace msstereo {
 
-DisparityScores scoreDisparity(const cv::Mat& estimate, const cv::Mat& ground_truth, const cv::Mat& mask) {
+DisparityScores scoreDisparity(const cv::Mat& estimate, const cv::Mat& ground_truth,
+                               const cv::Mat& mask) {
   CV_Assert(estimate.type() == CV_32FC1 && ground_truth.type() == CV_32FC1);
   CV_Assert(estimate.size() == ground_truth.size());
   CV_Assert(mask.empty() || (mask.type() == CV_8UC1 && mask.size() == estimate.size()));
