@@ -153,3 +153,8 @@ if(MSSTEREO_BUILD_COMPARE)
     MSSTEREO_COMPARE_DATA_DIR="${MSSTEREO_DATA_DIR}"
     MSSTEREO_COMPARE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
+if(MSSTEREO_BUILD_COMPARE AND MSSTEREO_BUILD_TESTS)
+  # tests/test_evaluate_compare.cpp runs the tool on a crafted case.
+  target_compile_definitions(msstereo_tests PRIVATE MSSTEREO_COMPARE="$<TARGET_FILE:msstereo_compare>")
+  add_dependencies(msstereo_tests msstereo_compare)
+endif()

@@ -94,8 +94,9 @@ double median(std::vector<double> v) {
              : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
 }
 
-// Warm-up run, then `runs` timed runs; returns the median and keeps the last output.
-double timeRuns(int runs, const std::function<void()>& fn) {
+// Warm-up run, then `runs` timed runs; returns the median (the fastest run in `best`: on a
+// loaded machine the least disturbed one) and keeps the last output.
+double timeRuns(int runs, const std::function<void()>& fn, double* best = nullptr) {
   fn();
   std::vector<double> t;
   for (int i = 0; i < runs; ++i) {
@@ -103,6 +104,7 @@ double timeRuns(int runs, const std::function<void()>& fn) {
     fn();
     t.push_back(elapsedMs(t0));
   }
+  if (best) *best = *std::min_element(t.begin(), t.end());
   return median(t);
 }
 
@@ -327,16 +329,16 @@ void writePictures(const fs::path& dir, const std::string& stem, const Case& c, 
     return s;
   };
   writeImageAtomic((dir / (stem + "_gt.png")).string(),
-                   colorizeDisparity(halfNearest(gt) * 0.5, c.max_disparity * 0.5));
+                   colorizeDisparity(halfNearest(gt), c.max_disparity));
   for (const Result& r : results) {
     std::string key = r.method == "msstereo cpu"                ? "msstereo"
                       : r.method == "OpenCV StereoSGBM"         ? "sgbm"
                       : r.method.rfind("OpenCV census", 0) == 0 ? "census"
                                                                 : "";
     if (key.empty()) continue;
-    // Disparities halve with the image, so the colour scale stays the same.
+    // Subsampled pictures keep the full-resolution values, so the scale bar reads true pixels.
     writeImageAtomic((dir / (stem + "_" + key + "_disparity.png")).string(),
-                     colorizeDisparity(halfNearest(r.disparity) * 0.5, c.max_disparity * 0.5));
+                     colorizeDisparity(halfNearest(r.disparity), c.max_disparity));
     writeImageAtomic((dir / (stem + "_" + key + "_error.png")).string(),
                      halfNearest(renderErrorMap(r.disparity, gt)));
   }
@@ -460,7 +462,9 @@ int runScaling(const Options& o) {
   const std::vector<cv::Size> sizes = {{320, 256}, {640, 512}, {1280, 1024}, {2560, 2048}};
   const std::vector<int> disparities = {64, 100, 128, 256};
   const cv::Size dsize(1280, 1024);
-  std::ostringstream md;
+  struct Time {
+    double median = 0, best = 0;
+  };
   nlohmann::json j = nlohmann::json::array();
   const auto measure = [&](const std::string& backend, cv::Size s, int d) {
     const Frame f = scaledFrame(o.data, s);
@@ -469,27 +473,32 @@ int runScaling(const Options& o) {
     cfg.backend = backend;
     cfg.threads = o.threads;
     Pipeline p(cfg);
-    const double ms = timeRuns(o.runs, [&] { p.run(f.rgb, f.nir, true); });
-    std::printf("scaling %-7s %5dx%-5d %4d disparities: %9.1f ms\n", backend.c_str(), s.width,
-                s.height, d, ms);
+    Time t;
+    t.median = timeRuns(
+        o.runs, [&] { p.run(f.rgb, f.nir, true); }, &t.best);
+    std::printf("scaling %-7s %5dx%-5d %4d disparities: median %9.1f ms, fastest %9.1f ms\n",
+                backend.c_str(), s.width, s.height, d, t.median, t.best);
     std::fflush(stdout);
     j.push_back({{"backend", backend},
                  {"width", s.width},
                  {"height", s.height},
                  {"max_disparity", d},
-                 {"median_ms", ms},
+                 {"median_ms", t.median},
+                 {"fastest_ms", t.best},
                  {"runs", o.runs}});
-    return ms;
+    return t;
   };
-  std::map<std::string, std::vector<double>> by_size, by_disp;
+  std::map<std::string, std::vector<Time>> by_size, by_disp;
   for (const std::string& b : o.methods) {
     for (const cv::Size& s : sizes) by_size[b].push_back(measure(b, s, 100));
     for (int d : disparities) by_disp[b].push_back(d == 100 ? by_size[b][2] : measure(b, dsize, d));
   }
-  md << "Per-frame time of the whole pipeline against image size (100 disparities), median of "
-     << o.runs << " runs after a warm-up run:\n\n| size | Mpixel |";
+  std::ostringstream md;
+  md << "Per-frame time of the whole pipeline against image size (100 disparities): median of "
+     << o.runs << " runs after a warm-up run (fastest run in brackets; the fits use the fastest "
+     << "runs, the least disturbed by other load):\n\n| size | Mpixel |";
   for (const auto& b : o.methods)
-    md << " " << b << " ms | " << b << " ns/pixel | " << b << " ratio to previous size |";
+    md << " " << b << " ms | " << b << " ns/pixel | " << b << " x previous size |";
   md << "\n|---|---|";
   for (size_t i = 0; i < o.methods.size(); ++i) md << "---|---|---|";
   md << "\n";
@@ -498,40 +507,45 @@ int runScaling(const Options& o) {
     md << "| " << sizes[i].width << "x" << sizes[i].height << " | " << fmt("%.2f", px / 1e6)
        << " |";
     for (const auto& b : o.methods) {
-      const double ms = by_size[b][i];
-      md << " " << fmt("%.0f", ms) << " | " << fmt("%.0f", ms * 1e6 / px) << " | "
-         << (i ? fmt("%.2f", ms / by_size[b][i - 1]) : std::string("-")) << " |";
+      const Time& t = by_size[b][i];
+      md << " " << fmt("%.0f", t.median) << " (" << fmt("%.0f", t.best) << ") | "
+         << fmt("%.0f", t.best * 1e6 / px) << " | "
+         << (i ? fmt("%.2f", t.best / by_size[b][i - 1].best) : std::string("-")) << " |";
     }
     md << "\n";
   }
-  md << "\nFit time ~ pixels^a (least squares on log-log; a = 1 is linear):";
+  md << "\nEach size step has 4x the pixels. Fit time ~ pixels^a (least squares, log-log; a = 1 is "
+        "linear):";
   for (const auto& b : o.methods) {
     std::vector<double> lx, ly;
     for (size_t i = 0; i < sizes.size(); ++i)
-      lx.push_back(std::log(double(sizes[i].area()))), ly.push_back(std::log(by_size[b][i]));
+      lx.push_back(std::log(double(sizes[i].area()))), ly.push_back(std::log(by_size[b][i].best));
     md << " " << b << " a = " << fmt("%.2f", slope(lx, ly)) << ";";
   }
   md << "\n\nPer-frame time against the number of disparities (1280x1024):\n\n| max disparity |";
-  for (const auto& b : o.methods) md << " " << b << " ms | " << b << " ratio to 64 |";
+  for (const auto& b : o.methods) md << " " << b << " ms | " << b << " x the 64-disparity time |";
   md << "\n|---|";
   for (size_t i = 0; i < o.methods.size(); ++i) md << "---|---|";
   md << "\n";
   for (size_t i = 0; i < disparities.size(); ++i) {
     md << "| " << disparities[i] << " |";
-    for (const auto& b : o.methods)
-      md << " " << fmt("%.0f", by_disp[b][i]) << " | " << fmt("%.2f", by_disp[b][i] / by_disp[b][0])
-         << " |";
+    for (const auto& b : o.methods) {
+      const Time& t = by_disp[b][i];
+      md << " " << fmt("%.0f", t.median) << " (" << fmt("%.0f", t.best) << ") | "
+         << fmt("%.2f", t.best / by_disp[b][0].best) << " |";
+    }
     md << "\n";
   }
-  md << "\nLinear fit time = fixed + per-disparity x (max disparity + 1):";
+  md << "\nLinear fit time = fixed + per-disparity cost x (max disparity + 1):";
   for (const auto& b : o.methods) {
-    std::vector<double> x;
-    for (int d : disparities) x.push_back(d + 1.0);
-    double a = 0;
-    const double per = slope(x, by_disp[b], &a);
-    md << " " << b << ": " << fmt("%.0f", a) << " ms + " << fmt("%.2f", per)
-       << " ms per disparity (" << fmt("%.0f", 100.0 * per * 101 / (a + per * 101))
-       << " % of the 100-disparity frame);";
+    std::vector<double> x, y;
+    for (size_t i = 0; i < disparities.size(); ++i)
+      x.push_back(disparities[i] + 1.0), y.push_back(by_disp[b][i].best);
+    double fixed = 0;
+    const double per = slope(x, y, &fixed);
+    md << " " << b << ": " << fmt("%.0f", fixed) << " ms + " << fmt("%.1f", per)
+       << " ms per disparity (the disparity-dependent part is "
+       << fmt("%.0f", 100.0 * per * 101 / (fixed + per * 101)) << " % of a 100-disparity frame);";
   }
   md << "\n";
   std::cout << "\n" << md.str();
@@ -588,6 +602,11 @@ Options parseOptions(int argc, char** argv) {
   if (o.runs < 1) throw InputError("--runs must be >= 1");
   o.methods = splitList(
       methods.empty() ? (o.scaling ? "cpu,opencl" : "cpu,opencl,vulkan,sgbm,census") : methods);
+  for (const std::string& m : o.methods)
+    if (m != "cpu" && m != "opencl" && m != "vulkan" &&
+        (o.scaling || (m != "sgbm" && m != "census")))
+      throw InputError("--methods: unknown method '" + m + "' (cpu, opencl, vulkan" +
+                       (o.scaling ? "" : ", sgbm, census") + ")");
   return o;
 }
 
