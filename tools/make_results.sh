@@ -15,9 +15,12 @@ export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$PWD/$BUILD_DIR/driver-cache/pocl}
 mkdir -p "$POCL_CACHE_DIR"
 
 if [ ! -x "$BUILD_DIR/msstereo_compare" ]; then
-  BUILD_DIR=$BUILD_DIR bash tools/build.sh -DMSSTEREO_BUILD_TESTS=OFF -DMSSTEREO_BUILD_BENCH=OFF
+  BUILD_DIR=$BUILD_DIR bash tools/build.sh -DMSSTEREO_BUILD_TESTS=OFF -DMSSTEREO_BUILD_BENCH=ON
 else
-  cmake --build "$BUILD_DIR" -j"$(nproc)" --target msstereo_compare >/dev/null
+  cmake --build "$BUILD_DIR" -j"$(nproc)" --target msstereo_cli msstereo_compare >/dev/null
+  if grep -q 'msstereo_bench' "$BUILD_DIR/Makefile" 2>/dev/null || [ -x "$BUILD_DIR/msstereo_bench" ]; then
+    cmake --build "$BUILD_DIR" -j"$(nproc)" --target msstereo_bench >/dev/null
+  fi
 fi
 
 tmp=$(mktemp -d)
@@ -28,6 +31,12 @@ rm -rf docs/results.new && mkdir -p docs/results.new
   --markdown "$tmp/compare.md" --json "$tmp/compare.json" | tee "$tmp/compare.txt"
 "$BUILD_DIR/msstereo_compare" --data "$DATA_DIR" --scaling --runs "$SCALING_RUNS" \
   --markdown "$tmp/scaling.md" --json "$tmp/scaling.json" | tee "$tmp/scaling.txt"
+stages='BM_(MeanShift|SuperpixelStats|SuperpixelDisparity|RefineVote|RefineClusters|Subpixel|Ndvi|PointClouds)'
+if [ -x "$BUILD_DIR/msstereo_bench" ]; then
+  "$BUILD_DIR/msstereo_bench" --benchmark_filter="$stages" 2>/dev/null | tee "$tmp/stages.txt"
+else
+  echo "($BUILD_DIR/msstereo_bench not built: configure with -DMSSTEREO_BUILD_BENCH=ON)" > "$tmp/stages.txt"
+fi
 elapsed=$(( $(date +%s) - start ))
 
 cpu=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')
@@ -71,7 +80,8 @@ opencl=$("$BUILD_DIR/msstereo" devices 2>/dev/null | grep -m1 '^opencl 0' | sed 
   echo "Error maps: dark green <= 0.5 px, green <= 1, yellow <= 2, orange <= 4, red > 4, magenta = no"
   echo "estimate, black = unknown ground truth. Reference figures in \`../shared/data/MANIFEST.md\`"
   echo "(StereoSGBM / census bad-2 on xspectral teddy 88.0 % / 74.8 %, cones 90.2 % / 67.2 %; on"
-  echo "RGB/RGB teddy 24.5 % / 19.0 %, cones 21.7 % / 17.2 %) were made with other parameters."
+  echo "RGB/RGB teddy 24.5 % / 19.0 %, cones 21.7 % / 17.2 %) come from the same scenes and scoring with"
+  echo "parameters not recorded there; compare them with the rows above."
   echo
   echo "Rerun one comparison by hand:"
   echo
@@ -87,6 +97,19 @@ opencl=$("$BUILD_DIR/msstereo" devices 2>/dev/null | grep -m1 '^opencl 0' | sed 
   echo "above, the rest on the CPU. Command: \`$BUILD_DIR/msstereo_compare --scaling --runs $SCALING_RUNS\`."
   echo
   cat "$tmp/scaling.md"
+  echo
+  echo "## Host stages (Google Benchmark)"
+  echo
+  echo "The stages after pre-matching on one real frame (xspectral teddy scaled to 1280x1024, 100"
+  echo "disparities, default parameters), each with the inputs the pipeline gives it;"
+  echo "\`threads:1\` = one thread, \`threads:0\` = all cores. Point clouds = both clouds"
+  echo "(classified and RGB) built in memory, not written. Front stages (edges, descriptors,"
+  echo "pre-matching, aggregation): \`msstereo_bench --benchmark_filter='BM_(Edges|Descriptors|Prematch|BoxAggregation|SemiGlobal)'\`."
+  echo "Command: \`$BUILD_DIR/msstereo_bench --benchmark_filter='$stages'\`."
+  echo
+  echo '```'
+  grep -E '^(BM_|Benchmark|-)' "$tmp/stages.txt" | sed 's|/min_time:1.000||' || true
+  echo '```'
 } > "$tmp/RESULTS.md"
 
 rm -rf docs/results

@@ -464,6 +464,7 @@ int runScaling(const Options& o) {
   const cv::Size dsize(1280, 1024);
   struct Time {
     double median = 0, best = 0;
+    std::vector<StageTiming> stages;  // of the last run
   };
   nlohmann::json j = nlohmann::json::array();
   const auto measure = [&](const std::string& backend, cv::Size s, int d) {
@@ -475,7 +476,7 @@ int runScaling(const Options& o) {
     Pipeline p(cfg);
     Time t;
     t.median = timeRuns(
-        o.runs, [&] { p.run(f.rgb, f.nir, true); }, &t.best);
+        o.runs, [&] { t.stages = p.run(f.rgb, f.nir, true).timings; }, &t.best);
     std::printf("scaling %-7s %5dx%-5d %4d disparities: median %9.1f ms, fastest %9.1f ms\n",
                 backend.c_str(), s.width, s.height, d, t.median, t.best);
     std::fflush(stdout);
@@ -547,7 +548,23 @@ int runScaling(const Options& o) {
        << " ms per disparity (the disparity-dependent part is "
        << fmt("%.0f", 100.0 * per * 101 / (fixed + per * 101)) << " % of a 100-disparity frame);";
   }
+  md << "\n\nStages of one 1280x1024 frame with 100 disparities (the last timed run), ms:\n\n| "
+        "stage |";
+  for (const auto& b : o.methods) md << " " << b << " |";
+  md << "\n|---|";
+  for (size_t i = 0; i < o.methods.size(); ++i) md << "---|";
   md << "\n";
+  const auto& first = by_size[o.methods.front()][2].stages;
+  for (size_t k = 0; k < first.size(); ++k) {
+    md << "| " << first[k].stage << " |";
+    for (const auto& b : o.methods) {
+      const auto& st = by_size[b][2].stages;
+      md << " "
+         << (k < st.size() && st[k].stage == first[k].stage ? fmt("%.1f", st[k].milliseconds) : "-")
+         << " |";
+    }
+    md << "\n";
+  }
   std::cout << "\n" << md.str();
   if (!o.markdown.empty()) writeTextAtomic(o.markdown, md.str());
   if (!o.json.empty()) writeTextAtomic(o.json, j.dump(2) + "\n");
