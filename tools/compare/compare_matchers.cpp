@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -94,17 +95,27 @@ double median(std::vector<double> v) {
              : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
 }
 
-// Warm-up run, then `runs` timed runs; returns the median (the fastest run in `best`: on a
-// loaded machine the least disturbed one) and keeps the last output.
-double timeRuns(int runs, const std::function<void()>& fn, double* best = nullptr) {
+// CPU time of the whole process (all threads, PoCL's included), in ms.
+double processCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+// Warm-up run, then `runs` timed runs; returns the median wall time (and in `cpu_ms` the median
+// process CPU time: what a frame costs, much less disturbed than wall time by other load on a
+// shared machine) and keeps the last output.
+double timeRuns(int runs, const std::function<void()>& fn, double* cpu_ms = nullptr) {
   fn();
-  std::vector<double> t;
+  std::vector<double> t, c;
   for (int i = 0; i < runs; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = processCpuMs();
     fn();
     t.push_back(elapsedMs(t0));
+    c.push_back(processCpuMs() - c0);
   }
-  if (best) *best = *std::min_element(t.begin(), t.end());
+  if (cpu_ms) *cpu_ms = median(c);
   return median(t);
 }
 
@@ -463,7 +474,7 @@ int runScaling(const Options& o) {
   const std::vector<int> disparities = {64, 100, 128, 256};
   const cv::Size dsize(1280, 1024);
   struct Time {
-    double median = 0, best = 0;
+    double median = 0, cpu = 0;
     std::vector<StageTiming> stages;  // of the last run
   };
   nlohmann::json j = nlohmann::json::array();
@@ -476,16 +487,16 @@ int runScaling(const Options& o) {
     Pipeline p(cfg);
     Time t;
     t.median = timeRuns(
-        o.runs, [&] { t.stages = p.run(f.rgb, f.nir, true).timings; }, &t.best);
-    std::printf("scaling %-7s %5dx%-5d %4d disparities: median %9.1f ms, fastest %9.1f ms\n",
-                backend.c_str(), s.width, s.height, d, t.median, t.best);
+        o.runs, [&] { t.stages = p.run(f.rgb, f.nir, true).timings; }, &t.cpu);
+    std::printf("scaling %-7s %5dx%-5d %4d disparities: wall %9.1f ms, CPU %9.1f ms\n",
+                backend.c_str(), s.width, s.height, d, t.median, t.cpu);
     std::fflush(stdout);
     j.push_back({{"backend", backend},
                  {"width", s.width},
                  {"height", s.height},
                  {"max_disparity", d},
                  {"median_ms", t.median},
-                 {"fastest_ms", t.best},
+                 {"cpu_ms", t.cpu},
                  {"runs", o.runs}});
     return t;
   };
@@ -495,11 +506,13 @@ int runScaling(const Options& o) {
     for (int d : disparities) by_disp[b].push_back(d == 100 ? by_size[b][2] : measure(b, dsize, d));
   }
   std::ostringstream md;
-  md << "Per-frame time of the whole pipeline against image size (100 disparities): median of "
-     << o.runs << " runs after a warm-up run (fastest run in brackets; the fits use the fastest "
-     << "runs, the least disturbed by other load):\n\n| size | Mpixel |";
+  md << "Per-frame time of the whole pipeline against image size (100 disparities), median of "
+     << o.runs << " runs after a warm-up run: wall time, and in brackets the process CPU time "
+     << "(all threads). The CPU time is what a frame costs and is far less disturbed by other "
+     << "load than the wall time, so ns/pixel, ratios and fits use it:\n\n| size | Mpixel |";
   for (const auto& b : o.methods)
-    md << " " << b << " ms | " << b << " ns/pixel | " << b << " x previous size |";
+    md << " " << b << " wall (CPU) ms | " << b << " CPU ns/pixel | " << b
+       << " CPU x previous size |";
   md << "\n|---|---|";
   for (size_t i = 0; i < o.methods.size(); ++i) md << "---|---|---|";
   md << "\n";
@@ -509,22 +522,24 @@ int runScaling(const Options& o) {
        << " |";
     for (const auto& b : o.methods) {
       const Time& t = by_size[b][i];
-      md << " " << fmt("%.0f", t.median) << " (" << fmt("%.0f", t.best) << ") | "
-         << fmt("%.0f", t.best * 1e6 / px) << " | "
-         << (i ? fmt("%.2f", t.best / by_size[b][i - 1].best) : std::string("-")) << " |";
+      md << " " << fmt("%.0f", t.median) << " (" << fmt("%.0f", t.cpu) << ") | "
+         << fmt("%.0f", t.cpu * 1e6 / px) << " | "
+         << (i ? fmt("%.2f", t.cpu / by_size[b][i - 1].cpu) : std::string("-")) << " |";
     }
     md << "\n";
   }
-  md << "\nEach size step has 4x the pixels. Fit time ~ pixels^a (least squares, log-log; a = 1 is "
+  md << "\nEach size step has 4x the pixels. Fit CPU time ~ pixels^a (least squares, log-log; a = "
+        "1 is "
         "linear):";
   for (const auto& b : o.methods) {
     std::vector<double> lx, ly;
     for (size_t i = 0; i < sizes.size(); ++i)
-      lx.push_back(std::log(double(sizes[i].area()))), ly.push_back(std::log(by_size[b][i].best));
+      lx.push_back(std::log(double(sizes[i].area()))), ly.push_back(std::log(by_size[b][i].cpu));
     md << " " << b << " a = " << fmt("%.2f", slope(lx, ly)) << ";";
   }
   md << "\n\nPer-frame time against the number of disparities (1280x1024):\n\n| max disparity |";
-  for (const auto& b : o.methods) md << " " << b << " ms | " << b << " x the 64-disparity time |";
+  for (const auto& b : o.methods)
+    md << " " << b << " wall (CPU) ms | " << b << " CPU x the 64-disparity frame |";
   md << "\n|---|";
   for (size_t i = 0; i < o.methods.size(); ++i) md << "---|---|";
   md << "\n";
@@ -532,16 +547,16 @@ int runScaling(const Options& o) {
     md << "| " << disparities[i] << " |";
     for (const auto& b : o.methods) {
       const Time& t = by_disp[b][i];
-      md << " " << fmt("%.0f", t.median) << " (" << fmt("%.0f", t.best) << ") | "
-         << fmt("%.2f", t.best / by_disp[b][0].best) << " |";
+      md << " " << fmt("%.0f", t.median) << " (" << fmt("%.0f", t.cpu) << ") | "
+         << fmt("%.2f", t.cpu / by_disp[b][0].cpu) << " |";
     }
     md << "\n";
   }
-  md << "\nLinear fit time = fixed + per-disparity cost x (max disparity + 1):";
+  md << "\nLinear fit of the CPU time = fixed + per-disparity cost x (max disparity + 1):";
   for (const auto& b : o.methods) {
     std::vector<double> x, y;
     for (size_t i = 0; i < disparities.size(); ++i)
-      x.push_back(disparities[i] + 1.0), y.push_back(by_disp[b][i].best);
+      x.push_back(disparities[i] + 1.0), y.push_back(by_disp[b][i].cpu);
     double fixed = 0;
     const double per = slope(x, y, &fixed);
     md << " " << b << ": " << fmt("%.0f", fixed) << " ms + " << fmt("%.1f", per)
