@@ -29,6 +29,8 @@ start=$(date +%s)
 rm -rf docs/results.new && mkdir -p docs/results.new
 "$BUILD_DIR/msstereo_compare" --data "$DATA_DIR" --runs "$RUNS" --pictures docs/results.new \
   --markdown "$tmp/compare.md" --json "$tmp/compare.json" | tee "$tmp/compare.txt"
+# The pictures are written beside the old ones and swapped in at the end: link the final folder.
+sed -i 's|](results\.new/|](results/|g' "$tmp/compare.md"
 "$BUILD_DIR/msstereo_compare" --data "$DATA_DIR" --scaling --runs "$SCALING_RUNS" \
   --markdown "$tmp/scaling.md" --json "$tmp/scaling.json" | tee "$tmp/scaling.txt"
 stages='BM_(MeanShift|SuperpixelStats|SuperpixelDisparity|RefineVote|RefineClusters|Subpixel|Ndvi|PointClouds)'
