@@ -142,7 +142,8 @@ labelled pixels (an unknown prediction is a miss), accuracy, share classified.
                          off), or an 8-bit image of PixelClass values (0 unknown, 1 vegetation,
                          2 non-vegetation, 3 sky)
   --labels FILE          labels: PixelClass values (0 = unlabelled, not scored), a 0/255 vegetation
-                         mask (255 vegetation, 0 non-vegetation) or a rendered classes image
+                         mask (255 vegetation, 0 non-vegetation), or an image in the classes.png
+                         colours without the legend strip
   --json                 print JSON instead of tables (top-level keys = all-pixel scores; sections
                          all, nonocc, thin, points, classes)
 )";
