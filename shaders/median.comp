@@ -3,7 +3,8 @@
 // 8-bit image with pc.channels interleaved channels and a pc.ksize x pc.ksize window (odd);
 // border pixels replicated. The median is found bit by bit from the
 // top, as the largest m with fewer than half of the window below it: eight branch-free counting
-// passes instead of a sort, exact for 8-bit values.
+// passes instead of a sort, exact for 8-bit values. The 3x3 window, the common one, takes a
+// 19-exchange selection network instead (no array).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
@@ -12,6 +13,23 @@ layout(std430, binding = 1) writeonly buffer Dst { uint dst[]; };
 
 uint srcByte(uint i) {
   return (src[i >> 2] >> (8u * (i & 3u))) & 255u;
+}
+
+void sort2(inout uint a, inout uint b) {
+  const uint lo = min(a, b);
+  b = max(a, b);
+  a = lo;
+}
+
+uint median9(uint p0, uint p1, uint p2, uint p3, uint p4, uint p5, uint p6, uint p7, uint p8) {
+  sort2(p1, p2); sort2(p4, p5); sort2(p7, p8);
+  sort2(p0, p1); sort2(p3, p4); sort2(p6, p7);
+  sort2(p1, p2); sort2(p4, p5); sort2(p7, p8);
+  sort2(p0, p3); sort2(p5, p8); sort2(p4, p7);
+  sort2(p3, p6); sort2(p1, p4); sort2(p2, p5);
+  sort2(p4, p7); sort2(p4, p2); sort2(p6, p4);
+  sort2(p4, p2);
+  return p4;
 }
 
 void main() {
@@ -26,6 +44,16 @@ void main() {
     const uint pixel = b / uint(C);
     const int c = int(b - pixel * uint(C));
     const int y = int(pixel / uint(pc.width)), x = int(pixel) - y * pc.width;
+    if (ksize == 3) {
+      const int row = pc.width * C;
+      const int a = max(y - 1, 0) * row, m = y * row, d = min(y + 1, pc.height - 1) * row;
+      const int l = max(x - 1, 0) * C + c, cx = x * C + c, r3 = min(x + 1, pc.width - 1) * C + c;
+      const uint med = median9(srcByte(uint(a + l)), srcByte(uint(a + cx)), srcByte(uint(a + r3)),
+                               srcByte(uint(m + l)), srcByte(uint(m + cx)), srcByte(uint(m + r3)),
+                               srcByte(uint(d + l)), srcByte(uint(d + cx)), srcByte(uint(d + r3)));
+      word |= med << (8u * j);
+      continue;
+    }
     uint v[49];
     int n = 0;
     for (int dy = -r; dy <= r; ++dy) {
