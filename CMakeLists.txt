@@ -38,6 +38,9 @@ find_package(PCL 1.10 REQUIRED COMPONENTS common io)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+# Cameras (GenICam: USB3 Vision, GigE Vision, in-process fakes) for `msstereo capture`.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
 
 file(GLOB_RECURSE MSSTEREO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
 list(FILTER MSSTEREO_SOURCES EXCLUDE REGEX ".*/host/cli/main\\.cpp$")
@@ -91,6 +94,7 @@ target_compile_definitions(msstereo PUBLIC ${PCL_DEFINITIONS}
   MSSTEREO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(msstereo PUBLIC ${OpenCV_LIBS} Eigen3::Eigen ${PCL_LIBRARIES}
   yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(msstereo PRIVATE PkgConfig::ARAVIS)
 if(MSSTEREO_WITH_OPENCL)
   # OpenCL 1.2 is what PoCL's and most GPU drivers' compilers accept; 300/120 does not compile
   # with Debian's opencl.hpp.

@@ -11,5 +11,7 @@ int demoCommand(const std::vector<std::string>& args);
 int evalCommand(const std::vector<std::string>& args);
 int devicesCommand(const std::vector<std::string>& args);
 int calibrateCommand(const std::vector<std::string>& args);
+int captureCommand(const std::vector<std::string>& args);
+int camerasCommand(const std::vector<std::string>& args);
 
 }  // namespace msstereo::cli

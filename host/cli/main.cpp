@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
     if (command == "eval") return evalCommand(args);
     if (command == "devices") return devicesCommand(args);
     if (command == "calibrate") return calibrateCommand(args);
+    if (command == "capture") return captureCommand(args);
+    if (command == "cameras") return camerasCommand(args);
     if (command == "version" || command == "--version") {
       std::cout << "msstereo " << MSSTEREO_VERSION << "\n";
       return 0;

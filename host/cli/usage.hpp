@@ -16,6 +16,8 @@ commands:
   eval       score a disparity map against ground truth
   devices    list the OpenCL and Vulkan compute devices and their limits
   calibrate  target images of the stereo rig -> calibration folder for 'process --calib'
+  capture    record synchronized RGB/NIR pairs from two cameras (Aravis; --fake: no hardware)
+  cameras    list the cameras Aravis sees (USB3 Vision, GigE Vision)
   version    print the version
 
 'msstereo <command> --help' describes a command's options.
@@ -118,6 +120,56 @@ Lists the compute devices the opencl and vulkan backends can use, with their ind
 'process --device N'), type and limits: max work-group size, global and local memory, largest
 buffer (OpenCL max allocation, Vulkan maxStorageBufferRange). An API without a driver is named
 with the reason. The cpu backend needs no device.
+  --json       print JSON instead of text
+)";
+}
+
+inline std::string captureUsage() {
+  return R"(usage: msstereo capture (--rgb-camera ID --nir-camera ID | --fake) --out DIR [--frames N]
+                        [--config CAPTURE.yaml] [--trigger software|hardware]
+                        [--on-camera-lost stop|wait] [--format png|tiff]
+                        [--process (--calib CALIB | --focal F --baseline B)
+                         [--pipeline-config CONFIG.yaml] [--max-disparity N] [--rgb-side left|right]]
+                        [--quiet]
+
+Records synchronized pairs (frames paired by timestamp; dropped and unpaired frames are counted,
+never mixed) with the exposure loop and gray-card gains, into DIR/pairs/: NNNNNN_rgb.png,
+NNNNNN_nir.png (lossless, 16 bit where the camera gives more than 8) and NNNNNN.json (timestamps,
+exposure, gain, gray-card gains); every file is written under a temporary name and renamed, the
+.json last. DIR/capture.json: counters and why the capture ended. Ctrl-C ends it cleanly.
+  --rgb-camera ID      RGB camera (an id from 'msstereo cameras', or fake:NAME)
+  --nir-camera ID      NIR camera
+  --fake               two in-process Aravis fake cameras (fake:RGB BayerRG8, fake:NIR Mono8,
+                       320x240 unless the config sets a size); no hardware needed
+  --out DIR            output folder (created if missing)
+  --frames N           stop after N pairs (default 0 = until Ctrl-C or a camera is lost)
+  --config FILE        capture config YAML: cameras, trigger and feature names, pairing,
+                       exposure, gray card (README "Acquisition")
+  --trigger MODE       software (default): the host triggers both cameras; hardware: the master
+                       free-runs and its strobe line triggers the other camera
+  --on-camera-lost P   stop (default): end the capture; wait: reopen until reconnect_timeout_s
+  --format EXT         png (default) or tiff
+  --process            also run the pipeline on each pair into DIR/frames/NNNNNN/ ('process'
+                       outputs); needs --calib, or --focal and --baseline for rectified cameras
+  --calib PATH         rectification as for 'process --calib' (OpenCV stereo YAML, or a folder
+                       with stereo.yaml or the ROS left.yaml/right.yaml pair)
+  --focal F            focal length in pixels (rectified cameras, without --calib)
+  --baseline B         baseline in metres (rectified cameras, without --calib)
+  --pipeline-config F  pipeline parameters for --process (as 'process --config')
+  --max-disparity N    largest disparity searched with --process
+  --rgb-side SIDE      which camera the RGB one is: left (default) or right
+  --quiet              print nothing but errors
+exit codes: 0 done (frames recorded or Ctrl-C), 2 bad input (a missing camera: the message lists
+the cameras found), 3 a camera was lost during the capture (pairs recorded before are complete)
+)";
+}
+
+inline std::string camerasUsage() {
+  return R"(usage: msstereo cameras [--fake] [--json]
+
+Lists the cameras Aravis sees on its USB3 Vision and GigE Vision interfaces: the id to pass to
+'capture --rgb-camera/--nir-camera', vendor, model, serial, protocol and address.
+  --fake       include Aravis's in-process fake interface
   --json       print JSON instead of text
 )";
 }
