@@ -26,19 +26,20 @@ double PidController::update(double measured_l) {
   const double derivative = first_ ? 0.0 : error - previous_error_;
   first_ = false;
   previous_error_ = error;
-  const auto output = [&](double integral) {
-    return base_log2_ + config_.kp * error + config_.ki * integral + config_.kd * derivative;
-  };
+  const double pd = base_log2_ + config_.kp * error + config_.kd * derivative;
   const double candidate =
       std::clamp(integral_ + error, -config_.integral_limit, config_.integral_limit);
-  const double u = output(candidate);
-  // Conditional integration: while the output is beyond a limit, the integral may only move
-  // back towards the range, so a long saturation (night, blinding sun) does not wind it up.
-  const bool beyond_high = u > max_log2_ && error > 0;
-  const bool beyond_low = u < min_log2_ && error < 0;
-  if (!beyond_high && !beyond_low) integral_ = candidate;
-  exposure_us_ = std::exp2(std::clamp(output(integral_), min_log2_, max_log2_));
+  const double u = pd + config_.ki * candidate;
+  // Conditional integration: beyond a limit the integral grows only up to the value that puts
+  // the output exactly on the limit, and never further, so a long saturation (dusk, blinding
+  // sun) does not wind it up; an error pointing back inside integrates normally.
+  if (u > max_log2_ && error > 0 && config_.ki > 0)
+    integral_ = std::max(integral_, (max_log2_ - pd) / config_.ki);
+  else if (u < min_log2_ && error < 0 && config_.ki > 0)
+    integral_ = std::min(integral_, (min_log2_ - pd) / config_.ki);
+  else
+    integral_ = candidate;
+  exposure_us_ = std::exp2(std::clamp(pd + config_.ki * integral_, min_log2_, max_log2_));
   return exposure_us_;
 }
-
 }  // namespace msstereo

@@ -17,8 +17,8 @@ struct ExposureConfig {
   std::vector<double> weights;
   /// PID gains on the error (target - measured, in L* units); the controller output is the
   /// exposure in stops (log2) relative to the exposure at start.
-  double kp = 0.02;
-  double ki = 0.012;
+  double kp = 0.015;
+  double ki = 0.015;
   double kd = 0.0;
   double integral_limit = 400.0;  ///< |integral of the error| never exceeds this (anti-windup)
 };
