@@ -24,6 +24,7 @@ AcquisitionConfig fakeConfig(int width = 64, int height = 48) {
   c.rgb = {"fake:TRGB", "BayerRG8", width, height, 0, -1};
   c.nir = {"fake:TNIR", "Mono8", width, height, 0, -1};
   c.buffers = 4;
+  c.software_trigger_frame_rate = 200;
   return c;
 }
 
@@ -97,8 +98,12 @@ TEST(AcquireFake, SoftwareTriggeredPairsAreConfiguredAndPaired) {
   config.rgb.exposure_us = 3000;
   std::vector<std::string> notices;
   CameraPair cameras(config, &notices);
-  EXPECT_TRUE(notices.empty()) << notices.front();
+  // The fake cameras lack only the frame-rate enable switch, and say so.
+  ASSERT_EQ(notices.size(), 2u);
+  for (const auto& n : notices)
+    EXPECT_NE(n.find("AcquisitionFrameRateEnable"), std::string::npos) << n;
   for (const bool rgb : {true, false}) {
+    EXPECT_NEAR(std::stod(cameras.feature(rgb, "AcquisitionFrameRate")), 200.0, 1e-3);
     EXPECT_EQ(cameras.feature(rgb, "TriggerMode"), "On");
     EXPECT_EQ(cameras.feature(rgb, "TriggerSource"), "Software");
     EXPECT_EQ(cameras.feature(rgb, "Width"), "64");

@@ -133,6 +133,7 @@ AcquisitionConfig loadAcquisitionConfig(const std::string& path) {
   r.get("trigger", c.trigger);
   r.get("master", c.master);
   r.get("frame_rate", c.frame_rate);
+  r.get("software_trigger_frame_rate", c.software_trigger_frame_rate);
   r.get("pair_tolerance_ms", c.pair_tolerance_ms);
   r.get("timestamp", c.timestamp);
   r.get("frame_timeout_ms", c.frame_timeout_ms);

@@ -42,6 +42,7 @@ struct AravisCamera::Impl {
   // Read once per start / write instead of once per frame (a register read each on GigE).
   std::string pixel_format;
   double exposure_us = 0, gain = 0;
+  double exposure_min = 0, exposure_max = 0;  // read once, not with every exposure write
 
   static void onControlLost(ArvDevice*, gpointer self) {
     static_cast<Impl*>(self)->lost.store(true);
@@ -65,6 +66,10 @@ AravisCamera::AravisCamera(const std::string& id, const std::string& role)
       g_object_unref(device);
     }
   } else {
+    // Opened by name without a fresh device list, a GigE camera is found by Aravis's own
+    // discovery but then streams nothing to this host (seen with arv-fake-gv-camera-0.8 on
+    // 127.0.0.1); opening after an update of the list streams normally.
+    arv_update_device_list();
     impl_->camera = arv_camera_new(id.c_str(), &error);
   }
   if (!impl_->camera) {
@@ -182,9 +187,10 @@ void AravisCamera::setExposure(double us) {
   GError* error = nullptr;
   arv_camera_set_exposure_time(impl_->camera, std::clamp(us, lo, hi), &error);
   if (error) {
-    const std::string why = takeError(error);
-    if (impl_->lost) throw CameraLostError(role_ + " camera '" + id_ + "' lost (" + why + ")");
-    throw InputError(role_ + " camera '" + id_ + "': cannot set the exposure (" + why + ")");
+    // The value is inside the camera's range, so a failure means the camera stopped answering.
+    impl_->lost = true;
+    throw CameraLostError(role_ + " camera '" + id_ + "' did not accept a new exposure (" +
+                          takeError(error) + ")");
   }
   impl_->exposure_us = exposure();
 }
@@ -197,12 +203,15 @@ double AravisCamera::exposure() const {
 }
 
 std::pair<double, double> AravisCamera::exposureRange() const {
+  if (impl_->exposure_max > 0) return {impl_->exposure_min, impl_->exposure_max};
   GError* error = nullptr;
   double lo = 0, hi = 0;
   arv_camera_get_exposure_time_bounds(impl_->camera, &lo, &hi, &error);
   if (error)
     throw InputError(role_ + " camera '" + id_ + "' has no exposure time (" + takeError(error) +
                      ")");
+  impl_->exposure_min = lo;
+  impl_->exposure_max = hi;
   return {lo, hi};
 }
 
@@ -235,7 +244,8 @@ void AravisCamera::startStream(int buffers) {
 void AravisCamera::stopStream() {
   if (!impl_->stream) return;
   GError* error = nullptr;
-  arv_camera_stop_acquisition(impl_->camera, &error);  // fails harmlessly on a lost camera
+  // A lost camera would only time out on the command (seconds of GVCP retries).
+  if (!impl_->lost) arv_camera_stop_acquisition(impl_->camera, &error);
   g_clear_error(&error);
   g_object_unref(impl_->stream);
   impl_->stream = nullptr;
@@ -248,9 +258,11 @@ void AravisCamera::trigger(const std::string& command_feature) {
     arv_camera_software_trigger(impl_->camera, &error);
   else
     arv_camera_execute_command(impl_->camera, command_feature.c_str(), &error);
-  if (error)
+  if (error) {
+    impl_->lost = true;
     throw CameraLostError(role_ + " camera '" + id_ + "' did not accept the software trigger (" +
                           takeError(error) + ")");
+  }
 }
 
 std::optional<Frame> AravisCamera::pop(double timeout_ms, std::uint64_t& dropped) {

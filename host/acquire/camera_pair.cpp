@@ -61,6 +61,14 @@ struct CameraPair::Impl {
         cam->setOptional(f.trigger_selector, f.frame_start, notices);
         requireFeature(*cam, f.trigger_mode, "On");
         requireFeature(*cam, f.trigger_source, "Software");
+        if (config.software_trigger_frame_rate > 0) {
+          cam->setOptional(f.frame_rate_enable, "true", notices);
+          if (!f.frame_rate.empty() && cam->hasFeature(f.frame_rate))
+            cam->setFloat(f.frame_rate, config.software_trigger_frame_rate);
+          else if (notices)
+            notices->push_back(cam->role() + " camera '" + cam->id() + "' has no feature " +
+                               f.frame_rate + "; software_trigger_frame_rate not applied");
+        }
       }
       return;
     }
@@ -90,20 +98,32 @@ struct CameraPair::Impl {
   }
 
   /// One frame of a camera, or nothing when its buffer was incomplete; CameraLostError when none
-  /// came within the frame timeout.
+  /// came within the frame timeout. With the software trigger a trigger may get lost (sent while
+  /// the camera was not ready): after 100 ms without a frame it is sent again, counted as a drop.
   std::optional<Frame> frameOf(bool is_rgb) {
     AravisCamera& cam = camera(is_rgb);
     auto& dropped = is_rgb ? pairer.stats().dropped_rgb : pairer.stats().dropped_nir;
-    const std::uint64_t before = dropped;
-    auto frame = cam.pop(config.frame_timeout_ms, dropped);
-    if (!frame && dropped == before)
-      throw CameraLostError(cam.role() + " camera '" + cam.id() + "' sent no frame for " +
-                            std::to_string(int(config.frame_timeout_ms)) + " ms" +
-                            (cam.lost() ? " and lost its connection" : ""));
-    if (frame)
-      frame->timestamp_ns =
-          config.timestamp == "device" ? frame->device_timestamp_ns : frame->system_timestamp_ns;
-    return frame;
+    const bool software = config.trigger == "software";
+    const double slice =
+        software ? std::min(config.frame_timeout_ms, 100.0) : config.frame_timeout_ms;
+    for (double waited = 0;; waited += slice) {
+      const std::uint64_t before = dropped;
+      auto frame = cam.pop(slice, dropped);
+      if (frame) {
+        frame->timestamp_ns =
+            config.timestamp == "device" ? frame->device_timestamp_ns : frame->system_timestamp_ns;
+        return frame;
+      }
+      if (dropped != before) return std::nullopt;
+      if (waited + slice >= config.frame_timeout_ms)
+        throw CameraLostError(cam.role() + " camera '" + cam.id() + "' sent no frame for " +
+                              std::to_string(int(config.frame_timeout_ms)) + " ms" +
+                              (cam.lost() ? " and lost its connection" : ""));
+      if (software) {
+        ++dropped;
+        cam.trigger(config.features.trigger_software);
+      }
+    }
   }
 
   FramePair next() {

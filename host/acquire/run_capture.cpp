@@ -172,6 +172,37 @@ CaptureResult runCapture(const CaptureRequest& request) {
   bool set_up = false;
   const auto start = Clock::now();
   std::uint64_t lost_events = 0;
+  // A camera stopped answering: true = reconnected (go on), false = the capture ends.
+  const auto handleLost = [&](const CameraLostError& e) {
+    ++lost_events;
+    if (!request.quiet) std::cerr << (tty ? "\n" : "") << "capture: " << e.what() << "\n";
+    if (config.on_camera_lost == "stop") {
+      result.camera_lost = true;
+      result.end_reason = std::string("camera lost: ") + e.what();
+      return false;
+    }
+    // wait: reopen both cameras until they answer again or the time is up.
+    const auto deadline =
+        Clock::now() + std::chrono::milliseconds(int64_t(config.reconnect_timeout_s * 1000));
+    std::string last = e.what();
+    while (Clock::now() < deadline && !captureStopRequested()) {
+      try {
+        cameras.reopen();
+        if (!request.quiet) std::cerr << "capture: cameras back, continuing\n";
+        makeControllers();
+        return true;
+      } catch (const std::exception& again) {
+        last = again.what();
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      }
+    }
+    result.camera_lost = !captureStopRequested();
+    result.end_reason = captureStopRequested()
+                            ? "interrupted"
+                            : "camera lost: " + std::string(e.what()) + "; not back within " +
+                                  std::to_string(config.reconnect_timeout_s) + " s (" + last + ")";
+    return false;
+  };
   while (request.frames == 0 || result.recorded < std::uint64_t(request.frames)) {
     if (captureStopRequested()) {
       result.end_reason = "interrupted";
@@ -181,38 +212,7 @@ CaptureResult runCapture(const CaptureRequest& request) {
     try {
       pair = cameras.next();
     } catch (const CameraLostError& e) {
-      ++lost_events;
-      if (!request.quiet) std::cerr << (tty ? "\n" : "") << "capture: " << e.what() << "\n";
-      if (config.on_camera_lost == "stop") {
-        result.camera_lost = true;
-        result.end_reason = std::string("camera lost: ") + e.what();
-        break;
-      }
-      // wait: reopen both cameras until they answer again or the time is up.
-      const auto deadline =
-          Clock::now() + std::chrono::milliseconds(int64_t(config.reconnect_timeout_s * 1000));
-      bool back = false;
-      std::string last = e.what();
-      while (!back && Clock::now() < deadline && !captureStopRequested()) {
-        try {
-          cameras.reopen();
-          back = true;
-        } catch (const std::exception& again) {
-          last = again.what();
-          std::this_thread::sleep_for(std::chrono::milliseconds(200));
-        }
-      }
-      if (back) {
-        if (!request.quiet) std::cerr << "capture: cameras back, continuing\n";
-        makeControllers();
-        continue;
-      }
-      result.camera_lost = !captureStopRequested();
-      result.end_reason = captureStopRequested()
-                              ? "interrupted"
-                              : "camera lost: " + std::string(e.what()) + "; not back within " +
-                                    std::to_string(config.reconnect_timeout_s) + " s (" + last +
-                                    ")";
+      if (handleLost(e)) continue;
       break;
     }
     if (!set_up) {
@@ -256,8 +256,12 @@ CaptureResult runCapture(const CaptureRequest& request) {
       if (!sky.empty() && sky.size() != pair.nir.image.size())
         cv::resize(sky, sky, pair.nir.image.size(), 0, 0, cv::INTER_NEAREST);
       const double l_nir = weightedLuminance(to8Bit(pair.nir.image), sky, config.exposure);
-      cameras.setExposure(true, pid_rgb->update(l_rgb));
-      cameras.setExposure(false, pid_nir->update(l_nir));
+      try {
+        cameras.setExposure(true, pid_rgb->update(l_rgb));
+        cameras.setExposure(false, pid_nir->update(l_nir));
+      } catch (const CameraLostError& e) {
+        if (!handleLost(e)) break;
+      }
     }
     if (!request.quiet && (tty || result.recorded % 10 == 0)) {
       const double seconds = std::chrono::duration<double>(Clock::now() - start).count();

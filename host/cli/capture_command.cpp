@@ -33,6 +33,7 @@ int captureCommand(const std::vector<std::string>& args) {
     }
     if (config.rgb.pixel_format.empty()) config.rgb.pixel_format = "BayerRG8";
     if (config.nir.pixel_format.empty()) config.nir.pixel_format = "Mono8";
+    if (config.software_trigger_frame_rate <= 0) config.software_trigger_frame_rate = 200;
   }
   if (a.has("--rgb-camera")) config.rgb.id = a.get("--rgb-camera");
   if (a.has("--nir-camera")) config.nir.id = a.get("--nir-camera");

@@ -56,6 +56,10 @@ struct AcquisitionConfig {
   std::string trigger = "software";
   std::string master = "rgb";  ///< hardware trigger: which camera free-runs (rgb | nir)
   double frame_rate = 10.0;    ///< hardware trigger: master's rate (frames per second)
+  /// Software trigger: written to the frame-rate feature when > 0. Cameras that poll for a
+  /// trigger once per frame period (Aravis's fake cameras: 25 fps by default) answer a trigger up
+  /// to one period late; a high rate keeps both cameras' frames within the pair tolerance.
+  double software_trigger_frame_rate = 0.0;
   TriggerFeatures features;
   /// Frames of the two cameras belong together when their timestamps differ by at most this.
   double pair_tolerance_ms = 20.0;
