@@ -241,6 +241,10 @@ TEST_F(AcquireRecord, CaptureCliErrors) {
   EXPECT_FALSE(std::filesystem::exists(out));
   EXPECT_EQ(run("--fake --out " + test::shellQuote(out) + " --trigger sometimes"), 2);
   EXPECT_NE(test::readText(path("log")).find("sometimes"), std::string::npos);
+  EXPECT_EQ(
+      run("--fake --out " + test::shellQuote(out) + " --calib " + test::shellQuote(path("x.yaml"))),
+      2);
+  EXPECT_NE(test::readText(path("log")).find("--process"), std::string::npos);
   EXPECT_EQ(run("--fake --out " + test::shellQuote(out) + " --process"), 2);
   EXPECT_NE(test::readText(path("log")).find("--calib"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(out + "/pairs"));

@@ -71,6 +71,10 @@ struct Processor {
     if (!r.pipeline_config.empty()) config = loadConfig(r.pipeline_config);
     if (r.max_disparity > 0) config.max_disparity = r.max_disparity;
     validateConfig(config);
+    if (!r.process && !r.calib_path.empty())
+      throw InputError(
+          "--calib rectifies the pairs for --process; the recording keeps the raw "
+          "frames (add --process, or leave --calib out)");
     if (r.process && r.calib_path.empty() && !(r.focal_px > 0 && r.baseline_m > 0))
       throw InputError("--process needs --calib, or --focal and --baseline for rectified cameras");
   }
