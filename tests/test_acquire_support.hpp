@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,12 +19,15 @@
 namespace msstereo::test {
 
 /// A child process (argv[0] looked up in PATH), output to `log`; killed and reaped on
-/// destruction, so a failing test never leaves it running.
+/// destruction (and by the kernel when the test process dies), so a failing test never leaves
+/// it running.
 class ChildProcess {
  public:
   ChildProcess(const std::vector<std::string>& argv, const std::string& log) {
     pid_ = ::fork();
     if (pid_ == 0) {
+      // Even a crashing test binary takes its children with it.
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
       const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       if (fd >= 0) {
         ::dup2(fd, 1);
