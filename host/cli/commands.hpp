@@ -12,5 +12,7 @@ int evalCommand(const std::vector<std::string>& args);
 int devicesCommand(const std::vector<std::string>& args);
 int calibrateCommand(const std::vector<std::string>& args);
 int synthCommand(const std::vector<std::string>& args);
+int captureCommand(const std::vector<std::string>& args);
+int camerasCommand(const std::vector<std::string>& args);
 
 }  // namespace msstereo::cli

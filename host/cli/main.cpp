@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
     if (command == "devices") return devicesCommand(args);
     if (command == "calibrate") return calibrateCommand(args);
     if (command == "synth") return synthCommand(args);
+    if (command == "capture") return captureCommand(args);
+    if (command == "cameras") return camerasCommand(args);
     if (command == "version" || command == "--version") {
       std::cout << "msstereo " << MSSTEREO_VERSION << "\n";
       return 0;
