@@ -35,6 +35,7 @@ void expectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.sky.value_min, b.sky.value_min);
   EXPECT_DOUBLE_EQ(a.sky.never_sky_below, b.sky.never_sky_below);
   EXPECT_EQ(a.sky.connected_to_top, b.sky.connected_to_top);
+  EXPECT_EQ(a.sky.edge_max, b.sky.edge_max);
   EXPECT_DOUBLE_EQ(a.enhance.clahe_clip, b.enhance.clahe_clip);
   EXPECT_EQ(a.enhance.clahe_tiles, b.enhance.clahe_tiles);
   EXPECT_EQ(a.enhance.median_kernel, b.enhance.median_kernel);
@@ -139,6 +140,7 @@ TEST_F(ConfigYaml, NonDefaultValuesRoundTrip) {
   c.sky.value_min = 120;
   c.sky.never_sky_below = 0.6;
   c.sky.connected_to_top = false;
+  c.sky.edge_max = 17;
   c.enhance.clahe_clip = 3.5;
   c.enhance.clahe_tiles = 4;
   c.enhance.median_kernel = 3;

@@ -105,6 +105,21 @@ TEST(PreprocessSky, FloodStartsBelowTheGrayCard) {
   EXPECT_EQ(countNonZeroRows(sky, 48, 120), 0);
 }
 
+// A grey rod 3 px wide standing against the sky vanishes at the mask's 1/4 resolution; the
+// full-resolution edge test carves it back out, so an obstacle's top is not called sky.
+TEST(PreprocessSky, ThinRodAgainstTheSkyIsNotSky) {
+  cv::Mat img = skyScene(120, 160, 40);
+  img(cv::Rect(80, 0, 3, 120)).setTo(cv::Scalar(150, 150, 150));
+  SkyConfig config;
+  config.edge_max = 0;
+  EXPECT_GT(cv::countNonZero(computeSkyMask(img, config)(cv::Rect(80, 0, 3, 30))), 60)
+      << "without the edge test the rod's top is sky";
+  config.edge_max = SkyConfig{}.edge_max;
+  const cv::Mat sky = computeSkyMask(img, config);
+  EXPECT_EQ(cv::countNonZero(sky(cv::Rect(80, 0, 3, 40))), 0) << "the rod is not sky";
+  EXPECT_GT(cv::countNonZero(sky(cv::Rect(0, 0, 60, 30))), 60 * 28) << "the open sky still is";
+}
+
 TEST(PreprocessSky, NeverBelowLimit) {
   // The whole image has the sky colour; only the part above never_sky_below may be sky.
   const cv::Mat img(120, 160, CV_8UC3, cv::Scalar(kSkyColour[0], kSkyColour[1], kSkyColour[2]));

@@ -38,7 +38,7 @@ TEST(ScenePipeline, TrunkGrass) {
   EXPECT_LE(s.disparity.bad2, 28.0);
   EXPECT_GE(s.disparity.density, 89.0);
   EXPECT_GE(s.iou_vegetation, 79.0);
-  EXPECT_GE(s.iou_sky, 90.0);  // the sky is flooded from below the gray card
+  EXPECT_GE(s.iou_sky, 85.0);  // the sky is flooded from below the gray card
 }
 
 // Measured: bad-2 38.1 %, density 86.6 %, vegetation IoU 76.8 % (dry grass and blossoms have the
@@ -48,7 +48,7 @@ TEST(ScenePipeline, TallVegetation) {
   EXPECT_LE(s.disparity.bad2, 42.0);
   EXPECT_GE(s.disparity.density, 83.0);
   EXPECT_GE(s.iou_vegetation, 72.0);
-  EXPECT_GE(s.iou_sky, 90.0);
+  EXPECT_GE(s.iou_sky, 85.0);
 }
 
 // Measured: bad-2 19.0 %, density 92.5 %, vegetation IoU 89.7 %.
@@ -57,7 +57,7 @@ TEST(ScenePipeline, PostHedge) {
   EXPECT_LE(s.disparity.bad2, 23.0);
   EXPECT_GE(s.disparity.density, 89.0);
   EXPECT_GE(s.iou_vegetation, 85.0);
-  EXPECT_GE(s.iou_sky, 90.0);
+  EXPECT_GE(s.iou_sky, 85.0);
 }
 
 // Measured: bad-2 20.4 %, density 92.2 %, vegetation IoU 89.5 %, thin-object score 58.5 % of
@@ -70,19 +70,20 @@ TEST(ScenePipeline, RodHedge) {
   EXPECT_GE(s.iou_vegetation, 85.0);
   EXPECT_GT(s.thin_pixels, 7000);
   EXPECT_GE(s.thin_recall, 45.0);
-  EXPECT_GE(s.iou_sky, 90.0);
+  EXPECT_GE(s.iou_sky, 85.0);
 }
 
-// The harder scenes. Measured on 2026-12-14: rod-3m bad-2 16.5 %, density 92.6 %, sky IoU 97.4 %,
+// The harder scenes. Measured on 2026-12-14: rod-3m bad-2 16.5 %, density 92.6 %, sky IoU 94.1 %,
 // thin-object score 3.8 % of 1575 px (the rod at 3 m is lost, as in the paper: no floor on it);
-// tall-grass-occlusion bad-2 31.5 %, density 91.2 %, thin 3.7 % of 2007 px (23.2 % while the sky
-// was not detected at all; see the README); solar-panel bad-2 27.2 %, density 92.5 %, thin 96.9 %
-// of 34870 px.
+// tall-grass-occlusion bad-2 31.4 %, density 91.3 %, thin 23.2 % of 2007 px (3.7 % before the sky
+// mask's edge test, when the post's and rod's tops against the sky were called sky);
+// solar-panel bad-2 27.2 %, density 92.5 %, thin 96.9 % of 34870 px. Sky IoU 87.6-94.1 % in all
+// seven scenes: the 2 px band along every edge next to the sky is never sky.
 TEST(ScenePipeline, Rod3m) {
   const auto s = scorePaperScene("rod-3m");
   EXPECT_LE(s.disparity.bad2, 20.0);
   EXPECT_GE(s.disparity.density, 89.0);
-  EXPECT_GE(s.iou_sky, 90.0);
+  EXPECT_GE(s.iou_sky, 85.0);
   EXPECT_GT(s.thin_pixels, 1000);
 }
 
@@ -91,6 +92,7 @@ TEST(ScenePipeline, TallGrassOcclusion) {
   EXPECT_LE(s.disparity.bad2, 35.0);
   EXPECT_GE(s.disparity.density, 88.0);
   EXPECT_GE(s.iou_vegetation, 82.0);
+  EXPECT_GE(s.thin_recall, 15.0);  // 3.7 % when the sky mask covered the tops of post and rod
 }
 
 TEST(ScenePipeline, SolarPanel) {
@@ -98,5 +100,5 @@ TEST(ScenePipeline, SolarPanel) {
   EXPECT_LE(s.disparity.bad2, 31.0);
   EXPECT_GE(s.disparity.density, 89.0);
   EXPECT_GE(s.thin_recall, 90.0);
-  EXPECT_GE(s.iou_sky, 90.0);
+  EXPECT_GE(s.iou_sky, 85.0);
 }

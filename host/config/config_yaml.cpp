@@ -28,8 +28,10 @@ void visitConfig(Config& c, V& v) {
   v.field("blue_saturation_max", c.sky.blue_saturation_max, "more saturated blue is an object");
   v.field("grey_saturation_max", c.sky.grey_saturation_max, "grey or white (overcast) sky");
   v.field("value_min", c.sky.value_min, "minimum HSV value of sky");
-  v.field("never_sky_below", c.sky.never_sky_below, "fraction of height below which nothing is sky");
+  v.field("never_sky_below", c.sky.never_sky_below,
+          "fraction of height below which nothing is sky");
   v.field("connected_to_top", c.sky.connected_to_top, "keep only sky regions touching the top");
+  v.field("edge_max", c.sky.edge_max, "no sky within 2 px of an edge stronger than this, 0 = off");
   v.section("enhance", "enhanceImage: CLAHE and median filter");
   v.field("clahe_clip", c.enhance.clahe_clip, "CLAHE clip limit");
   v.field("clahe_tiles", c.enhance.clahe_tiles, "CLAHE tiles per side");
@@ -49,13 +51,15 @@ void visitConfig(Config& c, V& v) {
   v.field("downsample", c.segmentation.downsample, "shrink factor before mean shift");
   v.field("spatial_radius", c.segmentation.spatial_radius, "mean-shift spatial window");
   v.field("color_radius", c.segmentation.color_radius, "mean-shift colour window");
-  v.field("merge_color_distance", c.segmentation.merge_color_distance, "join neighbours closer than this");
+  v.field("merge_color_distance", c.segmentation.merge_color_distance,
+          "join neighbours closer than this");
   v.field("min_region_pixels", c.segmentation.min_region_pixels, "smaller regions are merged");
   v.section("exclusion", "exclusion zones");
   v.field("gray_card_rows", c.exclusion.gray_card_rows, "rows covered by the gray card at the top");
   v.field("no_overlap_columns", c.exclusion.no_overlap_columns, "-1 = max disparity, 0 = none");
   v.section("superpixel", "superpixel disparity from histograms");
-  v.field("minima_tolerance", c.superpixel.minima_tolerance, "near minima kept, fraction of cost scale");
+  v.field("minima_tolerance", c.superpixel.minima_tolerance,
+          "near minima kept, fraction of cost scale");
   v.field("max_minima_per_pixel", c.superpixel.max_minima_per_pixel, "minima kept per pixel");
   v.field("cost_tolerance", c.superpixel.cost_tolerance, "mean-cost window above the minimum");
   v.field("histogram_bins", c.superpixel.histogram_bins, "bins over the disparity range");
@@ -69,22 +73,35 @@ void visitConfig(Config& c, V& v) {
   v.field("min_agreement", c.refine_vote.min_agreement, "own value kept above this support share");
   v.section("refine_cluster", "second refinement: discontinuity clusters");
   v.field("enabled", c.refine_cluster.enabled, "");
-  v.field("gradient_threshold", c.refine_cluster.gradient_threshold, "disparity step = cluster border");
-  v.field("max_cluster_fraction", c.refine_cluster.max_cluster_fraction, "smaller clusters are suspects");
-  v.field("keep_confident_thin", c.refine_cluster.keep_confident_thin, "keep well-matching small clusters");
-  v.field("confident_cost", c.refine_cluster.confident_cost, "well-matching: mean cost below this share");
+  v.field("gradient_threshold", c.refine_cluster.gradient_threshold,
+          "disparity step = cluster border");
+  v.field("max_cluster_fraction", c.refine_cluster.max_cluster_fraction,
+          "smaller clusters are suspects");
+  v.field("keep_confident_thin", c.refine_cluster.keep_confident_thin,
+          "keep well-matching small clusters");
+  v.field("confident_cost", c.refine_cluster.confident_cost,
+          "well-matching: mean cost below this share");
   v.section("subpixel", "subpixel disparity");
-  v.field("search_radius", c.subpixel.search_radius, "per-pixel search around the superpixel value");
+  v.field("search_radius", c.subpixel.search_radius,
+          "per-pixel search around the superpixel value");
   v.section("ndvi", "NDVI classification");
   v.field("threshold", c.ndvi.threshold, "NDVI above this is vegetation");
   v.field("min_signal", c.ndvi.min_signal, "NIR+RED below this (0..1) gives no NDVI");
   v.end();
 }
 
-std::string typeName(const bool&) { return "a boolean"; }
-std::string typeName(const int&) { return "an integer"; }
-std::string typeName(const double&) { return "a number"; }
-std::string typeName(const std::string&) { return "a string"; }
+std::string typeName(const bool&) {
+  return "a boolean";
+}
+std::string typeName(const int&) {
+  return "an integer";
+}
+std::string typeName(const double&) {
+  return "a number";
+}
+std::string typeName(const std::string&) {
+  return "a string";
+}
 
 struct Loader {
   const std::string& path;
@@ -167,7 +184,8 @@ Config loadConfig(const std::string& path) {
   visitConfig(config, loader);
   for (const auto& kv : loader.root) {
     const std::string key = kv.first.as<std::string>();
-    if (!loader.known.count(key)) throw InputError("config '" + path + "': unknown key '" + key + "'");
+    if (!loader.known.count(key))
+      throw InputError("config '" + path + "': unknown key '" + key + "'");
     if (kv.second.IsMap())
       for (const auto& sub : kv.second) {
         const std::string full = key + "." + sub.first.as<std::string>();

@@ -28,7 +28,9 @@ void validateConfig(const Config& c) {
   }
   require(c.threads >= 0, "threads", "must be >= 0");
   require(c.sky.downscale >= 1, "sky.downscale", "must be >= 1");
-  require(c.sky.never_sky_below >= 0 && c.sky.never_sky_below <= 1, "sky.never_sky_below", "must be 0..1");
+  require(c.sky.edge_max >= 0 && c.sky.edge_max <= 255, "sky.edge_max", "must be 0..255");
+  require(c.sky.never_sky_below >= 0 && c.sky.never_sky_below <= 1, "sky.never_sky_below",
+          "must be 0..1");
   require(c.enhance.clahe_clip > 0, "enhance.clahe_clip", "must be > 0");
   require(c.enhance.clahe_tiles >= 1, "enhance.clahe_tiles", "must be >= 1");
   require(c.enhance.median_kernel >= 0 && c.enhance.median_kernel <= 7, "enhance.median_kernel",
@@ -39,8 +41,8 @@ void validateConfig(const Config& c) {
           "must be 1..31");
   require(c.descriptor.local_sigma > 0, "descriptor.local_sigma", "must be > 0");
   require(c.descriptor.area_sigma > 0, "descriptor.area_sigma", "must be > 0");
-  require(c.descriptor.local_weight >= 0 && c.descriptor.local_weight <= 1, "descriptor.local_weight",
-          "must be 0..1");
+  require(c.descriptor.local_weight >= 0 && c.descriptor.local_weight <= 1,
+          "descriptor.local_weight", "must be 0..1");
   // 7 is the aggregator's limit: larger windows overflow its 16-bit sums.
   require(c.aggregation.box_radius >= 0 && c.aggregation.box_radius <= 7, "aggregation.box_radius",
           "must be 0..7");
@@ -50,18 +52,20 @@ void validateConfig(const Config& c) {
   require(c.aggregation.sgm_p1 >= 0 && c.aggregation.sgm_p1 <= c.aggregation.sgm_p2 &&
               c.aggregation.sgm_p2 <= 4096,
           "aggregation.sgm_p1/sgm_p2", "need 0 <= sgm_p1 <= sgm_p2 <= 4096");
-  require(c.segmentation.downsample >= 1 && c.segmentation.downsample <= 16, "segmentation.downsample",
-          "must be 1..16");
+  require(c.segmentation.downsample >= 1 && c.segmentation.downsample <= 16,
+          "segmentation.downsample", "must be 1..16");
   require(c.segmentation.spatial_radius > 0, "segmentation.spatial_radius", "must be > 0");
   require(c.segmentation.color_radius > 0, "segmentation.color_radius", "must be > 0");
   require(c.exclusion.gray_card_rows >= 0, "exclusion.gray_card_rows", "must be >= 0");
   require(c.exclusion.no_overlap_columns >= -1, "exclusion.no_overlap_columns", "must be >= -1");
   require(c.superpixel.histogram_bins >= 1, "superpixel.histogram_bins", "must be >= 1");
-  require(c.superpixel.max_minima_per_pixel >= 1, "superpixel.max_minima_per_pixel", "must be >= 1");
+  require(c.superpixel.max_minima_per_pixel >= 1, "superpixel.max_minima_per_pixel",
+          "must be >= 1");
   require(c.superpixel.min_support >= 0 && c.superpixel.min_support <= 1, "superpixel.min_support",
           "must be 0..1");
   require(c.refine_vote.iterations >= 0, "refine_vote.iterations", "must be >= 0");
-  require(c.refine_cluster.gradient_threshold > 0, "refine_cluster.gradient_threshold", "must be > 0");
+  require(c.refine_cluster.gradient_threshold > 0, "refine_cluster.gradient_threshold",
+          "must be > 0");
   require(c.subpixel.search_radius >= 0, "subpixel.search_radius", "must be >= 0");
   require(c.ndvi.threshold >= -1 && c.ndvi.threshold <= 1, "ndvi.threshold", "must be -1..1");
   require(c.ndvi.min_signal >= 0, "ndvi.min_signal", "must be >= 0");

@@ -58,6 +58,17 @@ cv::Mat computeSkyMask(const cv::Mat& rgb8, const SkyConfig& config, int first_r
   const int full_last = static_cast<int>(rgb8.rows * config.never_sky_below);
   if (full_last < rgb8.rows) mask_full.rowRange(std::max(0, full_last), rgb8.rows).setTo(0);
   mask_full.rowRange(0, first_row).setTo(0);  // the card, not the sky
+  if (config.edge_max > 0) {
+    // The mask is found at 1/downscale, where a rod or a thin post against the sky vanishes into
+    // it. Sky has no sharp edges: pixels within two pixels of a full-resolution edge are not sky,
+    // which carves such obstacles back out.
+    cv::Mat gray, grad;
+    cv::cvtColor(rgb8, gray, cv::COLOR_BGR2GRAY);
+    cv::morphologyEx(gray, grad, cv::MORPH_GRADIENT, cv::Mat());
+    cv::Mat edges = grad > config.edge_max;
+    cv::dilate(edges, edges, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+    mask_full.setTo(0, edges);
+  }
   return mask_full;
 }
 

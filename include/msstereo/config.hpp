@@ -22,6 +22,9 @@ struct SkyConfig {
       0.45;                      ///< fraction of the height from the top below which nothing is sky
   bool connected_to_top = true;  ///< keep only sky regions touching the top band (our choice: a
                                  ///< blue car or a white wall lower down is not sky)
+  int edge_max =
+      40;  ///< pixels within 2 px of a full-resolution edge stronger than this (3x3
+           ///< gray max - min) are not sky: keeps rods and posts against the sky; 0 = off
 };
 
 /// enhanceImage: contrast enhancement (CLAHE) and filtering, for both views.
