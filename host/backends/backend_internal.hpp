@@ -48,6 +48,17 @@ inline bool prepareMedian(const cv::Mat& image8, int ksize, cv::Mat& out) {
   return true;
 }
 
+/// Checks a parabolaInputs call's arguments and gives `out` its size (CV_16SC4, continuous, as the
+/// kernels write it in one piece); returns the coarse map as one continuous block.
+inline cv::Mat prepareParabolaInputs(const CostVolume& v, const cv::Mat& coarse_disparity,
+                                     int radius, cv::Mat& out) {
+  CV_Assert(coarse_disparity.type() == CV_32FC1 && coarse_disparity.cols == v.width &&
+            coarse_disparity.rows == v.height && radius >= 0);
+  if (!out.isContinuous()) out.release();
+  out.create(coarse_disparity.size(), CV_16SC4);
+  return coarse_disparity.isContinuous() ? coarse_disparity : coarse_disparity.clone();
+}
+
 /// Sizes `v` for a frame of ref_width x ref_height pixels and disparities 0..max_disparity, reusing
 /// its storage; returns the number of pixels. Shared by the device backends' prematch.
 inline std::size_t shapeCostVolume(CostVolume& v, int ref_width, int ref_height,

@@ -312,11 +312,7 @@ class VulkanBackend final : public ComputeBackend {
 
   void parabolaInputs(const CostVolume& v, const cv::Mat& coarse_disparity, int radius,
                       cv::Mat& out) override {
-    CV_Assert(coarse_disparity.type() == CV_32FC1 && coarse_disparity.cols == v.width &&
-              coarse_disparity.rows == v.height && radius >= 0);
-    out.create(coarse_disparity.size(), CV_16SC4);
-    const cv::Mat src =
-        coarse_disparity.isContinuous() ? coarse_disparity : coarse_disparity.clone();
+    const cv::Mat src = prepareParabolaInputs(v, coarse_disparity, radius, out);
     const std::size_t n = src.total();
     if (n == 0) return;
     fitsOneBuffer(8 * n, "parabola input image");
