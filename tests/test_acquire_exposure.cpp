@@ -54,7 +54,7 @@ std::vector<double> runLoop(const SimulatedCamera& cam, PidController& pid, int 
   std::vector<double> ground_l;
   for (int i = 0; i < frames; ++i) {
     const cv::Mat img = cam.frame(pid.exposure());
-    const cv::Mat sky = use_sky_mask ? computeSkyMask(img, SkyConfig()) : cv::Mat();
+    const cv::Mat sky = use_sky_mask ? exposureSkyMask(img, SkyConfig()) : cv::Mat();
     // The truth the test looks at: the ground alone (below the sky), whatever the controller saw.
     ExposureConfig ground_only = config;
     ground_only.weights.clear();

@@ -255,7 +255,7 @@ CaptureResult runCapture(const CaptureRequest& request) {
       const cv::Mat rgb8 = to8Bit(pair.rgb.image);
       cv::Mat sky;
       if (rgb8.channels() == 3 && processor.config.sky.enabled)
-        sky = computeSkyMask(rgb8, processor.config.sky);
+        sky = exposureSkyMask(rgb8, processor.config.sky);
       const double l_rgb = weightedLuminance(rgb8, sky, config.exposure);
       if (!sky.empty() && sky.size() != pair.nir.image.size())
         cv::resize(sky, sky, pair.nir.image.size(), 0, 0, cv::INTER_NEAREST);

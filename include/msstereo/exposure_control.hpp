@@ -5,6 +5,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "msstereo/config.hpp"
+
 namespace msstereo {
 
 struct ExposureConfig {
@@ -32,6 +34,11 @@ std::vector<double> exposureWeights(const ExposureConfig& config);
 /// that is all sky drops out and the other weights are renormalised. When every pixel is sky the
 /// whole frame is used (there is nothing else to expose for).
 double weightedLuminance(const cv::Mat& image8, const cv::Mat& sky, const ExposureConfig& config);
+
+/// The sky mask the exposure loop leaves out: the pipeline's computeSkyMask without its edge test
+/// (sky.edge_max), which keeps obstacle tops out of the sky for matching but would let the bright
+/// band along the horizon into the exposure measure.
+cv::Mat exposureSkyMask(const cv::Mat& rgb8, const SkyConfig& sky);
 
 /// Discrete PID on log2(exposure) with conditional integration (the integral only grows while
 /// the output is not held at a limit, or when the error pulls it back inside) and the output
