@@ -34,18 +34,18 @@ void listVulkanDevices(std::vector<DeviceInfo>& out, std::vector<std::string>* p
 #endif
 
 /// Checks a median call's arguments as medianFilter does and gives `out` the input's size and type
-/// (continuous). Returns false when nothing is left to do: an empty image, or ksize 0 or 1 (then
-/// `out` is a copy of the input).
-inline bool prepareMedian(const cv::Mat& image8, int ksize, cv::Mat& out) {
+/// (continuous); returns the input as one continuous block. Returns an empty image when nothing
+/// is left to do: an empty input, or ksize 0 or 1 (then `out` is a copy of the input).
+inline cv::Mat prepareMedian(const cv::Mat& image8, int ksize, cv::Mat& out) {
   CV_Assert(image8.depth() == CV_8U && (image8.channels() == 1 || image8.channels() == 3));
   CV_Assert(ksize >= 0 && ksize <= 7 && (ksize <= 1 || ksize % 2 == 1));
   if (ksize <= 1 || image8.empty()) {
     image8.copyTo(out);
-    return false;
+    return cv::Mat();
   }
   if (!out.isContinuous() || out.data == image8.data) out.release();
   out.create(image8.size(), image8.type());
-  return true;
+  return image8.isContinuous() ? image8 : image8.clone();
 }
 
 /// Checks a parabolaInputs call's arguments and gives `out` its size (CV_16SC4, continuous, as the

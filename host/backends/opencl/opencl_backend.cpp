@@ -294,8 +294,8 @@ class OpenclBackend final : public ComputeBackend {
   }
 
   void median(const cv::Mat& image8, int ksize, cv::Mat& out) override {
-    if (!prepareMedian(image8, ksize, out)) return;
-    const cv::Mat src = image8.isContinuous() ? image8 : image8.clone();
+    const cv::Mat src = prepareMedian(image8, ksize, out);
+    if (src.empty()) return;
     const std::size_t n = src.total() * src.channels();
     try {
       median_in_.reserve(context_, CL_MEM_READ_ONLY, n);

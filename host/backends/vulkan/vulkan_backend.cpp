@@ -260,13 +260,7 @@ class VulkanBackend final : public ComputeBackend {
     const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
     if (n == 0) return;
     fitsOneBuffer(8 * n, "descriptor image");
-    // Minus one group of 16 bytes: the shader writes whole groups (padding after the tile).
-    const VkDeviceSize tile_limit = std::min<VkDeviceSize>(kMaxTileBytes, max_range_) - 16;
-    if (row_bytes > tile_limit)
-      throw InputError("one row of the cost volume (" + std::to_string(row_bytes) +
-                       " bytes) exceeds the Vulkan device's storage buffer range");
-    const int tile_rows =
-        static_cast<int>(std::min<VkDeviceSize>(v.height, tile_limit / row_bytes));
+    const int tile_rows = tileRows(v.height, row_bytes);
     const DescriptorImage* inputs[4] = {&ref_local, &ref_area, &other_local, &other_area};
     for (int i = 0; i < 4; ++i) {
       CV_Assert(inputs[i]->width == v.width && inputs[i]->height == v.height);
@@ -292,8 +286,8 @@ class VulkanBackend final : public ComputeBackend {
   }
 
   void median(const cv::Mat& image8, int ksize, cv::Mat& out) override {
-    if (!prepareMedian(image8, ksize, out)) return;
-    const cv::Mat src = image8.isContinuous() ? image8 : image8.clone();
+    const cv::Mat src = prepareMedian(image8, ksize, out);
+    if (src.empty()) return;
     const std::size_t n = src.total() * src.channels();
     fitsOneBuffer(n, "image");
     reserve(median_in_, roundUp4(n));
@@ -317,12 +311,7 @@ class VulkanBackend final : public ComputeBackend {
     if (n == 0) return;
     fitsOneBuffer(8 * n, "parabola input image");
     const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
-    const VkDeviceSize tile_limit = std::min<VkDeviceSize>(kMaxTileBytes, max_range_) - 16;
-    if (row_bytes > tile_limit)
-      throw InputError("one row of the cost volume (" + std::to_string(row_bytes) +
-                       " bytes) exceeds the Vulkan device's storage buffer range");
-    const int tile_rows =
-        static_cast<int>(std::min<VkDeviceSize>(v.height, tile_limit / row_bytes));
+    const int tile_rows = tileRows(v.height, row_bytes);
     reserve(coarse_, 4 * n);
     reserve(parabola_out_, 8 * n);
     reserve(cost_, (static_cast<VkDeviceSize>(tile_rows) * row_bytes + 15) / 16 * 16);
@@ -344,6 +333,17 @@ class VulkanBackend final : public ComputeBackend {
   }
 
  private:
+  // Rows per tile of a cost volume, shared by the pre-matching and the parabola inputs: at most
+  // kMaxTileBytes and the device's storage-buffer range, minus one group of 16 bytes because the
+  // pre-matching shader writes whole groups (padding after the tile).
+  int tileRows(int height, std::size_t row_bytes) const {
+    const VkDeviceSize tile_limit = std::min<VkDeviceSize>(kMaxTileBytes, max_range_) - 16;
+    if (row_bytes > tile_limit)
+      throw InputError("one row of the cost volume (" + std::to_string(row_bytes) +
+                       " bytes) exceeds the Vulkan device's storage buffer range");
+    return static_cast<int>(std::min<VkDeviceSize>(height, tile_limit / row_bytes));
+  }
+
   void setUp() {
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(physical_, &props);
