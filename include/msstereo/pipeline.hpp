@@ -26,6 +26,9 @@ struct PipelineResult {
   cv::Mat disparity_stage1;  ///< CV_32FC1 after the first refinement (for inspection)
   cv::Mat ndvi;              ///< CV_32FC1, NaN = no value
   cv::Mat classes;           ///< CV_8UC1 PixelClass
+  /// CV_32FC1 in [0, 1] per pixel, NaN where there is no disparity; higher = more likely within
+  /// 1 px of the truth (DESIGN.md, "Confidence"). Empty when the matcher gives none.
+  cv::Mat confidence;
   int superpixels = 0;
   std::vector<StageTiming> timings;  ///< one entry per stage, in order
 };
