@@ -21,8 +21,8 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* const kSceneFiles[] = {
-    "rgb.png",        "nir.png",       "gt.pfm",        "occlusion.png", "gt_classes.png",
-    "object_ids.png", "materials.png", "thin_mask.png", "calib.yaml",    "scene.yaml"};
+    "rgb.png",        "nir.png",       "gt.pfm",        "nonocc.png", "gt_classes.png",
+    "object_ids.png", "materials.png", "thin_mask.png", "calib.yaml", "scene.yaml"};
 
 class SynthCli : public msstereo::test::TempDirTest {
  protected:
@@ -66,7 +66,11 @@ TEST_F(SynthCli, SameSeedSameFilesAlsoFromTheWrittenSceneFile) {
     EXPECT_EQ(a, msstereo::test::readText(path("b/") + f)) << f;
     EXPECT_EQ(a, msstereo::test::readText(path("c/") + f)) << f;
   }
-  ASSERT_EQ(msstereo(with({"--out", path("d"), "--seed", "6"}), out), 0) << out;
+  ASSERT_EQ(msstereo({"synth", "--scene", "rod-hedge", "--width", "320", "--seed", "6", "--out",
+                      path("d")},
+                     out),
+            0)
+      << out;
   EXPECT_NE(msstereo::test::readText(path("a/rgb.png")),
             msstereo::test::readText(path("d/rgb.png")));
 

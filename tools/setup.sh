@@ -16,6 +16,11 @@ PACKAGES=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools spirv-tools vulkan-tools
   # cameras (GenICam through Aravis)
   libaravis-dev aravis-tools aravis-tools-cli
+  # OpenCV's stereo chessboard sample (left01..14.jpg, right01..14.jpg, in
+  # /usr/share/doc/opencv-doc/examples/data): the calibrate model-choice test
+  opencv-doc
+  # fuzzing (tools/fuzz.sh): clang with libFuzzer and the sanitizer runtimes
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

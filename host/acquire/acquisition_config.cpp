@@ -2,9 +2,12 @@
 // or a value of the wrong type is an error naming the file and the key.
 #include <yaml-cpp/yaml.h>
 
-#include <fstream>
+#include <cmath>
 #include <set>
+#include <sstream>
+#include <type_traits>
 
+#include "io/yaml_file.hpp"
 #include "msstereo/acquisition.hpp"
 #include "msstereo/types.hpp"
 
@@ -33,6 +36,19 @@ class Reader {
       throw InputError("capture config '" + path_ + "': '" + full(key) +
                        "' has a value of the wrong type");
     }
+    if constexpr (std::is_floating_point_v<T>)
+      if (!std::isfinite(value))
+        throw InputError("capture config '" + path_ + "': '" + full(key) + "' must be finite");
+  }
+  /// get() plus a range check: values outside lo..hi crash the camera stack or never end.
+  template <class T>
+  void get(const std::string& key, T& value, T lo, T hi) {
+    get(key, value);
+    if (value >= lo && value <= hi) return;
+    std::ostringstream text;
+    text << "capture config '" << path_ << "': '" << full(key) << "' must be " << lo << " .. " << hi
+         << ", got " << value;
+    throw InputError(text.str());
   }
   Reader section(const std::string& key) {
     known_.insert(key);
@@ -42,6 +58,10 @@ class Reader {
     return Reader(path_, v.IsDefined() ? v : YAML::Node(), full(key));
   }
   /// Call after every get/section: rejects keys that were not asked for.
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError("capture config '" + path_ +
+                     "': " + (prefix_.empty() ? "" : "'" + prefix_ + "': ") + what);
+  }
   void checkUnknown() const {
     if (!node_.IsMap()) return;
     for (const auto& kv : node_) {
@@ -64,11 +84,16 @@ class Reader {
 void readCamera(Reader r, CameraSettings& c) {
   r.get("id", c.id);
   r.get("pixel_format", c.pixel_format);
-  r.get("width", c.width);
-  r.get("height", c.height);
-  r.get("exposure_us", c.exposure_us);
-  r.get("gain", c.gain);
+  r.get("width", c.width, 0, 16384);  // 0: the camera's own
+  r.get("height", c.height, 0, 16384);
+  r.get("exposure_us", c.exposure_us, 0.0, 1e8);
+  r.get("gain", c.gain, -1.0, 1000.0);
   r.checkUnknown();
+  // 64 megapixels per frame is above any camera of the rig; beyond it the stream buffers alone
+  // exhaust memory.
+  if (static_cast<long long>(c.width) * c.height > (1LL << 26))
+    r.fail("width x height " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+           " is above 64 megapixels");
 }
 
 void readFeatures(Reader r, TriggerFeatures& f) {
@@ -117,29 +142,22 @@ void readGrayCard(Reader r, GrayCardConfig& g) {
 }  // namespace
 
 AcquisitionConfig loadAcquisitionConfig(const std::string& path) {
-  if (!std::ifstream(path))
-    throw InputError("capture config '" + path + "': file not found or not readable");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw InputError("capture config '" + path + "': not valid YAML (" + std::string(e.what()) +
-                     ")");
-  }
+  const YAML::Node root = detail::loadYamlFile(path, "capture config");
   AcquisitionConfig c;
   Reader r(path, root, "");
   readCamera(r.section("rgb_camera"), c.rgb);
   readCamera(r.section("nir_camera"), c.nir);
   r.get("trigger", c.trigger);
   r.get("master", c.master);
-  r.get("frame_rate", c.frame_rate);
-  r.get("software_trigger_frame_rate", c.software_trigger_frame_rate);
-  r.get("pair_tolerance_ms", c.pair_tolerance_ms);
+  r.get("frame_rate", c.frame_rate, 0.01, 10000.0);
+  r.get("software_trigger_frame_rate", c.software_trigger_frame_rate, 0.0, 10000.0);
+  r.get("pair_tolerance_ms", c.pair_tolerance_ms, 0.0, 60000.0);
   r.get("timestamp", c.timestamp);
-  r.get("frame_timeout_ms", c.frame_timeout_ms);
+  // 0 ms would call every camera lost at once (exit 3) although nothing is wrong.
+  r.get("frame_timeout_ms", c.frame_timeout_ms, 1.0, 3600000.0);
   r.get("on_camera_lost", c.on_camera_lost);
-  r.get("reconnect_timeout_s", c.reconnect_timeout_s);
-  r.get("buffers", c.buffers);
+  r.get("reconnect_timeout_s", c.reconnect_timeout_s, 0.0, 86400.0);
+  r.get("buffers", c.buffers, 1, 64);  // each buffer holds one frame of each camera
   r.get("image_format", c.image_format);
   readFeatures(r.section("features"), c.features);
   readExposure(r.section("exposure"), c.exposure);

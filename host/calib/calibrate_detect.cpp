@@ -159,8 +159,9 @@ TargetSpec parseTargetSpec(const std::string& text, const std::string& what) {
   const bool cols_ok = !cols.empty() && *end == '\0';
   const long r = std::strtol(rows.c_str(), &end, 10);
   const bool rows_ok = !rows.empty() && *end == '\0';
-  if (!cols_ok || !rows_ok) {
-    throw InputError(where + ": grid '" + grid + "' must be COLSxROWS, e.g. 4x11");
+  if (!cols_ok || !rows_ok || c < 2 || r < 2 || c > 200 || r > 200) {
+    throw InputError(where + ": grid '" + grid +
+                     "' must be COLSxROWS with 2..200 points per side, e.g. 4x11");
   }
   spec.grid = cv::Size(static_cast<int>(std::clamp(c, 0L, 100000L)),
                        static_cast<int>(std::clamp(r, 0L, 100000L)));

@@ -409,7 +409,26 @@ CalibrateOutcome runCalibrate(const CalibrateRequest& req) {
   }
 
   const StereoFit& fit = out.fit;
+  // The same left and right images give T of about 1e-16, which passes a zero test: refuse to
+  // write a calibration whose baseline no rig has (process would make every point the camera).
+  if (!(cv::norm(fit.calib.T) >= kMinBaselineM)) {
+    std::ostringstream text;
+    text << "calibrate: the " << modelName(fit.model) << " fit gives a baseline of "
+         << cv::norm(fit.calib.T) * 1000.0
+         << " mm, below the 1 mm minimum: are --left and --right the same camera's images?";
+    throw InputError(text.str());
+  }
   const Rectifier rect = Rectifier::create(fit.calib, req.rgb_is_left);
+  // A calibration whose rectified views are mostly black cannot be used (process refuses it too).
+  for (const auto& [view, share] : {std::pair<const char*, double>{"left", rect.valid_share_left},
+                                    {"right", rect.valid_share_right}})
+    if (share < kMinRectifiedValidShare) {
+      std::ostringstream text;
+      text << "calibrate: with the " << modelName(fit.model) << " model the rectified " << view
+           << " view shows the camera image in only " << static_cast<int>(100 * share)
+           << " % of its pixels; nothing was written (try another --model)";
+      throw InputError(text.str());
+    }
   const cv::Mat picture = rectifiedPairPicture(set, fit.calib, fit.eval);
   const std::string left_name = req.rgb_is_left ? "rgb" : "nir";
   const std::string right_name = req.rgb_is_left ? "nir" : "rgb";

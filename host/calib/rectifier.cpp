@@ -17,6 +17,19 @@ void requireMatrix(const cv::Mat& m, const char* name, int rows, int cols) {
   }
 }
 
+// Share of the rectified image whose source pixel lies inside the camera image: a wrong
+// distortion model or a broken calibration maps most of the view outside (a black image).
+double insideShare(const cv::Mat& map_x, const cv::Mat& map_y, cv::Size size) {
+  long inside = 0;
+  for (int y = 0; y < map_x.rows; ++y) {
+    const float* mx = map_x.ptr<float>(y);
+    const float* my = map_y.ptr<float>(y);
+    for (int x = 0; x < map_x.cols; ++x)
+      inside += mx[x] >= 0 && my[x] >= 0 && mx[x] <= size.width - 1 && my[x] <= size.height - 1;
+  }
+  return map_x.total() ? static_cast<double>(inside) / map_x.total() : 0.0;
+}
+
 }  // namespace
 
 Rectifier Rectifier::create(const StereoCalibration& calib, bool rgb_is_left) {
@@ -64,6 +77,9 @@ Rectifier Rectifier::create(const StereoCalibration& calib, bool rgb_is_left) {
     cv::initUndistortRectifyMap(calib.M2, calib.D2, r.R2, r.P2, calib.image_size, CV_32FC1, r.map2x,
                                 r.map2y);
   }
+
+  r.valid_share_left = insideShare(r.map1x, r.map1y, calib.image_size);
+  r.valid_share_right = insideShare(r.map2x, r.map2y, calib.image_size);
 
   r.geometry.focal_px = r.P1.at<double>(0, 0);
   r.geometry.cx = r.P1.at<double>(0, 2);

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "calib/calibrate.hpp"
+#include "io/yaml_file.hpp"
 #include "msstereo/calibration.hpp"
 
 namespace msstereo {
@@ -40,15 +41,7 @@ std::string quoted(const std::string& s) {
 class RosFile {
  public:
   explicit RosFile(const std::string& path) : path_(path) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) {
-      throw InputError(where() + " does not exist or is not a regular file");
-    }
-    try {
-      root_ = YAML::LoadFile(path);
-    } catch (const YAML::Exception& e) {
-      throw InputError(where() + " is not parseable YAML: " + e.what());
-    }
+    root_ = detail::loadYamlFile(path, "camera_info file");
     if (!root_.IsMap()) throw InputError(where() + " is empty or not a YAML map");
   }
 

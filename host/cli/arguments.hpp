@@ -2,6 +2,7 @@
 // that names the option instead of being ignored.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <set>
 #include <string>
@@ -23,6 +24,11 @@ class Arguments {
   std::string require(const std::string& name) const;
   int getInt(const std::string& name, int fallback) const;
   double getDouble(const std::string& name, double fallback) const;
+  /// As above, and a given value outside lo..hi is an InputError naming the option and range.
+  int getInt(const std::string& name, int fallback, int lo, int hi) const;
+  double getDouble(const std::string& name, double fallback, double lo, double hi) const;
+  /// A seed: any integer 0 .. 2^32 - 1, as scene files accept.
+  std::uint32_t getUint32(const std::string& name, std::uint32_t fallback) const;
 
  private:
   std::string command_;

@@ -22,9 +22,12 @@ int demoCommand(const std::vector<std::string>& args) {
   Arguments a("demo", args, {"--out", "--scene", "--seed", "--threads"}, {});
   const std::string out = a.get("--out", "msstereo-demo");
   SceneSpec spec = namedScene(a.get("--scene", "post-hedge"));
-  const int seed = a.getInt("--seed", 1);
-  if (seed < 0) throw InputError("demo: --seed must be >= 0");
-  spec.seed = static_cast<std::uint32_t>(seed);
+  spec.seed = a.getUint32("--seed", 1);
+  // Every option is checked before anything is rendered or written.
+  ProcessRequest req;
+  req.config.max_disparity = 64;
+  req.config.threads = a.getInt("--threads", 0);
+  validateConfig(req.config);
   // Half the rig's resolution keeps the demo to a few seconds; the focal length halves with it.
   resizeSceneRig(spec, 640, 512);
   // No gray card: the sky mask floods from the image's top row, which the card would cover (the
@@ -38,13 +41,10 @@ int demoCommand(const std::vector<std::string>& args) {
   writeSceneFiles(in_dir, spec, scene);
   const std::string rgb = in_dir + "/rgb.png", nir = in_dir + "/nir.png";
 
-  ProcessRequest req;
   req.rgb_path = rgb;
   req.nir_path = nir;
   req.out_dir = (fs::path(out) / "output").string();
   req.geometry = scene.geometry;
-  req.config.max_disparity = 64;
-  req.config.threads = a.getInt("--threads", 0);
   std::cout << "running: msstereo process --rgb " << rgb << " --nir " << nir << " --out "
             << req.out_dir << " --rectified --focal " << scene.geometry.focal_px << " --baseline "
             << scene.geometry.baseline_m << " --max-disparity 64\n";

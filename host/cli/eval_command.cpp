@@ -45,6 +45,12 @@ void printHeader() {
               "bad-0.5", "bad-1", "bad-2", "bad-4", "mean px", "RMS px", "dens %");
 }
 
+// Scores over no pixel at all would print a perfect 0 % bad: refuse them, naming what was empty.
+void requireKnown(const DisparityScores& s, const std::string& what) {
+  if (s.known == 0)
+    throw InputError("eval: " + what + " leaves no pixel to score (no known ground truth there)");
+}
+
 void printClass(const char* name, const ClassScores::PerClass& c) {
   std::printf("%-15s %9ld %9ld %7.2f %9.2f %7.2f\n", name, c.truth, c.predicted, c.iou, c.precision,
               c.recall);
@@ -55,22 +61,36 @@ void printClass(const char* name, const ClassScores::PerClass& c) {
 int evalCommand(const std::vector<std::string>& args) {
   for (const auto& s : args)
     if (s == "--help") return std::cout << evalUsage(), 0;
-  Arguments a("eval", args,
-              {"--disparity", "--disparity-scale", "--gt", "--gt-scale", "--gt-right", "--mask",
-               "--occlusion", "--lr-tolerance", "--max-error-image", "--thin-mask", "--points",
-               "--points-reference", "--rgb-side", "--classes", "--labels"},
-              {"--json", "--gt-negate", "--gt-zero-unknown", "--disparity-negate"});
+  Arguments a(
+      "eval", args,
+      {"--disparity", "--disparity-scale", "--gt", "--gt-scale", "--gt-right", "--mask",
+       "--occlusion", "--nonocc", "--occluded", "--lr-tolerance", "--max-error-image",
+       "--thin-mask", "--points", "--points-reference", "--rgb-side", "--classes", "--labels"},
+      {"--json", "--gt-negate", "--gt-zero-unknown", "--disparity-negate"});
   const bool dense = a.has("--gt"), sparse = a.has("--points"),
              classes = a.has("--classes") || a.has("--labels");
-  for (const char* o : {"--gt-scale", "--gt-right", "--mask", "--occlusion", "--lr-tolerance",
-                        "--max-error-image", "--thin-mask"})
+  for (const char* o :
+       {"--gt-scale", "--gt-right", "--mask", "--occlusion", "--nonocc", "--occluded",
+        "--lr-tolerance", "--max-error-image", "--thin-mask", "--gt-negate", "--gt-zero-unknown"})
     if (a.has(o) && !dense) throw InputError(std::string("eval: ") + o + " needs --gt");
+  for (const char* o : {"--points-reference", "--rgb-side"})
+    if (a.has(o) && !sparse) throw InputError(std::string("eval: ") + o + " needs --points");
+  // Every option is checked before any file is read or written.
+  const std::string ref = a.get("--points-reference", "first"), side = a.get("--rgb-side", "left");
+  if (ref != "first" && ref != "second")
+    throw InputError("eval: --points-reference must be first or second, got '" + ref + "'");
+  if (side != "left" && side != "right")
+    throw InputError("eval: --rgb-side must be left or right, got '" + side + "'");
+  if (a.has("--lr-tolerance") && !a.has("--gt-right"))
+    throw InputError("eval: --lr-tolerance needs --gt-right");
+  const double lr_tolerance = a.getDouble("--lr-tolerance", 1.0);
+  if (lr_tolerance < 0) throw InputError("eval: --lr-tolerance must be >= 0");
   if (!dense && !sparse && !classes)
     throw InputError(
         "eval: nothing to score: give --gt, --points or --classes/--labels (see "
         "'msstereo eval --help')");
-  if (a.has("--occlusion") && a.has("--gt-right"))
-    throw InputError("eval: give either --occlusion or --gt-right, not both");
+  if (int(a.has("--occlusion")) + a.has("--nonocc") + a.has("--occluded") + a.has("--gt-right") > 1)
+    throw InputError("eval: give one of --nonocc, --occluded (--occlusion) or --gt-right");
   if (classes && !(a.has("--classes") && a.has("--labels")))
     throw InputError("eval: --classes and --labels go together");
   if ((dense || sparse) && !a.has("--disparity"))
@@ -78,7 +98,7 @@ int evalCommand(const std::vector<std::string>& args) {
 
   nlohmann::json j = nlohmann::json::object();
   const bool json = a.has("--json");
-  cv::Mat est;
+  cv::Mat est, error_image;  // the error image is written last, once every input has been read
   if (a.has("--disparity")) {
     DisparityFileOptions o;
     o.scale = a.getDouble("--disparity-scale", 0);
@@ -105,12 +125,18 @@ int evalCommand(const std::vector<std::string>& args) {
         a.has("--mask") ? readMask(a.get("--mask"), "mask", est.size()) : cv::Mat();
     cv::Mat visible;
     std::string visible_source;
-    if (a.has("--occlusion")) {
-      visible = readMask(a.get("--occlusion"), "occlusion mask", est.size()) == 255;
-      visible_source = "occlusion mask (255 = non-occluded)";
+    // One meaning per name (DESIGN.md): nonocc = 255 where visible in both views (Middlebury;
+    // --occlusion is its older name), occluded = 255 where hidden from the other view (the other
+    // convention, accepted only when asked for by name).
+    const std::string nonocc_option = a.has("--nonocc") ? "--nonocc" : "--occlusion";
+    if (a.has(nonocc_option)) {
+      visible = readMask(a.get(nonocc_option), "non-occlusion mask", est.size()) == 255;
+      visible_source = "non-occlusion mask (255 = visible in both views)";
+    } else if (a.has("--occluded")) {
+      visible = readMask(a.get("--occluded"), "occlusion mask", est.size()) != 255;
+      visible_source = "occlusion mask (255 = occluded)";
     } else if (a.has("--gt-right")) {
-      const double tol = a.getDouble("--lr-tolerance", 1.0);
-      if (tol < 0) throw InputError("eval: --lr-tolerance must be >= 0");
+      const double tol = lr_tolerance;
       const cv::Mat right =
           readDisparityMap(a.get("--gt-right"), o, "right-view ground-truth file");
       if (right.size() != gt.size())
@@ -120,6 +146,8 @@ int evalCommand(const std::vector<std::string>& args) {
       visible_source = "left-right check of the two ground truths";
     }
     const DisparityScores all = scoreDisparity(est, gt, mask);
+    requireKnown(all, "ground truth '" + gpath + "'" +
+                          (mask.empty() ? "" : " inside mask '" + a.get("--mask") + "'"));
     j = toJson(all);  // top level = all known pixels (kept for older scripts)
     j["all"] = toJson(all);
     if (!json) {
@@ -128,6 +156,7 @@ int evalCommand(const std::vector<std::string>& args) {
     }
     if (!visible.empty()) {
       const DisparityScores nonocc = scoreDisparity(est, gt, combine(mask, visible));
+      requireKnown(nonocc, "the " + visible_source);
       j["nonocc"] = toJson(nonocc);
       j["nonocc_source"] = visible_source;
       if (!json) printScores("non-occluded", nonocc);
@@ -136,7 +165,8 @@ int evalCommand(const std::vector<std::string>& args) {
       // Thin objects: share of mask pixels within 2 px; a missing estimate is a miss.
       const cv::Mat thin = readMask(a.get("--thin-mask"), "thin-object mask", est.size());
       const DisparityScores t = scoreDisparity(est, gt, combine(mask, thin));
-      const double hit = t.known > 0 ? 100.0 - t.bad2 : 0.0;
+      requireKnown(t, "thin-object mask '" + a.get("--thin-mask") + "'");
+      const double hit = 100.0 - t.bad2;
       j["thin"] = {{"pixels", t.known}, {"within_2px", hit}, {"scores", toJson(t)}};
       if (!json) {
         printScores("thin mask", t);
@@ -144,20 +174,18 @@ int evalCommand(const std::vector<std::string>& args) {
       }
     }
     if (a.has("--max-error-image")) {
-      writeImageAtomic(a.get("--max-error-image"), renderErrorMap(est, gt, mask));
+      error_image = renderErrorMap(est, gt, mask);
       j["error_image"] = a.get("--max-error-image");
     }
   }
 
   if (sparse) {
-    const std::string ref = a.get("--points-reference", "first"),
-                      side = a.get("--rgb-side", "left");
-    if (ref != "first" && ref != "second")
-      throw InputError("eval: --points-reference must be first or second, got '" + ref + "'");
-    if (side != "left" && side != "right")
-      throw InputError("eval: --rgb-side must be left or right, got '" + side + "'");
     const auto points = readPointMatches(a.get("--points"), ref == "first");
     const PointScores p = scorePointMatches(est, points, side == "left");
+    if (p.scores.known == 0)
+      throw InputError("eval: points file '" + a.get("--points") + "': all " +
+                       std::to_string(p.outside) + " points lie outside the " +
+                       std::to_string(est.cols) + "x" + std::to_string(est.rows) + " disparity");
     j["points"] = toJson(p.scores);
     j["points"]["outside"] = p.outside;
     j["points"]["mean_abs_dy"] = p.mean_abs_dy;
@@ -185,6 +213,7 @@ int evalCommand(const std::vector<std::string>& args) {
       printClass("sky", c.sky);
     }
   }
+  if (!error_image.empty()) writeImageAtomic(a.get("--max-error-image"), error_image);
   if (json) std::cout << j.dump(2) << "\n";
   return 0;
 }

@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
     if (command == "capture") return captureCommand(args);
     if (command == "cameras") return camerasCommand(args);
     if (command == "version" || command == "--version") {
+      if (!args.empty())
+        throw msstereo::InputError("version takes no arguments, got '" + args[0] + "'");
       std::cout << "msstereo " << MSSTEREO_VERSION << "\n";
       return 0;
     }

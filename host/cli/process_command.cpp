@@ -2,11 +2,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <yaml-cpp/yaml.h>
 #include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
@@ -15,11 +15,16 @@
 #include "msstereo/io.hpp"
 #include "msstereo/outputs.hpp"
 
+#include <pcl/console/print.h>
+
+#include <sstream>
+
 namespace msstereo::cli {
 namespace {
 
 // Inputs as the pipeline wants them: RGB with 3 channels, NIR with one, 8 or 16 bit.
-cv::Mat checkedInput(const std::string& path, const std::string& what, bool want_color, bool quiet) {
+cv::Mat checkedInput(const std::string& path, const std::string& what, bool want_color,
+                     bool quiet) {
   cv::Mat img = readImageChecked(path, what);
   if (img.depth() != CV_8U && img.depth() != CV_16U)
     throw InputError(what + " '" + path + "': only 8- and 16-bit images are supported");
@@ -31,7 +36,8 @@ cv::Mat checkedInput(const std::string& path, const std::string& what, bool want
   } else if (img.channels() != 1) {
     if (img.channels() == 4) cv::cvtColor(img, img, cv::COLOR_BGRA2BGR);
     if (!quiet)
-      std::cerr << "notice: " << what << " '" << path << "' has 3 channels; reduced to one (gray)\n";
+      std::cerr << "notice: " << what << " '" << path
+                << "' has 3 channels; reduced to one (gray)\n";
     cv::cvtColor(img, img, cv::COLOR_BGR2GRAY);
   }
   return img;
@@ -81,7 +87,8 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   j["total_ms_median"] = out.median_total_ms;
   long counts[4] = {0, 0, 0, 0};
   for (int y = 0; y < r.classes.rows; ++y)
-    for (int x = 0; x < r.classes.cols; ++x) ++counts[std::min<int>(3, r.classes.at<std::uint8_t>(y, x))];
+    for (int x = 0; x < r.classes.cols; ++x)
+      ++counts[std::min<int>(3, r.classes.at<std::uint8_t>(y, x))];
   const long pixels = static_cast<long>(r.disparity.total());
   j["counts"] = {{"pixels", pixels},
                  {"valid_disparity", countFinite(r.disparity)},
@@ -94,20 +101,92 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   return j.dump(2) + "\n";
 }
 
+// The exclusion zones (descriptor border, no-overlap band, gray card) leave this many columns and
+// rows where a disparity can be found; none is an error, a thin strip a warning, so that an
+// image too small for the settings never gives an empty result with exit 0.
+void checkMatchableArea(const Config& c, cv::Size size, bool quiet) {
+  const int border = std::max(c.descriptor.local_radius, c.descriptor.area_radius);
+  const int no_overlap =
+      c.exclusion.no_overlap_columns < 0 ? c.max_disparity : c.exclusion.no_overlap_columns;
+  const std::string image = std::to_string(size.width) + "x" + std::to_string(size.height);
+  if (c.max_disparity >= size.width)
+    throw InputError("--max-disparity " + std::to_string(c.max_disparity) +
+                     " must be smaller than the image width " + std::to_string(size.width));
+  if (c.exclusion.gray_card_rows >= size.height)
+    throw InputError("parameter 'exclusion.gray_card_rows' " +
+                     std::to_string(c.exclusion.gray_card_rows) + " must be smaller than the " +
+                     "image height " + std::to_string(size.height));
+  const int columns = size.width - border - std::max(border, no_overlap);
+  const int rows = size.height - border - std::max(border, c.exclusion.gray_card_rows);
+  if (columns < 1 || rows < 1)
+    throw InputError("the " + image + " image leaves no pixel to match: the border of " +
+                     std::to_string(border) + " px (descriptor radius), the no-overlap band of " +
+                     std::to_string(no_overlap) + " columns (max disparity " +
+                     std::to_string(c.max_disparity) + ") and " +
+                     std::to_string(c.exclusion.gray_card_rows) +
+                     " gray-card rows cover all of it; use a larger image or a smaller "
+                     "--max-disparity");
+  if (!quiet && (columns < size.width / 4 || rows < size.height / 4))
+    std::cerr << "warning: only " << columns << "x" << rows << " of the " << image
+              << " image can be matched (the rest is border, no-overlap band and gray card); "
+                 "a smaller --max-disparity leaves more\n";
+}
+
+// Ranges no real camera has: f or B so large or small that every point is inf or 0, a principal
+// point outside the image.
+void checkGeometry(const StereoGeometry& g, cv::Size size, const std::string& where) {
+  const auto fail = [&](const std::string& what) { throw InputError(where + ": " + what); };
+  const bool options = where == "process";  // else the values come from a calibration
+  const double side = std::max(size.width, size.height);
+  std::ostringstream text;
+  if (!(g.focal_px >= 0.05 * side && g.focal_px <= 100.0 * side)) {
+    text << (options ? "--focal: focal length " : "rectified focal length ") << g.focal_px
+         << " px is outside 0.05 .. 100 times the image side (" << 0.05 * side << " .. "
+         << 100.0 * side << " px)";
+    fail(text.str());
+  }
+  if (!(g.baseline_m >= kMinBaselineM && g.baseline_m <= 100.0)) {
+    text << (options ? "--baseline: baseline " : "baseline ") << g.baseline_m
+         << " m is outside 0.001 .. 100 m";
+    fail(text.str());
+  }
+  const double cx = g.principalX(size.width), cy = g.principalY(size.height);
+  if (!(cx >= 0 && cx <= size.width - 1 && cy >= 0 && cy <= size.height - 1)) {
+    text << (options ? "--cx/--cy: principal point (" : "principal point (") << cx << ", " << cy
+         << ") lies outside the " << size.width << "x" << size.height << " image";
+    fail(text.str());
+  }
+}
+
+// A calibration whose rectified view is mostly black (a wrong distortion model, say) would run
+// to the end and give no depth: refuse it.
+void checkRectifiedShare(const Rectifier& rect, const std::string& where) {
+  for (const auto& [view, share] : {std::pair<const char*, double>{"left", rect.valid_share_left},
+                                    {"right", rect.valid_share_right}})
+    if (share < kMinRectifiedValidShare) {
+      std::ostringstream text;
+      text << where << ": the rectified " << view << " view shows the camera image in only "
+           << static_cast<int>(100 * share) << " % of its pixels (at least "
+           << static_cast<int>(100 * kMinRectifiedValidShare)
+           << " % needed); the calibration does not fit this camera (wrong distortion model?)";
+      throw InputError(text.str());
+    }
+}
+
 }  // namespace
 
 ProcessOutcome runProcess(const ProcessRequest& req) {
   validateConfig(req.config);
-  if (req.repeat < 1) throw InputError("process: --repeat must be >= 1");
+  if (req.repeat < 1 || req.repeat > kMaxRepeat)
+    throw InputError("process: --repeat must be 1 .. " + std::to_string(kMaxRepeat));
+  if (req.quiet) pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
   cv::Mat rgb = checkedInput(req.rgb_path, "RGB image", true, req.quiet);
   cv::Mat nir = checkedInput(req.nir_path, "NIR image", false, req.quiet);
   if (rgb.size() != nir.size())
     throw InputError("RGB image '" + req.rgb_path + "' is " + std::to_string(rgb.cols) + "x" +
                      std::to_string(rgb.rows) + " but NIR image '" + req.nir_path + "' is " +
                      std::to_string(nir.cols) + "x" + std::to_string(nir.rows));
-  if (req.config.max_disparity >= rgb.cols)
-    throw InputError("--max-disparity " + std::to_string(req.config.max_disparity) +
-                     " must be smaller than the image width " + std::to_string(rgb.cols));
+  checkMatchableArea(req.config, rgb.size(), req.quiet);
 
   ProcessOutcome out;
   out.geometry = req.geometry;
@@ -119,6 +198,7 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
                        std::to_string(calib.image_size.height) + " images, inputs are " +
                        std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows));
     const Rectifier rect = Rectifier::create(calib, req.geometry.rgb_is_left);
+    checkRectifiedShare(rect, "calibration '" + req.calib_path + "'");
     cv::Mat l, r;
     if (req.geometry.rgb_is_left) {
       rect.rectify(rgb, nir, l, r);
@@ -129,6 +209,15 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
     }
     out.geometry = rect.geometry;
     out.geometry.rgb_is_left = req.geometry.rgb_is_left;
+  }
+  checkGeometry(out.geometry, rgb.size(),
+                req.calib_path.empty() ? "process" : "calibration '" + req.calib_path + "'");
+  std::vector<ExtraOutput> extra;
+  if (req.save_rectified) {
+    extra.push_back(
+        {"rectified_rgb.png", [rgb](const std::string& p) { writeImageAtomic(p, rgb); }});
+    extra.push_back(
+        {"rectified_nir.png", [nir](const std::string& p) { writeImageAtomic(p, nir); }});
   }
 
   std::vector<std::vector<StageTiming>> runs;
@@ -157,7 +246,8 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
     for (const auto& run : runs) v.push_back(run[s].milliseconds);
     out.median.push_back({runs[0][s].stage, median(v)});
   }
-  writeOutputs(req.out_dir, out.result, out.geometry, req.config.max_disparity, buildReport(req, out));
+  writeOutputs(req.out_dir, out.result, out.geometry, req.config.max_disparity,
+               buildReport(req, out), extra);
   return out;
 }
 
@@ -166,51 +256,58 @@ int processCommand(const std::vector<std::string>& args) {
     std::cout << processUsage();
     return 0;
   }
-  Arguments a("process", args,
-              {"--rgb", "--nir", "--out", "--calib", "--focal", "--baseline", "--cx", "--cy",
-               "--rgb-side", "--max-disparity", "--config", "--repeat", "--backend", "--device", "--threads"},
-              {"--rectified", "--print-config", "--quiet"});
+  Arguments a(
+      "process", args,
+      {"--rgb", "--nir", "--out", "--calib", "--focal", "--baseline", "--cx", "--cy", "--rgb-side",
+       "--max-disparity", "--config", "--repeat", "--backend", "--device", "--threads"},
+      {"--rectified", "--print-config", "--quiet", "--save-rectified"});
   ProcessRequest req;
   req.config = a.has("--config") ? loadConfig(a.get("--config")) : Config{};
   if (a.has("--max-disparity")) req.config.max_disparity = a.getInt("--max-disparity", 100);
   if (a.has("--backend")) req.config.backend = a.get("--backend");
   if (a.has("--device")) req.config.device = a.get("--device");
   if (a.has("--threads")) req.config.threads = a.getInt("--threads", 0);
+  // Checked before printing too: --print-config must never print a value --config refuses.
+  validateConfig(req.config);
   if (a.has("--print-config")) {
     std::cout << configToYaml(req.config);
     return 0;
   }
-  if (req.config.max_disparity < 1)
-    throw InputError("process: --max-disparity must be >= 1");
-  validateConfig(req.config);
   req.rgb_path = a.require("--rgb");
   req.nir_path = a.require("--nir");
   req.out_dir = a.require("--out");
-  req.repeat = a.getInt("--repeat", 1);
+  req.repeat = a.getInt("--repeat", 1, 1, kMaxRepeat);
   req.quiet = a.has("--quiet");
+  req.save_rectified = a.has("--save-rectified");
   const std::string side = a.get("--rgb-side", "left");
   if (side != "left" && side != "right")
     throw InputError("process: --rgb-side must be 'left' or 'right', got '" + side + "'");
   req.geometry.rgb_is_left = side == "left";
   if (a.has("--calib") == a.has("--rectified"))
-    throw InputError("process: give exactly one of --calib CALIB.yaml or --rectified --focal F --baseline B");
+    throw InputError(
+        "process: give exactly one of --calib CALIB.yaml or --rectified --focal F --baseline B");
+  for (const char* o : {"--focal", "--baseline", "--cx", "--cy"})
+    if (a.has(o) && !a.has("--rectified"))
+      throw InputError(std::string("process: ") + o +
+                       " goes with --rectified (with --calib the geometry comes from the file)");
   if (a.has("--calib")) {
     req.calib_path = a.get("--calib");
   } else {
-    req.geometry.focal_px = a.getDouble("--focal", 0);
-    req.geometry.baseline_m = a.getDouble("--baseline", 0);
-    if (!a.has("--focal") || req.geometry.focal_px <= 0)
-      throw InputError("process: --rectified needs --focal F (pixels, > 0)");
-    if (!a.has("--baseline") || req.geometry.baseline_m <= 0)
+    if (!a.has("--focal")) throw InputError("process: --rectified needs --focal F (pixels, > 0)");
+    if (!a.has("--baseline"))
       throw InputError("process: --rectified needs --baseline B (metres, > 0)");
-    req.geometry.cx = a.getDouble("--cx", -1);
-    req.geometry.cy = a.getDouble("--cy", -1);
+    req.geometry.focal_px = a.getDouble("--focal", 0, 1e-9, 1e9);
+    req.geometry.baseline_m = a.getDouble("--baseline", 0, 1e-9, 1e9);
+    // Negative means "image centre" inside StereoGeometry, so a given value must not be one;
+    // the upper limit is the image size, checked once the images are read.
+    req.geometry.cx = a.getDouble("--cx", -1, 0, 1e9);
+    req.geometry.cy = a.getDouble("--cy", -1, 0, 1e9);
   }
   const ProcessOutcome out = runProcess(req);
   if (!req.quiet) {
-    std::cout << "msstereo process: " << out.result.disparity.cols << "x" << out.result.disparity.rows
-              << ", max disparity " << req.config.max_disparity << ", " << out.result.superpixels
-              << " superpixels, backend " << req.config.backend << "\n";
+    std::cout << "msstereo process: " << out.result.disparity.cols << "x"
+              << out.result.disparity.rows << ", max disparity " << req.config.max_disparity << ", "
+              << out.result.superpixels << " superpixels, backend " << req.config.backend << "\n";
     std::cout << "stage timings (median of " << req.repeat << "):\n";
     for (const auto& s : out.median)
       std::printf("  %-20s %9.1f ms\n", s.stage.c_str(), s.milliseconds);

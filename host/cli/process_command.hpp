@@ -17,13 +17,17 @@ struct ProcessRequest {
   Config config;
   int repeat = 1;
   bool quiet = false;
+  bool save_rectified = false;  ///< also write rectified_rgb.png and rectified_nir.png
 };
 
+/// Largest --repeat: a benchmark of a thousand runs is plenty, a typo of 1e9 must not run forever.
+constexpr int kMaxRepeat = 1000;
+
 struct ProcessOutcome {
-  PipelineResult result;               ///< of the last repeat
-  std::vector<StageTiming> median;     ///< per stage, median over the repeats
+  PipelineResult result;            ///< of the last repeat
+  std::vector<StageTiming> median;  ///< per stage, median over the repeats
   double median_total_ms = 0;
-  StereoGeometry geometry;             ///< the geometry used (rectified one with --calib)
+  StereoGeometry geometry;  ///< the geometry used (rectified one with --calib)
 };
 
 /// Reads, checks, rectifies, runs and writes. Throws InputError for bad input before anything is

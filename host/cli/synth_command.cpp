@@ -47,11 +47,7 @@ int synthCommand(const std::vector<std::string>& args) {
   }
   SceneSpec spec = sceneFromArgument(a.require("--scene"));
   const std::string out = a.require("--out");
-  if (a.has("--seed")) {
-    const int seed = a.getInt("--seed", 1);
-    if (seed < 0) throw InputError("synth: --seed must be >= 0");
-    spec.seed = static_cast<std::uint32_t>(seed);
-  }
+  if (a.has("--seed")) spec.seed = a.getUint32("--seed", spec.seed);
   applySizeOptions(a, "synth", spec);
   validateSceneSpec(spec, "synth: scene '" + spec.name + "'");
 
@@ -81,9 +77,9 @@ int synthCommand(const std::vector<std::string>& args) {
         "%d thin-object pixels\n",
         lo, hi, known, 100.0 * occluded / known, cv::countNonZero(scene.thin_mask));
   }
-  std::cout << "wrote " << out
-            << "/ (rgb.png nir.png gt.pfm occlusion.png gt_classes.png object_ids.png "
-               "materials.png thin_mask.png calib.yaml scene.yaml)\n";
+  std::cout << "wrote " << out << "/ (";
+  for (const std::string& n : sceneFileNames()) std::cout << (n == "rgb.png" ? "" : " ") << n;
+  std::cout << ")\n";
   return 0;
 }
 

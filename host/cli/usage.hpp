@@ -32,30 +32,33 @@ inline std::string processUsage() {
                         (--calib CALIB.yaml | --rectified --focal F --baseline B [--cx CX --cy CY])
                         [--rgb-side left|right] [--max-disparity N] [--config CONFIG.yaml]
                         [--repeat N] [--backend cpu|opencl|vulkan|auto] [--device D]
-                        [--threads N] [--quiet]
+                        [--threads N] [--save-rectified] [--quiet]
        msstereo process [--config CONFIG.yaml] --print-config
 
   --rgb FILE           RGB image (8 or 16 bit, 3 channels), the reference view
   --nir FILE           NIR image (8 or 16 bit; a 3-channel file is reduced to gray with a notice)
-  --out DIR            output folder (created if missing)
+  --out DIR            output folder (created if missing); all files appear at once, and a
+                       failed run leaves an earlier run's files there exactly as they were
   --calib PATH         OpenCV stereo YAML (M1 D1 M2 D2 R T, image size), or a folder written by
                        'msstereo calibrate' (stereo.yaml or the ROS left.yaml/right.yaml pair);
                        the pair is rectified first
   --rectified          inputs are already rectified; needs --focal and --baseline
-  --focal F            focal length in pixels (with --rectified)
-  --baseline B         baseline in metres (with --rectified)
-  --cx CX, --cy CY     principal point in pixels (default: image centre)
+  --focal F            focal length in pixels (with --rectified; 0.05 .. 100 x the image side)
+  --baseline B         baseline in metres (with --rectified; 0.001 .. 100)
+  --cx CX, --cy CY     principal point in pixels, inside the image (default: image centre)
   --rgb-side SIDE      which camera the RGB one is: left (default) or right
   --max-disparity N    largest disparity searched, 1..width-1 (default 100, the paper's)
   --config FILE        YAML file with pipeline parameters (see --print-config)
-  --repeat N           run the pipeline N times; timings are medians (default 1)
+  --repeat N           run the pipeline N times (1 .. 1000); timings are medians (default 1)
   --backend NAME       compute backend for edges, descriptors and pre-matching: cpu (default),
                        opencl, vulkan, or auto (an OpenCL GPU, else a Vulkan GPU, else cpu)
   --device D           device of the backend: index or part of the name (see 'msstereo devices';
                        default: the first)
-  --threads N          worker threads for CPU stages (default 0 = all cores)
-  --quiet              print nothing but errors
-  --print-config       print the parameters (defaults, or as loaded) as YAML and exit
+  --threads N          worker threads for CPU stages, 0 .. 1024 (default 0 = all cores)
+  --save-rectified     also write rectified_rgb.png and rectified_nir.png (the views matched)
+  --quiet              print nothing but errors (no warnings, no PCL messages)
+  --print-config       print the parameters (defaults, or as loaded) as YAML, each number with
+                       its allowed range, and exit
 )";
 }
 
@@ -109,11 +112,12 @@ inline std::string synthUsage() {
 
 Renders a simulated scene seen by the RGB/NIR rig (default 1280x1024, f = 1100 px, baseline
 48 mm) by ray casting, with exact ground truth, into DIR/: rgb.png (left, 8-bit BGR), nir.png
-(right, 8 or 16 bit), gt.pfm (left-view disparity, inf = unknown), occlusion.png (255 = not seen
-by the right camera), gt_classes.png (0 unknown, 1 vegetation, 2 non-vegetation, 3 sky),
+(right, 8 or 16 bit), gt.pfm (left-view disparity, inf = unknown), nonocc.png (255 = visible in
+both views, 0 = hidden from the right camera), gt_classes.png (0 unknown, 1 vegetation, 2 non-vegetation, 3 sky),
 object_ids.png (16 bit: 0 sky, 1 gray card, 2 ground, 3.. objects then grass patches),
 materials.png, thin_mask.png (255 = thin object), calib.yaml (for 'process --calib') and
-scene.yaml (the scene; '--scene DIR/scene.yaml' renders it again byte for byte).
+scene.yaml (the scene; '--scene DIR/scene.yaml' renders it again byte for byte). All files
+appear at once or none; files of an earlier scene in DIR are replaced, never mixed with them.
   --scene S     a built-in scene name, or a scene file (YAML, the format of scene.yaml)
   --out DIR     output folder (created if missing)
   --seed S      seed of grass placement, textures and sensor noise (default: the scene's, 1)
@@ -126,7 +130,8 @@ scene.yaml (the scene; '--scene DIR/scene.yaml' renders it again byte for byte).
 inline std::string evalUsage() {
   return R"(usage: msstereo eval --disparity D --gt GT [--gt-scale S] [--gt-negate] [--gt-zero-unknown]
                      [--mask M.png]
-                     [--occlusion OCC.png | --gt-right GT_RIGHT [--lr-tolerance T]]
+                     [--nonocc NONOCC.png | --occluded OCC.png | --gt-right GT_RIGHT
+                      [--lr-tolerance T]]
                      [--thin-mask M.png] [--max-error-image OUT.png] [--json]
        msstereo eval --disparity D --points FILE [--points-reference first|second]
                      [--rgb-side left|right] [--json]
@@ -134,7 +139,8 @@ inline std::string evalUsage() {
 
 Dense mode (--gt): bad-0.5/1/2/4 in percent of known ground-truth pixels (a missing estimate
 counts as bad), mean and RMS error over estimated pixels, density; over all known pixels and,
-with --occlusion or --gt-right, over the non-occluded ones. The modes can be combined.
+with --nonocc, --occluded or --gt-right, over the non-occluded ones. The modes can be combined.
+Scores over no pixel (no known ground truth, an empty mask, all points outside) are an error.
   --disparity FILE       estimate: .pfm (inf = none), float32 .tif/.tiff (NaN/inf = none), or
                          16-bit PNG (KITTI, value/256; 0 = none)
   --disparity-scale S    divisor for an integer (PNG/PGM) estimate (default 256 for 16-bit, 1 for 8-bit)
@@ -147,7 +153,9 @@ with --occlusion or --gt-right, over the non-occluded ones. The modes can be com
   --gt-zero-unknown      0 in a float ground truth (.pfm/.tif) means unknown, as in the
                          Middlebury-derived middlebury/cones-lr disp_*.tif (integer files: always)
   --mask FILE            only pixels where this 8-bit image is non-zero count
-  --occlusion FILE       8-bit mask, 255 = non-occluded (Middlebury nonocc/occlusion images)
+  --nonocc FILE          8-bit mask, 255 = visible in both views (Middlebury nonocc.png, synth's
+                         nonocc.png); --occlusion FILE is the older name of the same option
+  --occluded FILE        8-bit mask of the opposite meaning, 255 = occluded
   --gt-right FILE        right-view ground truth (same format and scale as --gt): non-occluded =
                          left pixel (x, y) whose right truth at x - d agrees within --lr-tolerance
   --lr-tolerance T       pixels (default 1)
@@ -192,7 +200,7 @@ inline std::string captureUsage() {
                         [--on-camera-lost stop|wait] [--format png|tiff]
                         [--process (--calib CALIB | --focal F --baseline B)
                          [--pipeline-config CONFIG.yaml] [--max-disparity N] [--rgb-side left|right]]
-                        [--quiet]
+                        [--overwrite] [--quiet]
 
 Records synchronized pairs (frames paired by timestamp; dropped and unpaired frames are counted,
 never mixed) with the exposure loop and gray-card gains, into DIR/pairs/: NNNNNN_rgb.png,
@@ -203,7 +211,8 @@ exposure, gain, gray-card gains); every file is written under a temporary name a
   --nir-camera ID      NIR camera
   --fake               two in-process Aravis fake cameras (fake:RGB BayerRG8, fake:NIR Mono8,
                        320x240 unless the config sets a size); no hardware needed
-  --out DIR            output folder (created if missing)
+  --out DIR            output folder (created if missing); must be empty, see --overwrite
+  --overwrite          remove an earlier capture in DIR (pairs/, frames/, capture.json) first
   --frames N           stop after N pairs (default 0 = until Ctrl-C or a camera is lost)
   --config FILE        capture config YAML: cameras, trigger and feature names, pairing,
                        exposure, gray card (README "Acquisition")

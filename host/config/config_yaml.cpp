@@ -1,94 +1,18 @@
-// YAML form of the Config. One table (visitConfig) lists every key once, with its comment, so the
-// loader, the printer and the README cannot drift apart.
+// YAML form of the Config. One table (config/config_table.hpp) lists every key once, with its
+// range and comment, so the loader, the checks, the printer and the README cannot drift apart.
 #include <yaml-cpp/yaml.h>
 
-#include <fstream>
+#include <cmath>
 #include <set>
 #include <sstream>
 
+#include "config/config_table.hpp"
+#include "io/yaml_file.hpp"
 #include "msstereo/config.hpp"
 #include "msstereo/types.hpp"
 
 namespace msstereo {
 namespace {
-
-// Calls v.section(name, comment) and v.field(key, ref, comment) for every tunable, in order.
-template <class V>
-void visitConfig(Config& c, V& v) {
-  v.field("max_disparity", c.max_disparity, "disparities 0..max are searched (paper: 100)");
-  v.field("backend", c.backend, "compute backend: cpu | opencl | vulkan | auto");
-  v.field("device", c.device, "backend device: index (0 = first) or part of the name");
-  v.field("threads", c.threads, "worker threads for CPU stages, 0 = all cores");
-  v.section("sky", "sky mask (Algorithm 1)");
-  v.field("enabled", c.sky.enabled, "compute the sky mask");
-  v.field("downscale", c.sky.downscale, "shrink factor before blur and HSV");
-  v.field("blur_sigma", c.sky.blur_sigma, "Gaussian sigma on the small image");
-  v.field("blue_hue_min", c.sky.blue_hue_min, "OpenCV hue (0..179) range of bluish sky");
-  v.field("blue_hue_max", c.sky.blue_hue_max, "");
-  v.field("blue_saturation_max", c.sky.blue_saturation_max, "more saturated blue is an object");
-  v.field("grey_saturation_max", c.sky.grey_saturation_max, "grey or white (overcast) sky");
-  v.field("value_min", c.sky.value_min, "minimum HSV value of sky");
-  v.field("never_sky_below", c.sky.never_sky_below,
-          "fraction of height below which nothing is sky");
-  v.field("connected_to_top", c.sky.connected_to_top, "keep only sky regions touching the top");
-  v.field("edge_max", c.sky.edge_max, "no sky within 2 px of an edge stronger than this, 0 = off");
-  v.section("enhance", "enhanceImage: CLAHE and median filter");
-  v.field("clahe_clip", c.enhance.clahe_clip, "CLAHE clip limit");
-  v.field("clahe_tiles", c.enhance.clahe_tiles, "CLAHE tiles per side");
-  v.field("median_kernel", c.enhance.median_kernel, "median filter size, 0/1 = off");
-  v.section("descriptor", "binary descriptors (64 bit)");
-  v.field("local_radius", c.descriptor.local_radius, "local (Laplace) window radius");
-  v.field("local_sigma", c.descriptor.local_sigma, "spread of the local pattern");
-  v.field("area_radius", c.descriptor.area_radius, "area (Robinson) window radius");
-  v.field("area_sigma", c.descriptor.area_sigma, "spread of the area pattern");
-  v.field("local_weight", c.descriptor.local_weight, "weight of the local distance, area gets 1-w");
-  v.section("aggregation", "cost aggregation (not in the paper)");
-  v.field("method", c.aggregation.method, "none (paper) | box | sgm (box, then semi-global)");
-  v.field("box_radius", c.aggregation.box_radius, "box window radius, 0 = off");
-  v.field("sgm_p1", c.aggregation.sgm_p1, "penalty for a disparity change of 1 (0..255 scale)");
-  v.field("sgm_p2", c.aggregation.sgm_p2, "penalty for larger disparity changes");
-  v.section("segmentation", "mean-shift superpixels");
-  v.field("downsample", c.segmentation.downsample, "shrink factor before mean shift");
-  v.field("spatial_radius", c.segmentation.spatial_radius, "mean-shift spatial window");
-  v.field("color_radius", c.segmentation.color_radius, "mean-shift colour window");
-  v.field("merge_color_distance", c.segmentation.merge_color_distance,
-          "join neighbours closer than this");
-  v.field("min_region_pixels", c.segmentation.min_region_pixels, "smaller regions are merged");
-  v.section("exclusion", "exclusion zones");
-  v.field("gray_card_rows", c.exclusion.gray_card_rows, "rows covered by the gray card at the top");
-  v.field("no_overlap_columns", c.exclusion.no_overlap_columns, "-1 = max disparity, 0 = none");
-  v.section("superpixel", "superpixel disparity from histograms");
-  v.field("minima_tolerance", c.superpixel.minima_tolerance,
-          "near minima kept, fraction of cost scale");
-  v.field("max_minima_per_pixel", c.superpixel.max_minima_per_pixel, "minima kept per pixel");
-  v.field("cost_tolerance", c.superpixel.cost_tolerance, "mean-cost window above the minimum");
-  v.field("histogram_bins", c.superpixel.histogram_bins, "bins over the disparity range");
-  v.field("min_support", c.superpixel.min_support, "share of pixels the winning bin needs");
-  v.section("refine_vote", "first refinement: voting among similar neighbours");
-  v.field("iterations", c.refine_vote.iterations, "");
-  v.field("hue_tolerance", c.refine_vote.hue_tolerance, "degrees");
-  v.field("variance_ratio", c.refine_vote.variance_ratio, "");
-  v.field("color_tolerance", c.refine_vote.color_tolerance, "mean BGR distance");
-  v.field("disparity_tolerance", c.refine_vote.disparity_tolerance, "votes this close agree");
-  v.field("min_agreement", c.refine_vote.min_agreement, "own value kept above this support share");
-  v.section("refine_cluster", "second refinement: discontinuity clusters");
-  v.field("enabled", c.refine_cluster.enabled, "");
-  v.field("gradient_threshold", c.refine_cluster.gradient_threshold,
-          "disparity step = cluster border");
-  v.field("max_cluster_fraction", c.refine_cluster.max_cluster_fraction,
-          "smaller clusters are suspects");
-  v.field("keep_confident_thin", c.refine_cluster.keep_confident_thin,
-          "keep well-matching small clusters");
-  v.field("confident_cost", c.refine_cluster.confident_cost,
-          "well-matching: mean cost below this share");
-  v.section("subpixel", "subpixel disparity");
-  v.field("search_radius", c.subpixel.search_radius,
-          "per-pixel search around the superpixel value");
-  v.section("ndvi", "NDVI classification");
-  v.field("threshold", c.ndvi.threshold, "NDVI above this is vegetation");
-  v.field("min_signal", c.ndvi.min_signal, "NIR+RED below this (0..1) gives no NDVI");
-  v.end();
-}
 
 std::string typeName(const bool&) {
   return "a boolean";
@@ -126,6 +50,10 @@ struct Loader {
       throw InputError("config '" + path + "': '" + name + "' must be a mapping of keys");
   }
   template <class T>
+  void field(const std::string& key, T& ref, T, T, const std::string& comment) {
+    field(key, ref, comment);
+  }
+  template <class T>
   void field(const std::string& key, T& ref, const std::string&) {
     const std::string full = section_name.empty() ? key : section_name + "." + key;
     known.insert(full);
@@ -148,6 +76,11 @@ struct Printer {
     in_section = true;
   }
   template <class T>
+  void field(const std::string& key, T& ref, T lo, T hi, const std::string& comment) {
+    field(key, ref,
+          comment + (comment.empty() ? "" : " ") + "[" + format(lo) + " .. " + format(hi) + "]");
+  }
+  template <class T>
   void field(const std::string& key, T& ref, const std::string& comment) {
     out << (in_section ? "  " : "") << key << ": " << format(ref);
     if (!comment.empty()) out << "  # " << comment;
@@ -156,6 +89,9 @@ struct Printer {
   static std::string format(bool b) { return b ? "true" : "false"; }
   static std::string format(int i) { return std::to_string(i); }
   static std::string format(double d) {
+    // YAML's spellings, so even an unchecked config prints as something --config reads back.
+    if (std::isnan(d)) return ".nan";
+    if (std::isinf(d)) return d > 0 ? ".inf" : "-.inf";
     std::ostringstream s;
     s.precision(10);
     s << d;
@@ -170,18 +106,11 @@ struct Printer {
 }  // namespace
 
 Config loadConfig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("config '" + path + "': file not found or not readable");
   Config config;
-  Loader loader{path, {}, "", {}};
-  try {
-    loader.root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw InputError("config '" + path + "': not valid YAML (" + std::string(e.what()) + ")");
-  }
+  Loader loader{path, detail::loadYamlFile(path, "config"), "", {}};
   if (loader.root.IsNull()) return config;  // an empty file means "all defaults"
   if (!loader.root.IsMap()) throw InputError("config '" + path + "': top level must be a mapping");
-  visitConfig(config, loader);
+  detail::visitConfig(config, loader);
   for (const auto& kv : loader.root) {
     const std::string key = kv.first.as<std::string>();
     if (!loader.known.count(key))
@@ -205,7 +134,7 @@ std::string configToYaml(const Config& config) {
   Config copy = config;
   Printer printer;
   printer.out << "# msstereo pipeline configuration (msstereo process --config FILE)\n";
-  visitConfig(copy, printer);
+  detail::visitConfig(copy, printer);
   return printer.out.str();
 }
 

@@ -1,9 +1,11 @@
-// Range checks of the Config, so a bad value fails loudly with its name instead of producing a
-// silently wrong disparity map.
+// Range checks of the Config (ranges from the one table, config_table.hpp), so a bad value fails
+// loudly with its name instead of producing a silently wrong disparity map.
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <string>
 
+#include "config/config_table.hpp"
 #include "msstereo/backend.hpp"
 #include "msstereo/config.hpp"
 #include "msstereo/types.hpp"
@@ -15,10 +17,28 @@ void require(bool ok, const std::string& name, const std::string& what) {
   if (!ok) throw InputError("parameter '" + name + "' " + what);
 }
 
+// Checks every number of the table against its range; NaN fails every comparison and so is
+// refused as well.
+struct RangeChecker {
+  std::string section_name;
+  void section(const std::string& name, const std::string&) { section_name = name; }
+  template <class T>
+  void field(const std::string& key, const T& value, T lo, T hi, const std::string&) {
+    if (value >= lo && value <= hi) return;
+    std::ostringstream text;
+    text << "must be " << lo << " .. " << hi << ", got " << value;
+    require(false, section_name.empty() ? key : section_name + "." + key, text.str());
+  }
+  template <class T>
+  void field(const std::string&, const T&, const std::string&) {}
+  void end() {}
+};
+
 }  // namespace
 
 void validateConfig(const Config& c) {
-  require(c.max_disparity >= 1 && c.max_disparity <= 4096, "max_disparity", "must be 1..4096");
+  RangeChecker ranges;
+  detail::visitConfig(c, ranges);
   {
     const std::vector<std::string> built = builtBackends();
     std::string list;
@@ -26,49 +46,13 @@ void validateConfig(const Config& c) {
     require(std::find(built.begin(), built.end(), c.backend) != built.end(), "backend",
             "must be one of the backends built: " + list + " (got '" + c.backend + "')");
   }
-  require(c.threads >= 0, "threads", "must be >= 0");
-  require(c.sky.downscale >= 1, "sky.downscale", "must be >= 1");
-  require(c.sky.edge_max >= 0 && c.sky.edge_max <= 255, "sky.edge_max", "must be 0..255");
-  require(c.sky.never_sky_below >= 0 && c.sky.never_sky_below <= 1, "sky.never_sky_below",
-          "must be 0..1");
-  require(c.enhance.clahe_clip > 0, "enhance.clahe_clip", "must be > 0");
-  require(c.enhance.clahe_tiles >= 1, "enhance.clahe_tiles", "must be >= 1");
-  require(c.enhance.median_kernel >= 0 && c.enhance.median_kernel <= 7, "enhance.median_kernel",
-          "must be 0..7");
-  require(c.descriptor.local_radius >= 1 && c.descriptor.local_radius <= 31,
-          "descriptor.local_radius", "must be 1..31");
-  require(c.descriptor.area_radius >= 1 && c.descriptor.area_radius <= 31, "descriptor.area_radius",
-          "must be 1..31");
-  require(c.descriptor.local_sigma > 0, "descriptor.local_sigma", "must be > 0");
-  require(c.descriptor.area_sigma > 0, "descriptor.area_sigma", "must be > 0");
-  require(c.descriptor.local_weight >= 0 && c.descriptor.local_weight <= 1,
-          "descriptor.local_weight", "must be 0..1");
-  // 7 is the aggregator's limit: larger windows overflow its 16-bit sums.
-  require(c.aggregation.box_radius >= 0 && c.aggregation.box_radius <= 7, "aggregation.box_radius",
-          "must be 0..7");
   require(c.aggregation.method == "none" || c.aggregation.method == "box" ||
               c.aggregation.method == "sgm",
           "aggregation.method", "must be none, box or sgm");
-  require(c.aggregation.sgm_p1 >= 0 && c.aggregation.sgm_p1 <= c.aggregation.sgm_p2 &&
-              c.aggregation.sgm_p2 <= 4096,
-          "aggregation.sgm_p1/sgm_p2", "need 0 <= sgm_p1 <= sgm_p2 <= 4096");
-  require(c.segmentation.downsample >= 1 && c.segmentation.downsample <= 16,
-          "segmentation.downsample", "must be 1..16");
-  require(c.segmentation.spatial_radius > 0, "segmentation.spatial_radius", "must be > 0");
-  require(c.segmentation.color_radius > 0, "segmentation.color_radius", "must be > 0");
-  require(c.exclusion.gray_card_rows >= 0, "exclusion.gray_card_rows", "must be >= 0");
-  require(c.exclusion.no_overlap_columns >= -1, "exclusion.no_overlap_columns", "must be >= -1");
-  require(c.superpixel.histogram_bins >= 1, "superpixel.histogram_bins", "must be >= 1");
-  require(c.superpixel.max_minima_per_pixel >= 1, "superpixel.max_minima_per_pixel",
-          "must be >= 1");
-  require(c.superpixel.min_support >= 0 && c.superpixel.min_support <= 1, "superpixel.min_support",
-          "must be 0..1");
-  require(c.refine_vote.iterations >= 0, "refine_vote.iterations", "must be >= 0");
-  require(c.refine_cluster.gradient_threshold > 0, "refine_cluster.gradient_threshold",
-          "must be > 0");
-  require(c.subpixel.search_radius >= 0, "subpixel.search_radius", "must be >= 0");
-  require(c.ndvi.threshold >= -1 && c.ndvi.threshold <= 1, "ndvi.threshold", "must be -1..1");
-  require(c.ndvi.min_signal >= 0, "ndvi.min_signal", "must be >= 0");
+  require(c.aggregation.sgm_p1 <= c.aggregation.sgm_p2, "aggregation.sgm_p1/sgm_p2",
+          "need sgm_p1 <= sgm_p2");
+  require(c.sky.blue_hue_min <= c.sky.blue_hue_max, "sky.blue_hue_min/blue_hue_max",
+          "need blue_hue_min <= blue_hue_max");
 }
 
 }  // namespace msstereo

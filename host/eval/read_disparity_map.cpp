@@ -29,7 +29,7 @@ cv::Mat readDisparityMap(const std::string& path, const DisparityFileOptions& op
   if (options.scale < 0) throw InputError(name + ": scale must be > 0");
   cv::Mat out;
   if (endsWith(lower(path), ".pfm")) {
-    out = readPfm(path);
+    out = readPfm(path, what);
   } else {
     const cv::Mat img = readImageChecked(path, what);
     if (img.channels() != 1)

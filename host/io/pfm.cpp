@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -56,11 +57,13 @@ std::string printable(const std::string& s) {
 
 class HeaderParser {
  public:
-  HeaderParser(const std::vector<char>& bytes, const std::string& path)
-      : bytes_(bytes), path_(path) {}
+  // `bytes`: the start of the file (at least the whole header); `file_size`: the file's length.
+  HeaderParser(const std::vector<char>& bytes, std::uint64_t file_size, const std::string& path,
+               const std::string& what)
+      : bytes_(bytes), file_size_(file_size), path_(path), what_(what) {}
 
   [[noreturn]] void fail(const std::string& problem) const {
-    throw InputError(std::string(kWhat) + " '" + path_ + "': " + problem);
+    throw InputError(what_ + " '" + path_ + "': " + problem);
   }
 
   std::string token(const char* name) {
@@ -103,7 +106,7 @@ class HeaderParser {
     ++pos_;
     // Tolerate a Windows line ending after the scale when the sizes show it was one.
     if (bytes_[pos_ - 1] == '\r' && pos_ < bytes_.size() && bytes_[pos_] == '\n' &&
-        bytes_.size() - pos_ == data_bytes + 1) {
+        file_size_ - pos_ == data_bytes + 1) {
       ++pos_;
     }
     return pos_;
@@ -113,24 +116,30 @@ class HeaderParser {
 
  private:
   const std::vector<char>& bytes_;
+  std::uint64_t file_size_;
   const std::string& path_;
+  const std::string& what_;
   std::size_t pos_ = 0;
 };
 
 }  // namespace
 
-cv::Mat readPfm(const std::string& path) {
+cv::Mat readPfm(const std::string& path, const std::string& what) {
+  // Only regular files: a FIFO would block and /dev/zero never ends.
+  requireRegularFile(path, what);
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) {
-    throw InputError(std::string(kWhat) + " '" + path + "': file not found");
-  }
+  const std::uint64_t file_size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(what + " '" + path + "': cannot read its size");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(std::string(kWhat) + " '" + path + "': cannot open file");
-  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
-                                std::istreambuf_iterator<char>());
-  if (in.bad()) throw InputError(std::string(kWhat) + " '" + path + "': read error");
+  if (!in) throw InputError(what + " '" + path + "': cannot open file");
+  // The header is three tokens of at most 32 bytes each plus whitespace: read that much first,
+  // then exactly the pixel bytes the header announces, never more.
+  std::vector<char> bytes(static_cast<std::size_t>(std::min<std::uint64_t>(file_size, 256)));
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (in.bad() || static_cast<std::size_t>(in.gcount()) != bytes.size())
+    throw InputError(what + " '" + path + "': read error");
 
-  HeaderParser header(bytes, path);
+  HeaderParser header(bytes, file_size, path, what);
   if (bytes.empty()) header.fail("not a PFM file (file is empty)");
   std::size_t magic_len = 0;
   while (magic_len < bytes.size() && magic_len < 8 && !isSpace(bytes[magic_len])) ++magic_len;
@@ -145,11 +154,21 @@ cv::Mat readPfm(const std::string& path) {
   const std::uint64_t pixels = static_cast<std::uint64_t>(width) * height;
   const std::uint64_t data_bytes = pixels * sizeof(float);
   const std::size_t start = header.dataStart(data_bytes);
-  const std::uint64_t available = bytes.size() - start;
+  const std::uint64_t available = file_size - start;
   if (available < data_bytes) {
     header.fail("truncated: " + std::to_string(width) + "x" + std::to_string(height) + " needs " +
                 std::to_string(data_bytes) + " bytes of pixel data, file has " +
                 std::to_string(available));
+  }
+  if (data_bytes > (std::uint64_t(1) << 31))
+    header.fail(std::to_string(width) + "x" + std::to_string(height) +
+                " is larger than the 2 GiB of pixel data accepted");
+  bytes.resize(static_cast<std::size_t>(start + data_bytes));
+  const std::size_t have = std::min<std::size_t>(bytes.size(), 256);
+  if (bytes.size() > have) {
+    in.read(bytes.data() + have, static_cast<std::streamsize>(bytes.size() - have));
+    if (in.bad() || static_cast<std::size_t>(in.gcount()) != bytes.size() - have)
+      header.fail("read error in the pixel data");
   }
 
   const bool swap = (scale < 0) != hostIsLittleEndian();

@@ -8,14 +8,7 @@
 namespace msstereo {
 
 cv::Mat readImageChecked(const std::string& path, const std::string& what) {
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (!std::filesystem::exists(status)) {
-    throw InputError(what + " '" + path + "': file not found");
-  }
-  if (std::filesystem::is_directory(status)) {
-    throw InputError(what + " '" + path + "': is a folder, not an image file");
-  }
+  requireRegularFile(path, what);  // a FIFO would block imread forever
   cv::Mat image;
   try {
     image = cv::imread(path, cv::IMREAD_UNCHANGED);

@@ -1,6 +1,5 @@
-// All-or-nothing output writing for `process`: a run that fails half-way leaves no mixture of new
-// and missing files behind.
-#include <filesystem>
+// All-or-nothing output writing for `process` (writeFileSet): a failed run leaves an earlier
+// run's files exactly as they were.
 #include <functional>
 #include <opencv2/imgproc.hpp>
 
@@ -9,32 +8,31 @@
 #include "msstereo/outputs.hpp"
 #include "msstereo/visualize.hpp"
 
-namespace fs = std::filesystem;
-
 namespace msstereo {
 
 const std::vector<std::string>& outputFileNames() {
   static const std::vector<std::string> names = {
-      "disparity.pfm", "disparity.png", "disparity16.png", "ndvi.tiff",
-      "classes.png", "overlay.png", "cloud_classified.pcd", "cloud_classified.ply",
+      "disparity.pfm", "disparity.png", "disparity16.png",      "ndvi.tiff",
+      "classes.png",   "overlay.png",   "cloud_classified.pcd", "cloud_classified.ply",
       "cloud_rgb.pcd", "cloud_rgb.ply", "report.json"};
   return names;
 }
 
-void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoGeometry& geometry,
-                  int max_disparity, const std::string& report_json) {
-  std::error_code ec;
-  const bool existed = fs::exists(dir, ec);
-  if (existed && !fs::is_directory(dir, ec))
-    throw InputError("output folder '" + dir + "': exists and is not a folder");
-  if (!existed && !fs::create_directories(dir, ec))
-    throw InputError("output folder '" + dir + "': cannot create (" + ec.message() + ")");
+const std::vector<std::string>& optionalOutputFileNames() {
+  static const std::vector<std::string> names = {"rectified_rgb.png", "rectified_nir.png"};
+  return names;
+}
 
+void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoGeometry& geometry,
+                  int max_disparity, const std::string& report_json,
+                  const std::vector<ExtraOutput>& extra) {
   const auto classified = makeClassifiedCloud(r.disparity, r.classes, r.sky, geometry);
   const auto coloured = makeRgbCloud(r.disparity, r.rgb8, r.sky, geometry);
-  const std::vector<std::function<void(const std::string&)>> writers = {
+  std::vector<std::function<void(const std::string&)>> writers = {
       [&](const std::string& p) { writePfm(p, r.disparity); },
-      [&](const std::string& p) { writeImageAtomic(p, colorizeDisparity(r.disparity, max_disparity)); },
+      [&](const std::string& p) {
+        writeImageAtomic(p, colorizeDisparity(r.disparity, max_disparity));
+      },
       [&](const std::string& p) { writeDisparity16(p, r.disparity); },
       [&](const std::string& p) { writeFloatTiff(p, r.ndvi); },
       [&](const std::string& p) { writeImageAtomic(p, renderClasses(r.classes)); },
@@ -45,19 +43,16 @@ void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoG
       [&](const std::string& p) { writeCloudPly(p, coloured); },
       [&](const std::string& p) { writeTextAtomic(p, report_json); },
   };
-  const auto& names = outputFileNames();
-  std::vector<std::string> written;
-  try {
-    for (std::size_t i = 0; i < writers.size(); ++i) {
-      const std::string path = (fs::path(dir) / names[i]).string();
-      writers[i](path);
-      written.push_back(path);
-    }
-  } catch (...) {
-    for (const auto& p : written) fs::remove(p, ec);
-    if (!existed) fs::remove(dir, ec);
-    throw;
+  std::vector<std::string> names = outputFileNames();
+  for (const ExtraOutput& e : extra) {
+    names.push_back(e.name);
+    writers.push_back(e.write);
   }
+  std::vector<FileWriter> files;
+  for (std::size_t i = 0; i < writers.size(); ++i) files.push_back({names[i], writers[i]});
+  // Every optional name too, so that an output left from an earlier run with other options (e.g.
+  // rectified_rgb.png) does not stay beside this run's files.
+  writeFileSet(dir, files, optionalOutputFileNames());
 }
 
 }  // namespace msstereo

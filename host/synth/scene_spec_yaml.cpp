@@ -9,7 +9,9 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <type_traits>
 
+#include "io/yaml_file.hpp"
 #include "msstereo/scene.hpp"
 
 namespace msstereo {
@@ -76,6 +78,10 @@ class Reader {
     } catch (const YAML::Exception&) {
       fail(where + "." + key, "wrong type (value '" + (n.IsScalar() ? n.Scalar() : "...") + "')");
     }
+    // A NaN position or size would drop the object from the render and make the written
+    // scene.yaml unreadable; inf is no place either.
+    if constexpr (std::is_floating_point_v<T>)
+      if (!std::isfinite(value)) fail(where + "." + key, "must be a finite number");
   }
 
  private:
@@ -189,6 +195,12 @@ void validateSceneSpec(const SceneSpec& s, const std::string& where) {
   range(s.ambient, 0, 1, where, "sun.ambient");
   range(s.clouds, 0, 1, where, "sky.clouds");
   if (s.objects.size() > 60000) throw InputError(where + ": too many objects");
+  // object_ids.png is 16 bit: 0 sky, 1 card, 2 ground, then objects and grass patches; more
+  // would wrap around and give the last ones the id of the sky.
+  if (s.objects.size() + s.grass.size() > 65535 - 3)
+    throw InputError(where + ": " + std::to_string(s.objects.size()) + " objects and " +
+                     std::to_string(s.grass.size()) +
+                     " grass patches are more than the 65532 ids of object_ids.png");
   for (size_t i = 0; i < s.objects.size(); ++i) {
     const SceneObject& o = s.objects[i];
     const std::string w = where + ": objects[" + std::to_string(i) + "]";
@@ -239,15 +251,7 @@ void resizeSceneRig(SceneSpec& spec, int width, int height) {
 }
 
 SceneSpec loadSceneSpec(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError("scene file '" + path + "': cannot be read");
-  } catch (const YAML::Exception& e) {
-    throw InputError("scene file '" + path + "': not valid YAML (" + e.msg + ", line " +
-                     std::to_string(e.mark.line + 1) + ")");
-  }
+  const YAML::Node root = detail::loadYamlFile(path, "scene file");
   const Reader r(path);
   if (!root.IsMap()) r.fail("top level", "must be a mapping");
   r.checkKeys(root, "top level",

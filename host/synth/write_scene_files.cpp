@@ -1,4 +1,4 @@
-// Writes a rendered scene and its ground truth into a folder, every file atomically.
+// Writes a rendered scene and its ground truth into a folder, all files at once or none.
 #include <filesystem>
 #include <string>
 
@@ -20,21 +20,36 @@ std::string calibrationYaml(const RenderedScene& scene) {
   return fs.releaseAndGetString();
 }
 
+const std::vector<std::string>& sceneFileNames() {
+  static const std::vector<std::string> names = {
+      "rgb.png",        "nir.png",       "gt.pfm",        "nonocc.png", "gt_classes.png",
+      "object_ids.png", "materials.png", "thin_mask.png", "calib.yaml", "scene.yaml"};
+  return names;
+}
+
 void writeSceneFiles(const std::string& dir, const SceneSpec& spec, const RenderedScene& scene) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw InputError("cannot create output folder '" + dir + "' (" + ec.message() + ")");
-  const std::filesystem::path d(dir);
-  writeImageAtomic((d / "rgb.png").string(), scene.rgb);
-  writeImageAtomic((d / "nir.png").string(), scene.nir);
-  writePfm((d / "gt.pfm").string(), scene.gt_disparity);
-  writeImageAtomic((d / "occlusion.png").string(), scene.occlusion);
-  writeImageAtomic((d / "gt_classes.png").string(), scene.classes);
-  writeImageAtomic((d / "object_ids.png").string(), scene.object_ids);
-  writeImageAtomic((d / "materials.png").string(), scene.materials);
-  writeImageAtomic((d / "thin_mask.png").string(), scene.thin_mask);
-  writeTextAtomic((d / "calib.yaml").string(), calibrationYaml(scene));
-  writeTextAtomic((d / "scene.yaml").string(), sceneSpecYaml(spec));
+  // nonocc.png: 255 = visible in both views, Middlebury's meaning and the name says so
+  // (DESIGN.md, "Masks"); the renderer's occlusion mask is its complement.
+  const cv::Mat nonocc = scene.occlusion == 0;
+  const auto image = [](const cv::Mat& m) {
+    return [&m](const std::string& p) { writeImageAtomic(p, m); };
+  };
+  const std::string calib = calibrationYaml(scene), spec_yaml = sceneSpecYaml(spec);
+  const std::vector<std::string>& n = sceneFileNames();
+  // All files or none, and nothing of an earlier scene in the same folder stays beside them
+  // (occlusion.png is the name older versions wrote, with the opposite meaning).
+  writeFileSet(dir,
+               {{n[0], image(scene.rgb)},
+                {n[1], image(scene.nir)},
+                {n[2], [&](const std::string& p) { writePfm(p, scene.gt_disparity); }},
+                {n[3], image(nonocc)},
+                {n[4], image(scene.classes)},
+                {n[5], image(scene.object_ids)},
+                {n[6], image(scene.materials)},
+                {n[7], image(scene.thin_mask)},
+                {n[8], [&](const std::string& p) { writeTextAtomic(p, calib); }},
+                {n[9], [&](const std::string& p) { writeTextAtomic(p, spec_yaml); }}},
+               {"occlusion.png"});
 }
 
 }  // namespace msstereo

@@ -60,12 +60,23 @@ StereoCalibration loadRosCameraInfoPair(const std::string& left_path,
 /// that is absent, its ROS pair left.yaml + right.yaml. Throws InputError naming the path.
 StereoCalibration loadCalibrationPath(const std::string& path, cv::Size fallback_size);
 
+/// Least share of either rectified view that must see the scene (see Rectifier).
+constexpr double kMinRectifiedValidShare = 0.5;
+
+/// Least stereo baseline in metres (1 mm) a calibration may have: below it the same camera was
+/// given twice (|T| ~ 1e-16 passes a zero test) and every depth would be meaningless.
+constexpr double kMinBaselineM = 1e-3;
+
 /// Precomputed rectification maps for both cameras and the geometry of the rectified pair.
 struct Rectifier {
   cv::Mat map1x, map1y, map2x, map2y;  ///< left / right maps for cv::remap (CV_32FC1)
   cv::Mat R1, R2, P1, P2, Q;           ///< cv::stereoRectify outputs (CV_64F; P2 and Q in metres)
   StereoGeometry geometry;             ///< rectified focal, principal point, baseline
   cv::Size image_size;
+  /// Share (0..1) of each rectified view whose pixels come from inside the camera image. A wrong
+  /// distortion model gives a mostly black view; `process --calib` and `calibrate` refuse one
+  /// below kMinRectifiedValidShare.
+  double valid_share_left = 0, valid_share_right = 0;
 
   /// Builds maps with cv::stereoRectify (alpha = 0: only valid pixels; for a fisheye calibration
   /// cv::fisheye::stereoRectify with balance 0). `rgb_is_left` is stored

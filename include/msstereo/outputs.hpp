@@ -3,9 +3,11 @@
 // cloud_classified.{pcd,ply}, cloud_rgb.{pcd,ply}, report.json.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "msstereo/io.hpp"
 #include "msstereo/pipeline.hpp"
 #include "msstereo/types.hpp"
 
@@ -14,11 +16,21 @@ namespace msstereo {
 /// Names of every file writeOutputs creates, in the order written.
 const std::vector<std::string>& outputFileNames();
 
-/// Writes all outputs into `dir` (created if missing). Each file is written under a temporary
-/// name and renamed; if anything fails, the files of this call that were already renamed are
-/// removed again (and the folder, if this call created it), then the error propagates.
+/// Names of the outputs written only when asked for (process --save-rectified). An earlier run's
+/// file of such a name is removed when a later run does not write it.
+const std::vector<std::string>& optionalOutputFileNames();
+
+/// An output beyond the standard ones: its file name (one of optionalOutputFileNames()) and the
+/// function that writes it to a given path.
+using ExtraOutput = FileWriter;
+
+/// Writes all outputs (and `extra`) into `dir` (created if missing). Everything is written into a
+/// hidden staging folder inside `dir` first and moved into place only when all files exist; a
+/// failure at any point leaves `dir` exactly as it was (an earlier run's files included, and the
+/// folder removed if this call created it), then the error propagates. Other files in `dir`
+/// are never touched.
 void writeOutputs(const std::string& dir, const PipelineResult& result,
-                  const StereoGeometry& geometry, int max_disparity,
-                  const std::string& report_json);
+                  const StereoGeometry& geometry, int max_disparity, const std::string& report_json,
+                  const std::vector<ExtraOutput>& extra = {});
 
 }  // namespace msstereo

@@ -158,9 +158,12 @@ RenderedScene renderScene(const SceneSpec& spec);
 /// The rig calibration as OpenCV stereo YAML, readable by loadStereoCalibration.
 std::string calibrationYaml(const RenderedScene& scene);
 
-/// Writes rgb.png, nir.png, gt.pfm, occlusion.png, gt_classes.png, object_ids.png,
-/// materials.png, thin_mask.png, calib.yaml and scene.yaml into `dir` (created if missing), each
-/// file atomically.
+/// The files writeSceneFiles writes: rgb.png, nir.png, gt.pfm, nonocc.png (255 = visible in both
+/// views), gt_classes.png, object_ids.png, materials.png, thin_mask.png, calib.yaml, scene.yaml.
+const std::vector<std::string>& sceneFileNames();
+
+/// Writes sceneFileNames() into `dir` (created if missing), all at once or none (writeFileSet):
+/// a failure leaves `dir` as it was, and a success leaves no file of an earlier scene beside them.
 void writeSceneFiles(const std::string& dir, const SceneSpec& spec, const RenderedScene& scene);
 
 }  // namespace msstereo

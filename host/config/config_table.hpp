@@ -1,0 +1,110 @@
+// The one table of every Config key: name, reference, allowed range (numbers) and comment. The
+// YAML loader, validateConfig and --print-config all walk this table, so a key's range cannot
+// drift between what is loaded, what is checked and what is documented.
+//
+// Adding a key is one line here: v.field("key", c.section.key, LO, HI, "comment") for a number
+// (LO..HI inclusive; NaN and inf are always refused), v.field("key", c.section.key, "comment")
+// for a bool or a string. Checks that involve more than one key stay in validateConfig.
+#pragma once
+
+#include "msstereo/config.hpp"
+
+namespace msstereo::detail {
+
+// Calls v.section(name, comment), v.field(key, ref, lo, hi, comment) for numbers and
+// v.field(key, ref, comment) for bools and strings, for every tunable in order, then v.end().
+// Ranges are what the stages handle correctly and in bounded time, not what is sensible for one
+// data set: e.g. a pattern sigma below 0.25 px makes drawPattern loop (all offsets 0), 1024 threads
+// is far above any machine this runs on and below where TBB fails.
+template <class C, class V>
+void visitConfig(C& c, V& v) {
+  v.field("max_disparity", c.max_disparity, 1, 4096,
+          "disparities 0..max are searched (paper: 100)");
+  v.field("backend", c.backend, "compute backend: cpu | opencl | vulkan | auto");
+  v.field("device", c.device, "backend device: index (0 = first) or part of the name");
+  v.field("threads", c.threads, 0, 1024, "worker threads for CPU stages, 0 = all cores");
+  v.section("sky", "sky mask (Algorithm 1)");
+  v.field("enabled", c.sky.enabled, "compute the sky mask");
+  v.field("downscale", c.sky.downscale, 1, 16, "shrink factor before blur and HSV");
+  v.field("blur_sigma", c.sky.blur_sigma, 0.0, 20.0, "Gaussian sigma on the small image, 0 = off");
+  v.field("blue_hue_min", c.sky.blue_hue_min, 0, 179, "OpenCV hue (0..179) range of bluish sky");
+  v.field("blue_hue_max", c.sky.blue_hue_max, 0, 179, "");
+  v.field("blue_saturation_max", c.sky.blue_saturation_max, 0, 255,
+          "more saturated blue is an object");
+  v.field("grey_saturation_max", c.sky.grey_saturation_max, 0, 255, "grey or white (overcast) sky");
+  v.field("value_min", c.sky.value_min, 0, 255, "minimum HSV value of sky");
+  v.field("never_sky_below", c.sky.never_sky_below, 0.0, 1.0,
+          "fraction of height below which nothing is sky");
+  v.field("connected_to_top", c.sky.connected_to_top, "keep only sky regions touching the top");
+  v.field("edge_max", c.sky.edge_max, 0, 255,
+          "no sky within 2 px of an edge stronger than this, 0 = off");
+  v.section("enhance", "enhanceImage: CLAHE and median filter");
+  v.field("clahe_clip", c.enhance.clahe_clip, 0.01, 256.0, "CLAHE clip limit");
+  v.field("clahe_tiles", c.enhance.clahe_tiles, 1, 64, "CLAHE tiles per side");
+  v.field("median_kernel", c.enhance.median_kernel, 0, 7, "median filter size, 0/1 = off");
+  v.section("descriptor", "binary descriptors (64 bit)");
+  v.field("local_radius", c.descriptor.local_radius, 1, 31, "local (Laplace) window radius");
+  v.field("local_sigma", c.descriptor.local_sigma, 0.25, 64.0, "spread of the local pattern");
+  v.field("area_radius", c.descriptor.area_radius, 1, 31, "area (Robinson) window radius");
+  v.field("area_sigma", c.descriptor.area_sigma, 0.25, 64.0, "spread of the area pattern");
+  v.field("local_weight", c.descriptor.local_weight, 0.0, 1.0,
+          "weight of the local distance, area gets 1-w");
+  v.section("aggregation", "cost aggregation (not in the paper)");
+  v.field("method", c.aggregation.method, "none (paper) | box | sgm (box, then semi-global)");
+  // 7 is the aggregator's limit: larger windows overflow its 16-bit sums.
+  v.field("box_radius", c.aggregation.box_radius, 0, 7, "box window radius, 0 = off");
+  v.field("sgm_p1", c.aggregation.sgm_p1, 0, 4096,
+          "penalty for a disparity change of 1 (0..255 scale)");
+  v.field("sgm_p2", c.aggregation.sgm_p2, 0, 4096, "penalty for larger changes, >= sgm_p1");
+  v.section("segmentation", "mean-shift superpixels");
+  v.field("downsample", c.segmentation.downsample, 1, 16, "shrink factor before mean shift");
+  v.field("spatial_radius", c.segmentation.spatial_radius, 0.5, 64.0, "mean-shift spatial window");
+  v.field("color_radius", c.segmentation.color_radius, 0.5, 255.0, "mean-shift colour window");
+  v.field("merge_color_distance", c.segmentation.merge_color_distance, 0.0, 442.0,
+          "join neighbours closer than this");
+  v.field("min_region_pixels", c.segmentation.min_region_pixels, 0, 1000000,
+          "smaller regions are merged");
+  v.section("exclusion", "exclusion zones");
+  v.field("gray_card_rows", c.exclusion.gray_card_rows, 0, 4096,
+          "rows covered by the gray card at the top, below the image height");
+  v.field("no_overlap_columns", c.exclusion.no_overlap_columns, -1, 4096,
+          "-1 = max disparity, 0 = none");
+  v.section("superpixel", "superpixel disparity from histograms");
+  v.field("minima_tolerance", c.superpixel.minima_tolerance, 0.0, 1.0,
+          "near minima kept, fraction of cost scale");
+  v.field("max_minima_per_pixel", c.superpixel.max_minima_per_pixel, 1, 64,
+          "minima kept per pixel");
+  v.field("cost_tolerance", c.superpixel.cost_tolerance, 0.0, 1.0,
+          "mean-cost window above the minimum");
+  v.field("histogram_bins", c.superpixel.histogram_bins, 1, 4096, "bins over the disparity range");
+  v.field("min_support", c.superpixel.min_support, 0.0, 1.0,
+          "share of pixels the winning bin needs");
+  v.section("refine_vote", "first refinement: voting among similar neighbours");
+  v.field("iterations", c.refine_vote.iterations, 0, 100, "");
+  v.field("hue_tolerance", c.refine_vote.hue_tolerance, 0.0, 180.0, "degrees");
+  v.field("variance_ratio", c.refine_vote.variance_ratio, 1.0, 1e6, "");
+  v.field("color_tolerance", c.refine_vote.color_tolerance, 0.0, 442.0, "mean BGR distance");
+  v.field("disparity_tolerance", c.refine_vote.disparity_tolerance, 0.0, 4096.0,
+          "votes this close agree");
+  v.field("min_agreement", c.refine_vote.min_agreement, 0.0, 1.0,
+          "own value kept above this support share");
+  v.section("refine_cluster", "second refinement: discontinuity clusters");
+  v.field("enabled", c.refine_cluster.enabled, "");
+  v.field("gradient_threshold", c.refine_cluster.gradient_threshold, 0.01, 4096.0,
+          "disparity step = cluster border");
+  v.field("max_cluster_fraction", c.refine_cluster.max_cluster_fraction, 0.0, 1.0,
+          "smaller clusters are suspects");
+  v.field("keep_confident_thin", c.refine_cluster.keep_confident_thin,
+          "keep well-matching small clusters");
+  v.field("confident_cost", c.refine_cluster.confident_cost, 0.0, 1.0,
+          "well-matching: mean cost below this share");
+  v.section("subpixel", "subpixel disparity");
+  v.field("search_radius", c.subpixel.search_radius, 0, 64,
+          "per-pixel search around the superpixel value");
+  v.section("ndvi", "NDVI classification");
+  v.field("threshold", c.ndvi.threshold, -1.0, 1.0, "NDVI above this is vegetation");
+  v.field("min_signal", c.ndvi.min_signal, 0.0, 2.0, "NIR+RED below this (0..1) gives no NDVI");
+  v.end();
+}
+
+}  // namespace msstereo::detail

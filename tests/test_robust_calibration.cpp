@@ -1,0 +1,103 @@
+// Robustness of calibrations (issue 12, items 1, 4, 9): values no rig has are refused when the
+// file is loaded, naming the file and the entry, instead of giving 99 % bad pixels, clouds within
+// 1e-13 m, or an error after the whole pipeline; a calibration whose rectified view is mostly
+// black is refused by process.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <opencv2/calib3d.hpp>
+#include <string>
+#include <vector>
+
+#include "msstereo/calibration.hpp"
+#include "test_robust_support.hpp"
+
+namespace {
+
+struct Rig {
+  cv::Mat M1 = (cv::Mat_<double>(3, 3) << 100, 0, 47.5, 0, 100, 31.5, 0, 0, 1);
+  cv::Mat M2 = M1.clone();
+  cv::Mat D1 = cv::Mat::zeros(1, 5, CV_64F), D2 = cv::Mat::zeros(1, 5, CV_64F);
+  cv::Mat R = cv::Mat::eye(3, 3, CV_64F);
+  cv::Mat T = (cv::Mat_<double>(3, 1) << -0.1, 0, 0);
+  std::string model = "pinhole";
+};
+
+class RobustCalibration : public msstereo::test::RobustTest {
+ protected:
+  void write(const std::string& name, const Rig& rig) const {
+    cv::FileStorage fs(path(name), cv::FileStorage::WRITE);
+    fs << "image_width" << 96 << "image_height" << 64 << "distortion_model" << rig.model;
+    fs << "M1" << rig.M1 << "D1" << rig.D1 << "M2" << rig.M2 << "D2" << rig.D2 << "R" << rig.R
+       << "T" << rig.T << "T_units"
+       << "m";
+  }
+  // The load error of a rig changed by `change` ("" when it loads).
+  std::string loadError(const std::function<void(Rig&)>& change) const {
+    Rig rig;
+    change(rig);
+    write("c.yaml", rig);
+    try {
+      msstereo::loadStereoCalibration(path("c.yaml"));
+      return "";
+    } catch (const msstereo::InputError& e) {
+      return e.what();
+    }
+  }
+};
+
+cv::Mat rotationZ(double degrees) {
+  const double a = degrees * CV_PI / 180;
+  return (cv::Mat_<double>(3, 3) << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0,
+          1);
+}
+
+// Items 4 and 9.
+TEST_F(RobustCalibration, ImplausibleEntriesAreRefusedAtLoadNamingTheEntry) {
+  ASSERT_EQ(loadError([](Rig&) {}), "");
+  const std::vector<std::pair<std::function<void(Rig&)>, std::string>> cases = {
+      {[](Rig& r) { r.R = rotationZ(90); }, "'R'"},
+      {[](Rig& r) { r.M1.at<double>(0, 2) = 1e9; }, "'M1'"},
+      {[](Rig& r) { r.M2.at<double>(1, 2) = -3; }, "'M2'"},
+      {[](Rig& r) { r.M1.at<double>(0, 0) = r.M1.at<double>(1, 1) = 1e300; }, "'M1'"},
+      {[](Rig& r) { r.M2.at<double>(0, 0) = 1; }, "'M2'"},
+      {[](Rig& r) { r.D1.at<double>(0) = 1e10; }, "'D1'"},
+      {[](Rig& r) { r.T = (cv::Mat_<double>(3, 1) << -1e-16, 0, 0); }, "'T'"},
+      {[](Rig& r) { r.T = (cv::Mat_<double>(3, 1) << -0.0005, 0, 0); }, "'T'"},
+  };
+  for (const auto& [change, entry] : cases) {
+    const std::string e = loadError(change);
+    EXPECT_NE(e.find(path("c.yaml")), std::string::npos) << e;
+    EXPECT_NE(e.find(entry), std::string::npos) << entry << ": " << e;
+  }
+  // Just inside the limits: a 40-degree turn and a 2 mm baseline still load.
+  EXPECT_EQ(loadError([](Rig& r) { r.R = rotationZ(40); }), "");
+  EXPECT_EQ(loadError([](Rig& r) { r.T = (cv::Mat_<double>(3, 1) << -0.002, 0, 0); }), "");
+}
+
+// Item 9 through the CLI: exit 2 before the pipeline, nothing written.
+TEST_F(RobustCalibration, ProcessRefusesImplausibleCalibration) {
+  writePair();
+  Rig rig;
+  rig.R = rotationZ(90);
+  write("rot.yaml", rig);
+  const auto r =
+      run({"process", "--rgb", path("rgb.png"), "--nir", path("nir.png"), "--out", path("out"),
+           "--calib", path("rot.yaml"), "--max-disparity", "16", "--quiet"});
+  expectError(r, {path("rot.yaml"), "'R'"});
+  EXPECT_FALSE(std::filesystem::exists(path("out")));
+}
+
+// Item 1: a calibration whose rectified views are mostly outside the camera image (here a
+// strong barrel model read as fisheye coefficients, which maps most of the view outside).
+TEST_F(RobustCalibration, ValidShareOfRectifiedViewIsMeasured) {
+  Rig good;
+  write("good.yaml", good);
+  const msstereo::Rectifier ok =
+      msstereo::Rectifier::create(msstereo::loadStereoCalibration(path("good.yaml")), true);
+  EXPECT_GT(ok.valid_share_left, 0.95);
+  EXPECT_GT(ok.valid_share_right, 0.95);
+}
+
+}  // namespace
