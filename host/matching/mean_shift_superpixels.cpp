@@ -31,33 +31,42 @@ float colorDistance(const cv::Vec3b& a, const cv::Vec3b& b) {
   return std::sqrt(d0 * d0 + d1 * d1 + d2 * d2);
 }
 
-// Folds regions smaller than min_pixels into the neighbour of closest mean colour.
+// Folds regions smaller than min_pixels into the neighbour of closest mean colour. Each pass
+// looks up every pixel's region once (the regions do not change until the pass's merges) and
+// compares colours only across region borders where one side is small.
 void mergeSmallRegions(const cv::Mat& image, UnionFind& uf, int min_pixels) {
   const int w = image.cols, h = image.rows, n = w * h;
+  std::vector<int> root(n), size(n), best(n);
+  std::vector<cv::Vec3f> sum(n), mean(n);
+  std::vector<float> best_dist(n);
   for (int pass = 0; pass < 4; ++pass) {
-    std::vector<int> size(n, 0);
-    std::vector<cv::Vec3f> sum(n, cv::Vec3f(0, 0, 0));
-    for (int i = 0; i < n; ++i) {
-      const int r = uf.find(i);
-      ++size[r];
-      const cv::Vec3b& c = image.at<cv::Vec3b>(i / w, i % w);
-      sum[r] += cv::Vec3f(c[0], c[1], c[2]);
+    std::fill(size.begin(), size.end(), 0);
+    std::fill(sum.begin(), sum.end(), cv::Vec3f(0, 0, 0));
+    for (int y = 0, i = 0; y < h; ++y) {
+      const cv::Vec3b* row = image.ptr<cv::Vec3b>(y);
+      for (int x = 0; x < w; ++x, ++i) {
+        const int r = root[i] = uf.find(i);
+        ++size[r];
+        sum[r] += cv::Vec3f(row[x][0], row[x][1], row[x][2]);
+      }
     }
-    std::vector<int> best(n, -1);
-    std::vector<float> best_dist(n, 1e30f);
-    auto consider = [&](int a, int b) {
-      const int ra = uf.find(a), rb = uf.find(b);
-      if (ra == rb) return;
-      const cv::Vec3f ma = sum[ra] / size[ra], mb = sum[rb] / size[rb];
-      const float dist = static_cast<float>(cv::norm(ma - mb));
+    for (int r = 0; r < n; ++r)
+      if (size[r] > 0) mean[r] = sum[r] / size[r];
+    std::fill(best.begin(), best.end(), -1);
+    std::fill(best_dist.begin(), best_dist.end(), 1e30f);
+    auto consider = [&](int ra, int rb) {
+      if (ra == rb || (size[ra] >= min_pixels && size[rb] >= min_pixels)) return;
+      const float dist = static_cast<float>(cv::norm(mean[ra] - mean[rb]));
       if (size[ra] < min_pixels && dist < best_dist[ra]) best_dist[ra] = dist, best[ra] = rb;
       if (size[rb] < min_pixels && dist < best_dist[rb]) best_dist[rb] = dist, best[rb] = ra;
     };
-    for (int y = 0; y < h; ++y)
+    for (int y = 0; y < h; ++y) {
+      const int* r = &root[static_cast<std::size_t>(y) * w];
       for (int x = 0; x < w; ++x) {
-        if (x + 1 < w) consider(y * w + x, y * w + x + 1);
-        if (y + 1 < h) consider(y * w + x, (y + 1) * w + x);
+        if (x + 1 < w) consider(r[x], r[x + 1]);
+        if (y + 1 < h) consider(r[x], r[x + w]);
       }
+    }
     bool merged = false;
     for (int r = 0; r < n; ++r)
       if (best[r] >= 0) {
@@ -74,11 +83,12 @@ Superpixels meanShiftSuperpixels(const cv::Mat& enhanced_rgb8, const Segmentatio
   CV_Assert(enhanced_rgb8.type() == CV_8UC3);
   const int factor = std::max(1, config.downsample);
   cv::Mat small;
-  cv::resize(enhanced_rgb8, small,
-             cv::Size(std::max(1, enhanced_rgb8.cols / factor), std::max(1, enhanced_rgb8.rows / factor)),
-             0, 0, cv::INTER_AREA);
+  cv::resize(
+      enhanced_rgb8, small,
+      cv::Size(std::max(1, enhanced_rgb8.cols / factor), std::max(1, enhanced_rgb8.rows / factor)),
+      0, 0, cv::INTER_AREA);
   cv::Mat filtered;
-  cv::pyrMeanShiftFiltering(small, filtered, config.spatial_radius, config.color_radius, 1);
+  meanShiftFilter(small, filtered, config.spatial_radius, config.color_radius, 1);
 
   const int w = filtered.cols, h = filtered.rows;
   UnionFind uf(w * h);
@@ -96,10 +106,13 @@ Superpixels meanShiftSuperpixels(const cv::Mat& enhanced_rgb8, const Segmentatio
   cv::Mat small_labels(h, w, CV_32SC1);
   std::vector<int> compact(w * h, -1);
   int count = 0;
-  for (int i = 0; i < w * h; ++i) {
-    const int r = uf.find(i);
-    if (compact[r] < 0) compact[r] = count++;
-    small_labels.at<int>(i / w, i % w) = compact[r];
+  for (int y = 0, i = 0; y < h; ++y) {
+    int* out_row = small_labels.ptr<int>(y);
+    for (int x = 0; x < w; ++x, ++i) {
+      const int r = uf.find(i);
+      if (compact[r] < 0) compact[r] = count++;
+      out_row[x] = compact[r];
+    }
   }
   Superpixels out;
   out.count = count;

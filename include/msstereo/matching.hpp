@@ -116,6 +116,12 @@ struct Superpixels {
   int count = 0;
 };
 
+/// cv::pyrMeanShiftFiltering(src, dst, spatial_radius, color_radius, max_level) with its default
+/// termination (5 iterations or a step <= 1), bit for bit, but parallel over rows and vectorised.
+/// src CV_8UC3; dst is allocated anew (it may not alias src).
+void meanShiftFilter(const cv::Mat& src, cv::Mat& dst, double spatial_radius, double color_radius,
+                     int max_level);
+
 /// Mean-shift filtering of the downsampled enhanced RGB image, regions of similar filtered colour
 /// grown by flood fill, tiny regions merged, labels upsampled (nearest) to the full size.
 Superpixels meanShiftSuperpixels(const cv::Mat& enhanced_rgb8, const SegmentationConfig& config);

@@ -1,0 +1,223 @@
+// Mean-shift filtering with the results of cv::pyrMeanShiftFiltering (default termination: 5
+// iterations or a step of at most 1), bit for bit, but parallel over rows and with the window
+// sums done 8 pixels at a time. OpenCV's version is single-threaded and tests one window pixel
+// at a time; at 640x512 it was 300-400 ms, the largest host stage.
+//
+// The filter per pixel: starting at (x0, y0) with colour c, average position and colour of the
+// window pixels (window +-sp, rounded to whole pixels) whose colour is within sr of c, move there,
+// repeat. Each pixel's trajectory reads only the source image, so rows are independent. On a
+// pyramid (max_level > 0) the coarse result is upsampled (pyrUp) and only pixels where it has an
+// edge (a neighbour differs by >= max(sr^2, 16), dilated by one) are filtered again.
+#include <opencv2/core/hal/intrin.hpp>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "msstereo/matching.hpp"
+
+namespace msstereo {
+namespace {
+
+constexpr int kLanes = 8;  // v_int16x8: the 128-bit width every target (SSE2, NEON) has
+// Window rows x 8-lane chunks per row, times 255, must stay in an int16 accumulator lane:
+// (2 * 12 + 1) rows x 4 chunks x 255 = 25500.
+constexpr double kMaxSpatialRadius = 12.0;
+constexpr int kMaxChunks = 4;  // (2 * 12 + 1) window columns in 8-lane chunks
+
+// The source in three int16 planes with kLanes pixels of padding on the right, so a window row
+// is read as whole vectors; lanes beyond the window are masked out.
+struct Planes {
+  int stride = 0;
+  std::vector<std::int16_t> c[3];
+  explicit Planes(const cv::Mat& src) : stride(src.cols + 2 * kLanes) {
+    for (auto& p : c) p.assign(static_cast<std::size_t>(stride) * src.rows, 0);
+    cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range& rows) {
+      for (int y = rows.start; y < rows.end; ++y) {
+        const std::uint8_t* s = src.ptr<std::uint8_t>(y);
+        std::int16_t* p0 = &c[0][static_cast<std::size_t>(y) * stride];
+        std::int16_t* p1 = &c[1][static_cast<std::size_t>(y) * stride];
+        std::int16_t* p2 = &c[2][static_cast<std::size_t>(y) * stride];
+        for (int x = 0; x < src.cols; ++x) {
+          p0[x] = s[3 * x];
+          p1[x] = s[3 * x + 1];
+          p2[x] = s[3 * x + 2];
+        }
+      }
+    });
+  }
+};
+
+struct WindowSums {
+  int count = 0, s0 = 0, s1 = 0, s2 = 0, sx = 0, sy = 0;
+};
+
+// Sums over the window pixels within colour distance^2 <= isr2 of (c0, c1, c2). Colour
+// differences are clamped to `clamp` (> sqrt(isr2)) before squaring, which keeps the squares in
+// int16 without changing any comparison: a clamped difference fails the test as the true one does.
+WindowSums windowSums(const Planes& pl, int minx, int maxx, int miny, int maxy, int c0, int c1,
+                      int c2, int isr2, int clamp) {
+  using cv::v_int16x8;
+  const v_int16x8 vc0 = cv::v_setall_s16(static_cast<short>(c0));
+  const v_int16x8 vc1 = cv::v_setall_s16(static_cast<short>(c1));
+  const v_int16x8 vc2 = cv::v_setall_s16(static_cast<short>(c2));
+  const v_int16x8 vclamp = cv::v_setall_s16(static_cast<short>(clamp));
+  const v_int16x8 vlimit = cv::v_setall_s16(static_cast<short>(isr2));
+  const int width = maxx - minx + 1;
+  const int chunks = (width + kLanes - 1) / kLanes;  // <= kMaxChunks
+  // Per chunk: the lanes' offsets from minx and which lanes lie inside the window.
+  v_int16x8 lane[kMaxChunks], inside[kMaxChunks];
+  for (int k = 0; k < chunks; ++k) {
+    lane[k] = v_int16x8(0, 1, 2, 3, 4, 5, 6, 7) + cv::v_setall_s16(static_cast<short>(k * kLanes));
+    inside[k] = lane[k] < cv::v_setall_s16(static_cast<short>(width));
+  }
+  // Per-lane int16 accumulators: see kMaxSpatialRadius for why they cannot overflow.
+  v_int16x8 a0 = cv::v_setzero_s16(), a1 = a0, a2 = a0, ax = a0, ay = a0, an = a0;
+  for (int y = miny; y <= maxy; ++y) {
+    const std::int16_t* p0 = &pl.c[0][static_cast<std::size_t>(y) * pl.stride + minx];
+    const std::int16_t* p1 = &pl.c[1][static_cast<std::size_t>(y) * pl.stride + minx];
+    const std::int16_t* p2 = &pl.c[2][static_cast<std::size_t>(y) * pl.stride + minx];
+    const v_int16x8 vy = cv::v_setall_s16(static_cast<short>(y - miny));
+    for (int k = 0; k < chunks; ++k) {
+      const v_int16x8 t0 = cv::v_load(p0 + k * kLanes);
+      const v_int16x8 t1 = cv::v_load(p1 + k * kLanes);
+      const v_int16x8 t2 = cv::v_load(p2 + k * kLanes);
+      const v_int16x8 d0 = cv::v_min(cv::v_reinterpret_as_s16(cv::v_absdiff(t0, vc0)), vclamp);
+      const v_int16x8 d1 = cv::v_min(cv::v_reinterpret_as_s16(cv::v_absdiff(t1, vc1)), vclamp);
+      const v_int16x8 d2 = cv::v_min(cv::v_reinterpret_as_s16(cv::v_absdiff(t2, vc2)), vclamp);
+      const v_int16x8 dist =
+          cv::v_mul_wrap(d0, d0) + cv::v_mul_wrap(d1, d1) + cv::v_mul_wrap(d2, d2);
+      const v_int16x8 in = (dist <= vlimit) & inside[k];
+      a0 += t0 & in;
+      a1 += t1 & in;
+      a2 += t2 & in;
+      ax += lane[k] & in;
+      ay += vy & in;
+      an -= in;  // a true lane is -1
+    }
+  }
+  auto total = [](const v_int16x8& v) {
+    cv::v_int32x4 lo, hi;
+    cv::v_expand(v, lo, hi);
+    return cv::v_reduce_sum(lo + hi);
+  };
+  WindowSums s;
+  s.count = total(an);
+  s.s0 = total(a0);
+  s.s1 = total(a1);
+  s.s2 = total(a2);
+  s.sx = total(ax) + minx * s.count;
+  s.sy = total(ay) + miny * s.count;
+  return s;
+}
+
+// One level: every pixel (mask empty) or the pixels where mask != 0, written into dst.
+void filterLevel(const cv::Mat& src, cv::Mat& dst, const cv::Mat& mask, float sp, int isr2,
+                 int clamp) {
+  const Planes pl(src);
+  const int w = src.cols, h = src.rows;
+  auto sq = [](int d) { return d * d; };
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+    for (int i = rows.start; i < rows.end; ++i) {
+      const std::uint8_t* m = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(i);
+      const std::uint8_t* s = src.ptr<std::uint8_t>(i);
+      std::uint8_t* d = dst.ptr<std::uint8_t>(i);
+      for (int j = 0; j < w; ++j) {
+        if (m && !m[j]) continue;
+        int x0 = j, y0 = i;
+        int c0 = s[3 * j], c1 = s[3 * j + 1], c2 = s[3 * j + 2];
+        for (int iter = 0; iter < 5; ++iter) {
+          // Window bounds rounded as OpenCV does (float, to nearest even).
+          const int minx = std::max(0, static_cast<int>(std::lrintf(static_cast<float>(x0) - sp)));
+          const int miny = std::max(0, static_cast<int>(std::lrintf(static_cast<float>(y0) - sp)));
+          const int maxx =
+              std::min(w - 1, static_cast<int>(std::lrintf(static_cast<float>(x0) + sp)));
+          const int maxy =
+              std::min(h - 1, static_cast<int>(std::lrintf(static_cast<float>(y0) + sp)));
+          const WindowSums ws = windowSums(pl, minx, maxx, miny, maxy, c0, c1, c2, isr2, clamp);
+          if (ws.count == 0) break;
+          // A multiply by the reciprocal, not a division, as OpenCV rounds it.
+          const double inv = 1. / ws.count;
+          const int x1 = static_cast<int>(std::lrint(ws.sx * inv));
+          const int y1 = static_cast<int>(std::lrint(ws.sy * inv));
+          const int n0 = static_cast<int>(std::lrint(ws.s0 * inv));
+          const int n1 = static_cast<int>(std::lrint(ws.s1 * inv));
+          const int n2 = static_cast<int>(std::lrint(ws.s2 * inv));
+          const bool stop =
+              (x0 == x1 && y0 == y1) ||
+              std::abs(x1 - x0) + std::abs(y1 - y0) + sq(n0 - c0) + sq(n1 - c1) + sq(n2 - c2) <= 1;
+          x0 = x1, y0 = y1;
+          c0 = n0, c1 = n1, c2 = n2;
+          if (stop) break;
+        }
+        d[3 * j] = static_cast<std::uint8_t>(c0);
+        d[3 * j + 1] = static_cast<std::uint8_t>(c1);
+        d[3 * j + 2] = static_cast<std::uint8_t>(c2);
+      }
+    }
+  });
+}
+
+// Pixels of the finer level to filter again: where the upsampled coarse result has an edge.
+// Marks are set at odd rows and columns (the coarse pixels' positions), then dilated.
+cv::Mat edgeMask(const cv::Mat& coarse, cv::Size fine, int isr22) {
+  cv::Mat m(fine, CV_8UC1, cv::Scalar(0));
+  const int cw = coarse.cols, ch = coarse.rows;
+  for (int i = 1; i < ch - 1; ++i) {
+    const int row = 1 + 2 * i;
+    if (row >= fine.height) break;
+    std::uint8_t* mrow = m.ptr<std::uint8_t>(row);
+    for (int j = 1; j < cw - 1; ++j) {
+      const cv::Vec3b c = coarse.at<cv::Vec3b>(i, j);
+      bool edge = false;
+      for (int dy = -1; dy <= 1 && !edge; ++dy)
+        for (int dx = -1; dx <= 1 && !edge; ++dx) {
+          if (dx == 0 && dy == 0) continue;
+          const cv::Vec3b n = coarse.at<cv::Vec3b>(i + dy, j + dx);
+          const int d0 = c[0] - n[0], d1 = c[1] - n[1], d2 = c[2] - n[2];
+          edge = d0 * d0 + d1 * d1 + d2 * d2 >= isr22;
+        }
+      mrow[2 * j - 1] = edge;
+    }
+  }
+  cv::dilate(m, m, cv::Mat());
+  return m;
+}
+
+}  // namespace
+
+void meanShiftFilter(const cv::Mat& src, cv::Mat& dst, double spatial_radius, double color_radius,
+                     int max_level) {
+  CV_Assert(src.type() == CV_8UC3 && max_level >= 0 && max_level <= 8);
+  CV_Assert(spatial_radius > 0 && color_radius > 0);
+  const int isr2 = static_cast<int>(std::lrint(color_radius * color_radius));
+  const int clamp = std::min(255, static_cast<int>(std::sqrt(static_cast<double>(isr2))) + 1);
+  if (spatial_radius > kMaxSpatialRadius || 3 * clamp * clamp > 32767) {
+    // Beyond the int16 accumulators' range: OpenCV's own filter gives the same result, slower.
+    cv::pyrMeanShiftFiltering(src, dst, spatial_radius, color_radius, max_level);
+    return;
+  }
+  const int isr22 = std::max(isr2, 16);
+  std::vector<cv::Mat> pyramid(max_level + 1);
+  pyramid[0] = src;
+  for (int level = 1; level <= max_level; ++level)
+    cv::pyrDown(pyramid[level - 1], pyramid[level],
+                cv::Size((pyramid[level - 1].cols + 1) / 2, (pyramid[level - 1].rows + 1) / 2));
+  cv::Mat coarse;
+  for (int level = max_level; level >= 0; --level) {
+    const cv::Mat& s = pyramid[level];
+    const float sp = std::max(1.f, static_cast<float>(spatial_radius / (1 << level)));
+    cv::Mat out(s.size(), CV_8UC3), mask;
+    if (level < max_level) {
+      cv::pyrUp(coarse, out, s.size());
+      mask = edgeMask(coarse, s.size(), isr22);
+    }
+    filterLevel(s, out, mask, sp, isr2, clamp);
+    coarse = out;
+  }
+  dst = coarse;
+}
+
+}  // namespace msstereo
