@@ -60,20 +60,22 @@ cv::Mat subpixelFromParabola(const cv::Mat& parabola_inputs, int disparities) {
   CV_Assert(parabola_inputs.type() == CV_16SC4);
   cv::Mat out(parabola_inputs.size(), CV_32FC1);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (int y = 0; y < out.rows; ++y) {
-    const cv::Vec4s* in = parabola_inputs.ptr<cv::Vec4s>(y);
-    float* o = out.ptr<float>(y);
-    for (int x = 0; x < out.cols; ++x) {
-      const int best = in[x][0];
-      if (best < 0 || in[x][2] >= CostVolume::kMaxCost) {
-        o[x] = nan;
-        continue;
+  cv::parallel_for_(cv::Range(0, out.rows), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
+      const cv::Vec4s* in = parabola_inputs.ptr<cv::Vec4s>(y);
+      float* o = out.ptr<float>(y);
+      for (int x = 0; x < out.cols; ++x) {
+        const int best = in[x][0];
+        if (best < 0 || in[x][2] >= CostVolume::kMaxCost) {
+          o[x] = nan;
+          continue;
+        }
+        float off = 0.f;
+        if (best > 0 && best < disparities - 1) off = parabolaOffset(in[x][1], in[x][2], in[x][3]);
+        o[x] = static_cast<float>(best) + off;
       }
-      float off = 0.f;
-      if (best > 0 && best < disparities - 1) off = parabolaOffset(in[x][1], in[x][2], in[x][3]);
-      o[x] = static_cast<float>(best) + off;
     }
-  }
+  });
   return out;
 }
 

@@ -30,20 +30,6 @@ class StageClock {
   std::chrono::steady_clock::time_point t_;
 };
 
-// Radiometric 0..1 image of one channel, from 8- or 16-bit data: NDVI needs the values, not the
-// contrast-enhanced ones. A true division (not a multiply by the reciprocal) makes an 8-bit value
-// v and its 16-bit form 257 v give the same float, so both file depths give identical NDVI.
-cv::Mat unitScale(const cv::Mat& channel) {
-  cv::Mat out;
-  channel.convertTo(out, CV_32F);
-  const float full = channel.depth() == CV_16U ? 65535.f : 255.f;
-  for (int y = 0; y < out.rows; ++y) {
-    float* p = out.ptr<float>(y);
-    for (int x = 0; x < out.cols; ++x) p[x] /= full;
-  }
-  return out;
-}
-
 }  // namespace
 
 struct Pipeline::Workspace {
@@ -168,10 +154,7 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   r.disparity = subpixelFromParabola(ws.parabola, costs.disparities);
   clock.lap("subpixel");
 
-  std::vector<cv::Mat> bgr;
-  cv::split(rgb, bgr);
-  r.ndvi = computeNdvi(r.disparity, unitScale(bgr[2]), unitScale(nir), rgb_is_left,
-                       config.ndvi.min_signal);
+  r.ndvi = computeNdviFromImages(r.disparity, rgb, nir, rgb_is_left, config.ndvi.min_signal);
   r.classes = classifyVegetation(r.ndvi, r.sky, config.ndvi.threshold);
   clock.lap("ndvi");
   return r;

@@ -3,16 +3,19 @@
 #include <opencv2/core/utility.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "msstereo/vegetation.hpp"
 
 namespace msstereo {
+namespace {
 
-cv::Mat computeNdvi(const cv::Mat& disparity, const cv::Mat& red01, const cv::Mat& nir01,
-                    bool rgb_is_left, double min_signal) {
-  CV_Assert(disparity.type() == CV_32FC1 && red01.type() == CV_32FC1 && nir01.type() == CV_32FC1);
-  CV_Assert(disparity.size() == red01.size() && disparity.size() == nir01.size());
+// One pass over the reference pixels; Red(y) and Nir(y) give a row reader returning 0..1 floats
+// at a column, so the float and the raw 8/16-bit inputs share the arithmetic exactly.
+template <typename RedRows, typename NirRows>
+cv::Mat ndviPass(const cv::Mat& disparity, RedRows red_row, NirRows nir_row, bool rgb_is_left,
+                 double min_signal) {
   cv::Mat ndvi(disparity.size(), CV_32FC1);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const int w = disparity.cols;
@@ -21,8 +24,8 @@ cv::Mat computeNdvi(const cv::Mat& disparity, const cv::Mat& red01, const cv::Ma
   cv::parallel_for_(cv::Range(0, disparity.rows), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       const float* d = disparity.ptr<float>(y);
-      const float* red = red01.ptr<float>(y);
-      const float* nir = nir01.ptr<float>(y);
+      const auto red = red_row(y);
+      const auto nir = nir_row(y);
       float* o = ndvi.ptr<float>(y);
       for (int x = 0; x < w; ++x) {
         o[x] = nan;
@@ -32,14 +35,68 @@ cv::Mat computeNdvi(const cv::Mat& disparity, const cv::Mat& red01, const cv::Ma
         const int x0 = static_cast<int>(std::floor(xn));
         const int x1 = std::min(x0 + 1, w - 1);
         const float t = xn - static_cast<float>(x0);
-        const float n = (1.f - t) * nir[x0] + t * nir[x1];
-        const float sum = n + red[x];
+        const float n = (1.f - t) * nir(x0) + t * nir(x1);
+        const float r = red(x);
+        const float sum = n + r;
         if (sum < floor_signal) continue;
-        o[x] = (n - red[x]) / sum;
+        o[x] = (n - r) / sum;
       }
     }
   });
   return ndvi;
+}
+
+// Reads channel `channel` of `channels` of a raw 8/16-bit row as v / full value. A true division
+// (not a multiply by the reciprocal) makes an 8-bit value v and its 16-bit form 257 v give the
+// same float, so both file depths give identical NDVI.
+template <typename T>
+struct RawRow {
+  const T* p;
+  int channels, channel;
+  float full;
+  float operator()(int x) const { return static_cast<float>(p[x * channels + channel]) / full; }
+};
+
+struct FloatRow {
+  const float* p;
+  float operator()(int x) const { return p[x]; }
+};
+
+template <typename T>
+auto rawRows(const cv::Mat& m, int channel) {
+  const float full = m.depth() == CV_16U ? 65535.f : 255.f;
+  return [&m, channel, full](int y) { return RawRow<T>{m.ptr<T>(y), m.channels(), channel, full}; };
+}
+
+template <typename T>
+cv::Mat ndviWithRawRed(const cv::Mat& disparity, const cv::Mat& rgb, const cv::Mat& nir,
+                       bool rgb_is_left, double min_signal) {
+  if (nir.depth() == CV_16U)
+    return ndviPass(disparity, rawRows<T>(rgb, 2), rawRows<std::uint16_t>(nir, 0), rgb_is_left,
+                    min_signal);
+  return ndviPass(disparity, rawRows<T>(rgb, 2), rawRows<std::uint8_t>(nir, 0), rgb_is_left,
+                  min_signal);
+}
+
+}  // namespace
+
+cv::Mat computeNdvi(const cv::Mat& disparity, const cv::Mat& red01, const cv::Mat& nir01,
+                    bool rgb_is_left, double min_signal) {
+  CV_Assert(disparity.type() == CV_32FC1 && red01.type() == CV_32FC1 && nir01.type() == CV_32FC1);
+  CV_Assert(disparity.size() == red01.size() && disparity.size() == nir01.size());
+  auto floats = [](const cv::Mat& m) { return [&m](int y) { return FloatRow{m.ptr<float>(y)}; }; };
+  return ndviPass(disparity, floats(red01), floats(nir01), rgb_is_left, min_signal);
+}
+
+cv::Mat computeNdviFromImages(const cv::Mat& disparity, const cv::Mat& rgb, const cv::Mat& nir,
+                              bool rgb_is_left, double min_signal) {
+  CV_Assert(disparity.type() == CV_32FC1);
+  CV_Assert(rgb.channels() == 3 && (rgb.depth() == CV_8U || rgb.depth() == CV_16U));
+  CV_Assert(nir.channels() == 1 && (nir.depth() == CV_8U || nir.depth() == CV_16U));
+  CV_Assert(disparity.size() == rgb.size() && disparity.size() == nir.size());
+  if (rgb.depth() == CV_16U)
+    return ndviWithRawRed<std::uint16_t>(disparity, rgb, nir, rgb_is_left, min_signal);
+  return ndviWithRawRed<std::uint8_t>(disparity, rgb, nir, rgb_is_left, min_signal);
 }
 
 }  // namespace msstereo

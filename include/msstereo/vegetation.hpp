@@ -15,6 +15,13 @@ namespace msstereo {
 cv::Mat computeNdvi(const cv::Mat& disparity, const cv::Mat& red01, const cv::Mat& nir01,
                     bool rgb_is_left, double min_signal);
 
+/// computeNdvi straight from the raw images, in one pass without float copies: RED is channel 2
+/// of the 8/16-bit BGR image `rgb`, NIR the 8/16-bit one-channel image, each divided by its full
+/// value (255 or 65535), which gives the same floats, and so the same NDVI bit for bit, as
+/// scaling them to 0..1 first.
+cv::Mat computeNdviFromImages(const cv::Mat& disparity, const cv::Mat& rgb, const cv::Mat& nir,
+                              bool rgb_is_left, double min_signal);
+
 /// PixelClass per pixel: sky where the sky mask is set, unknown where NDVI is NaN, vegetation
 /// where NDVI > threshold, non-vegetation otherwise.
 cv::Mat classifyVegetation(const cv::Mat& ndvi, const cv::Mat& sky, double threshold);
