@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <set>
@@ -237,4 +238,146 @@ TEST_F(CloudFiles, EmptyCloudWritesReadableFiles) {
   for (const auto& f : blob.fields) fields.push_back(f.name);
   EXPECT_NE(std::find(fields.begin(), fields.end(), "x"), fields.end());
   EXPECT_EQ(listing(), (std::set<std::string>{"empty.pcd", "empty.ply"}));
+}
+
+// ---- Clouds written straight from the disparity (DisparityCloud) ----------------------------
+
+namespace {
+
+// A field of a PCLPointCloud2 as floats, one per point.
+std::vector<float> floatField(const pcl::PCLPointCloud2& blob, const std::string& name) {
+  std::vector<float> out;
+  for (const auto& f : blob.fields) {
+    if (f.name != name) continue;
+    EXPECT_EQ(f.datatype, pcl::PCLPointField::FLOAT32) << name;
+    for (std::size_t i = 0; i < std::size_t(blob.width) * blob.height; ++i) {
+      float v;
+      std::memcpy(&v, &blob.data[i * blob.point_step + f.offset], sizeof v);
+      out.push_back(v);
+    }
+  }
+  return out;
+}
+
+class DirectCloudFiles : public msstereo::test::TempDirTest {
+ protected:
+  void SetUp() override {
+    TempDirTest::SetUp();
+    const cv::Size size(23, 7);
+    cloud_.disparity.create(size, CV_32FC1);
+    cv::randu(cloud_.disparity, -2.0, 60.0);  // some d <= 0: no point
+    cloud_.disparity.at<float>(1, 1) = kNaN;
+    cv::Mat rgb(size, CV_8UC3);
+    cv::randu(rgb, 0, 256);
+    rgb_ = rgb;
+    classes_.create(size, CV_8UC1);
+    cv::randu(classes_, 0, 4);  // every PixelClass, the sky class included
+    cloud_.sky = cv::Mat(size, CV_8UC1, cv::Scalar(0));
+    cloud_.sky.at<uchar>(3, 5) = 255;
+    cloud_.confidence.create(size, CV_32FC1);
+    cv::randu(cloud_.confidence, 0.0, 1.0);
+    cloud_.geometry = geometry(900, 0.05, 10.5, 3.0);
+  }
+
+  // PCL's typed reading gives makeXCloud's points; the confidence field holds each point's pixel
+  // value (or NaN when the cloud has none).
+  template <typename LoadFn>
+  void expectReadsBack(const std::string& file, const pcl::PointCloud<pcl::PointXYZRGB>& want,
+                       const cv::Mat& confidence, LoadFn load) {
+    pcl::PointCloud<pcl::PointXYZRGB> back;
+    ASSERT_EQ(load(file, back), 0) << file;
+    ASSERT_EQ(back.size(), want.size()) << file;
+    for (std::size_t i = 0; i < want.size(); ++i) {
+      EXPECT_EQ(back[i].x, want[i].x) << i;
+      EXPECT_EQ(back[i].y, want[i].y) << i;
+      EXPECT_EQ(back[i].z, want[i].z) << i;
+      EXPECT_EQ(back[i].r, want[i].r) << i;
+      EXPECT_EQ(back[i].g, want[i].g) << i;
+      EXPECT_EQ(back[i].b, want[i].b) << i;
+    }
+    pcl::PCLPointCloud2 blob;
+    ASSERT_EQ(load(file, blob), 0);
+    const std::vector<float> conf = floatField(blob, "confidence");
+    ASSERT_EQ(conf.size(), want.size()) << file << ": no confidence field";
+    // The points' pixels in raster order: reproject each point's z back to its disparity.
+    std::vector<float> expected;
+    for (int v = 0; v < cloud_.disparity.rows; ++v)
+      for (int u = 0; u < cloud_.disparity.cols; ++u) {
+        const float d = cloud_.disparity.at<float>(v, u);
+        const bool sky = cloud_.sky.at<uchar>(v, u) != 0;
+        const bool sky_class =
+            cloud_.colour.type() == CV_8UC1 && cloud_.colour.at<uchar>(v, u) == msstereo::kClassSky;
+        if (!(d > 0) || sky || sky_class) continue;
+        expected.push_back(confidence.empty() ? kNaN : confidence.at<float>(v, u));
+      }
+    ASSERT_EQ(expected.size(), conf.size());
+    for (std::size_t i = 0; i < conf.size(); ++i) {
+      if (std::isnan(expected[i]))
+        EXPECT_TRUE(std::isnan(conf[i])) << i;
+      else
+        EXPECT_EQ(conf[i], expected[i]) << i;
+    }
+  }
+
+  msstereo::DisparityCloud cloud_;
+  cv::Mat rgb_, classes_;
+};
+
+}  // namespace
+
+TEST_F(DirectCloudFiles, PcdAndPlyReadBackAsMakeCloudWithConfidence) {
+  const auto pcd = [](const std::string& f, auto& c) { return pcl::io::loadPCDFile(f, c); };
+  const auto ply = [](const std::string& f, auto& c) { return pcl::io::loadPLYFile(f, c); };
+  for (const bool with_confidence : {true, false}) {
+    msstereo::DisparityCloud c = cloud_;
+    if (!with_confidence) c.confidence = cv::Mat();
+    c.colour = rgb_;
+    cloud_.colour = rgb_;
+    const auto rgb_cloud = msstereo::makeRgbCloud(c.disparity, rgb_, c.sky, c.geometry);
+    msstereo::writeCloudPcd(path("rgb.pcd"), c);
+    msstereo::writeCloudPly(path("rgb.ply"), c);
+    expectReadsBack(path("rgb.pcd"), rgb_cloud, c.confidence, pcd);
+    expectReadsBack(path("rgb.ply"), rgb_cloud, c.confidence, ply);
+
+    c.colour = classes_;
+    cloud_.colour = classes_;
+    const auto class_cloud =
+        msstereo::makeClassifiedCloud(c.disparity, classes_, c.sky, c.geometry);
+    ASSERT_LT(class_cloud.size(), rgb_cloud.size()) << "the sky class must remove points";
+    msstereo::writeCloudPcd(path("classes.pcd"), c);
+    msstereo::writeCloudPly(path("classes.ply"), c);
+    expectReadsBack(path("classes.pcd"), class_cloud, c.confidence, pcd);
+    expectReadsBack(path("classes.ply"), class_cloud, c.confidence, ply);
+  }
+}
+
+TEST_F(DirectCloudFiles, EmptyCloudIsReadable) {
+  msstereo::DisparityCloud c = cloud_;
+  c.colour = rgb_;
+  c.disparity.setTo(kNaN);
+  msstereo::writeCloudPcd(path("e.pcd"), c);
+  msstereo::writeCloudPly(path("e.ply"), c);
+  for (const std::string f : {"e.pcd", "e.ply"}) {
+    pcl::PCLPointCloud2 blob;
+    const int rc =
+        f == "e.pcd" ? pcl::io::loadPCDFile(path(f), blob) : pcl::io::loadPLYFile(path(f), blob);
+    ASSERT_EQ(rc, 0) << f;
+    EXPECT_EQ(blob.width * blob.height, 0u) << f;
+  }
+}
+
+TEST_F(DirectCloudFiles, BadInputsThrowAndWriteNothing) {
+  msstereo::DisparityCloud c = cloud_;
+  c.colour = rgb_;
+  c.confidence = cv::Mat(3, 3, CV_32FC1, cv::Scalar(0.5));
+  EXPECT_THROW(msstereo::writeCloudPcd(path("a.pcd"), c), InputError);
+  c.confidence = cv::Mat();
+  c.colour = cv::Mat(7, 23, CV_16UC1);
+  EXPECT_THROW(msstereo::writeCloudPly(path("a.ply"), c), InputError);
+  c.colour = classes_.clone();
+  c.colour.at<uchar>(6, 22) = 9;  // no PixelClass: found while counting, before any file
+  c.disparity.at<float>(6, 22) = 5.f;
+  c.sky.at<uchar>(6, 22) = 0;
+  EXPECT_THROW(msstereo::writeCloudPcd(path("a.pcd"), c), InputError);
+  EXPECT_TRUE(fs::is_empty(dir_));
 }

@@ -3,23 +3,16 @@
 #include <optional>
 #include <string>
 
+#include "cloud/reproject.hpp"
 #include "msstereo/cloud.hpp"
 #include "msstereo/types.hpp"
 
 namespace msstereo {
 
-namespace {
+namespace detail {
 
-struct Rgb {
-  std::uint8_t r, g, b;
-};
-
-std::string sizeText(const cv::Mat& m) {
-  return std::to_string(m.cols) + "x" + std::to_string(m.rows);
-}
-
-void checkInputs(const char* fn, const cv::Mat& disparity, const cv::Mat& sky,
-                 const StereoGeometry& geometry) {
+void checkCloudInputs(const char* fn, const cv::Mat& disparity, const cv::Mat& sky,
+                      const StereoGeometry& geometry) {
   const std::string prefix = std::string(fn) + ": ";
   if (disparity.empty() || disparity.type() != CV_32FC1) {
     throw InputError(prefix + "disparity must be a non-empty CV_32FC1 image");
@@ -38,34 +31,39 @@ void checkInputs(const char* fn, const cv::Mat& disparity, const cv::Mat& sky,
   }
 }
 
-// The one place where disparity becomes metric points, so both clouds agree point for point.
-// `colour(x, y)` returns no value for pixels that must be dropped for reasons other than
-// disparity or sky (e.g. the sky class).
+std::optional<Rgb> classColour(const cv::Mat& classes, int u, int v, const char* fn) {
+  switch (classes.at<uchar>(v, u)) {
+    case kClassVegetation:
+      return Rgb{0, 255, 0};
+    case kClassNonVegetation:
+      return Rgb{255, 0, 0};
+    case kClassSky:
+      return std::nullopt;
+    case kClassUnknown:
+      return Rgb{128, 128, 128};
+    default:
+      throw InputError(std::string(fn) + ": class map value " +
+                       std::to_string(classes.at<uchar>(v, u)) + " at pixel (" + std::to_string(u) +
+                       ", " + std::to_string(v) + ") is not a PixelClass (0 to 3)");
+  }
+}
+
+}  // namespace detail
+
+namespace {
+
 template <typename ColourFn>
 pcl::PointCloud<pcl::PointXYZRGB> reproject(const cv::Mat& disparity, const cv::Mat& sky,
                                             const StereoGeometry& geometry, ColourFn colour) {
-  const double f = geometry.focal_px;
-  const double fb = f * geometry.baseline_m;
-  const double cx = geometry.principalX(disparity.cols);
-  const double cy = geometry.principalY(disparity.rows);
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
-  for (int v = 0; v < disparity.rows; ++v) {
-    const float* d = disparity.ptr<float>(v);
-    const uchar* s = sky.empty() ? nullptr : sky.ptr<uchar>(v);
-    for (int u = 0; u < disparity.cols; ++u) {
-      // d <= 0 is at or beyond infinity; !(d > 0) also rejects NaN.
-      if (!(d[u] > 0.0f) || !std::isfinite(d[u])) continue;
-      if (s != nullptr && s[u] != 0) continue;
-      const std::optional<Rgb> c = colour(u, v);
-      if (!c) continue;
-      const double z = fb / d[u];
-      pcl::PointXYZRGB p(c->r, c->g, c->b);
-      p.x = static_cast<float>((u - cx) * z / f);
-      p.y = static_cast<float>((v - cy) * z / f);
-      p.z = static_cast<float>(z);
-      cloud.push_back(p);
-    }
-  }
+  detail::forEachPoint(disparity, sky, geometry, colour,
+                       [&](int, int, float x, float y, float z, const detail::Rgb& c) {
+                         pcl::PointXYZRGB p(c.r, c.g, c.b);
+                         p.x = x;
+                         p.y = y;
+                         p.z = z;
+                         cloud.push_back(p);
+                       });
   // push_back keeps the cloud unorganized (height 1); every point is finite by construction.
   cloud.is_dense = true;
   return cloud;
@@ -76,40 +74,26 @@ pcl::PointCloud<pcl::PointXYZRGB> reproject(const cv::Mat& disparity, const cv::
 pcl::PointCloud<pcl::PointXYZRGB> makeClassifiedCloud(const cv::Mat& disparity,
                                                       const cv::Mat& classes, const cv::Mat& sky,
                                                       const StereoGeometry& geometry) {
-  checkInputs("makeClassifiedCloud", disparity, sky, geometry);
+  detail::checkCloudInputs("makeClassifiedCloud", disparity, sky, geometry);
   if (classes.type() != CV_8UC1 || classes.size() != disparity.size()) {
     throw InputError("makeClassifiedCloud: class map must be CV_8UC1 of the disparity's size " +
-                     sizeText(disparity) + ", got " + sizeText(classes));
+                     detail::sizeText(disparity) + ", got " + detail::sizeText(classes));
   }
-  return reproject(disparity, sky, geometry, [&](int u, int v) -> std::optional<Rgb> {
-    switch (classes.at<uchar>(v, u)) {
-      case kClassVegetation:
-        return Rgb{0, 255, 0};
-      case kClassNonVegetation:
-        return Rgb{255, 0, 0};
-      case kClassSky:
-        return std::nullopt;
-      case kClassUnknown:
-        return Rgb{128, 128, 128};
-      default:
-        throw InputError("makeClassifiedCloud: class map value " +
-                         std::to_string(classes.at<uchar>(v, u)) + " at pixel (" +
-                         std::to_string(u) + ", " + std::to_string(v) +
-                         ") is not a PixelClass (0 to 3)");
-    }
+  return reproject(disparity, sky, geometry, [&](int u, int v) {
+    return detail::classColour(classes, u, v, "makeClassifiedCloud");
   });
 }
 
 pcl::PointCloud<pcl::PointXYZRGB> makeRgbCloud(const cv::Mat& disparity, const cv::Mat& rgb8,
                                                const cv::Mat& sky, const StereoGeometry& geometry) {
-  checkInputs("makeRgbCloud", disparity, sky, geometry);
+  detail::checkCloudInputs("makeRgbCloud", disparity, sky, geometry);
   if (rgb8.type() != CV_8UC3 || rgb8.size() != disparity.size()) {
     throw InputError("makeRgbCloud: image must be CV_8UC3 (BGR) of the disparity's size " +
-                     sizeText(disparity) + ", got " + sizeText(rgb8));
+                     detail::sizeText(disparity) + ", got " + detail::sizeText(rgb8));
   }
-  return reproject(disparity, sky, geometry, [&](int u, int v) -> std::optional<Rgb> {
+  return reproject(disparity, sky, geometry, [&](int u, int v) -> std::optional<detail::Rgb> {
     const cv::Vec3b bgr = rgb8.at<cv::Vec3b>(v, u);
-    return Rgb{bgr[2], bgr[1], bgr[0]};
+    return detail::Rgb{bgr[2], bgr[1], bgr[0]};
   });
 }
 
