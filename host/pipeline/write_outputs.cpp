@@ -1,7 +1,9 @@
 // All-or-nothing output writing for `process`: a run that fails half-way leaves no mixture of new
 // and missing files behind.
+#include <exception>
 #include <filesystem>
 #include <functional>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "msstereo/cloud.hpp"
@@ -15,8 +17,8 @@ namespace msstereo {
 
 const std::vector<std::string>& outputFileNames() {
   static const std::vector<std::string> names = {
-      "disparity.pfm", "disparity.png", "disparity16.png", "ndvi.tiff",
-      "classes.png", "overlay.png", "cloud_classified.pcd", "cloud_classified.ply",
+      "disparity.pfm", "disparity.png", "disparity16.png",      "ndvi.tiff",
+      "classes.png",   "overlay.png",   "cloud_classified.pcd", "cloud_classified.ply",
       "cloud_rgb.pcd", "cloud_rgb.ply", "report.json"};
   return names;
 }
@@ -30,11 +32,14 @@ void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoG
   if (!existed && !fs::create_directories(dir, ec))
     throw InputError("output folder '" + dir + "': cannot create (" + ec.message() + ")");
 
-  const auto classified = makeClassifiedCloud(r.disparity, r.classes, r.sky, geometry);
-  const auto coloured = makeRgbCloud(r.disparity, r.rgb8, r.sky, geometry);
+  // Straight from the disparity into the files: no PCL cloud is built.
+  const DisparityCloud classified{r.disparity, r.classes, r.sky, r.confidence, geometry};
+  const DisparityCloud coloured{r.disparity, r.rgb8, r.sky, r.confidence, geometry};
   const std::vector<std::function<void(const std::string&)>> writers = {
       [&](const std::string& p) { writePfm(p, r.disparity); },
-      [&](const std::string& p) { writeImageAtomic(p, colorizeDisparity(r.disparity, max_disparity)); },
+      [&](const std::string& p) {
+        writeImageAtomic(p, colorizeDisparity(r.disparity, max_disparity));
+      },
       [&](const std::string& p) { writeDisparity16(p, r.disparity); },
       [&](const std::string& p) { writeFloatTiff(p, r.ndvi); },
       [&](const std::string& p) { writeImageAtomic(p, renderClasses(r.classes)); },
@@ -46,17 +51,26 @@ void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoG
       [&](const std::string& p) { writeTextAtomic(p, report_json); },
   };
   const auto& names = outputFileNames();
-  std::vector<std::string> written;
-  try {
-    for (std::size_t i = 0; i < writers.size(); ++i) {
-      const std::string path = (fs::path(dir) / names[i]).string();
-      writers[i](path);
-      written.push_back(path);
+  // The files are independent: encoded and written in parallel (PNG and cloud encoding dominate).
+  // Each writer reports on its own; afterwards the successful ones are removed if any failed.
+  std::vector<std::exception_ptr> errors(writers.size());
+  std::vector<char> done(writers.size(), 0);
+  cv::parallel_for_(cv::Range(0, static_cast<int>(writers.size())), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      try {
+        writers[i]((fs::path(dir) / names[i]).string());
+        done[i] = 1;
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
     }
-  } catch (...) {
-    for (const auto& p : written) fs::remove(p, ec);
+  });
+  for (const auto& e : errors) {
+    if (!e) continue;
+    for (std::size_t i = 0; i < writers.size(); ++i)
+      if (done[i]) fs::remove(fs::path(dir) / names[i], ec);
     if (!existed) fs::remove(dir, ec);
-    throw;
+    std::rethrow_exception(e);
   }
 }
 

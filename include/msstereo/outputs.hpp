@@ -3,6 +3,7 @@
 // cloud_classified.{pcd,ply}, cloud_rgb.{pcd,ply}, report.json.
 #pragma once
 
+#include <future>
 #include <string>
 #include <vector>
 
@@ -20,5 +21,25 @@ const std::vector<std::string>& outputFileNames();
 void writeOutputs(const std::string& dir, const PipelineResult& result,
                   const StereoGeometry& geometry, int max_disparity,
                   const std::string& report_json);
+
+/// writeOutputs on a background thread, so that writing one frame overlaps computing the next
+/// (`process --pairs`). One frame is written at a time: submit() first waits for the frame
+/// before, and rethrows its error. Destroying the writer waits for the frame in flight.
+class OutputWriter {
+ public:
+  OutputWriter() = default;
+  ~OutputWriter();
+  OutputWriter(const OutputWriter&) = delete;
+  OutputWriter& operator=(const OutputWriter&) = delete;
+
+  /// Waits for the previous frame (rethrowing its error), then starts writing this one.
+  void submit(std::string dir, PipelineResult result, StereoGeometry geometry, int max_disparity,
+              std::string report_json);
+  /// Waits until the frame in flight is written; rethrows its error.
+  void wait();
+
+ private:
+  std::future<void> pending_;
+};
 
 }  // namespace msstereo
