@@ -8,6 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <sys/resource.h>
+
 #include <map>
 
 #include "msstereo/pipeline.hpp"
@@ -55,19 +57,32 @@ void runFrames(benchmark::State& state, int threads) {
     benchmark::DoNotOptimize(r.disparity.data);
   }
   for (const auto& [stage, ms] : stage_ms) state.counters[stage + "_ms"] = ms / frames;
-  state.counters["Mpix_per_s"] = benchmark::Counter(
-      1280.0 * 1024.0 * frames / 1e6, benchmark::Counter::kIsRate);
+  // Of the whole benchmark process so far: the largest frame's working set.
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["peak_rss_MB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  state.counters["Mpix_per_s"] =
+      benchmark::Counter(1280.0 * 1024.0 * frames / 1e6, benchmark::Counter::kIsRate);
 }
 
 void BM_PipelineAllCores(benchmark::State& state) {
   cv::setNumThreads(-1);
   runFrames(state, 0);
 }
-void BM_PipelineSingleThread(benchmark::State& state) { runFrames(state, 1); }
+void BM_PipelineSingleThread(benchmark::State& state) {
+  runFrames(state, 1);
+}
 
 }  // namespace
 
-BENCHMARK(BM_PipelineAllCores)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(3)->Repetitions(3)->ReportAggregatesOnly(true);
-BENCHMARK(BM_PipelineSingleThread)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(2)->Repetitions(1);
-
-
+BENCHMARK(BM_PipelineAllCores)
+    ->Arg(100)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_PipelineSingleThread)
+    ->Arg(100)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2)
+    ->Repetitions(1);

@@ -2,11 +2,13 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <sys/resource.h>
+
+#include <yaml-cpp/yaml.h>
 #include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
@@ -19,7 +21,8 @@ namespace msstereo::cli {
 namespace {
 
 // Inputs as the pipeline wants them: RGB with 3 channels, NIR with one, 8 or 16 bit.
-cv::Mat checkedInput(const std::string& path, const std::string& what, bool want_color, bool quiet) {
+cv::Mat checkedInput(const std::string& path, const std::string& what, bool want_color,
+                     bool quiet) {
   cv::Mat img = readImageChecked(path, what);
   if (img.depth() != CV_8U && img.depth() != CV_16U)
     throw InputError(what + " '" + path + "': only 8- and 16-bit images are supported");
@@ -31,7 +34,8 @@ cv::Mat checkedInput(const std::string& path, const std::string& what, bool want
   } else if (img.channels() != 1) {
     if (img.channels() == 4) cv::cvtColor(img, img, cv::COLOR_BGRA2BGR);
     if (!quiet)
-      std::cerr << "notice: " << what << " '" << path << "' has 3 channels; reduced to one (gray)\n";
+      std::cerr << "notice: " << what << " '" << path
+                << "' has 3 channels; reduced to one (gray)\n";
     cv::cvtColor(img, img, cv::COLOR_BGR2GRAY);
   }
   return img;
@@ -60,6 +64,14 @@ long countFinite(const cv::Mat& m) {
   return n;
 }
 
+}  // namespace
+
+double peakRssMb() {
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux: kilobytes
+}
+
 std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   const PipelineResult& r = out.result;
   nlohmann::json j;
@@ -79,9 +91,13 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   for (const auto& s : out.median) t[s.stage] = s.milliseconds;
   j["timings_ms_median"] = t;
   j["total_ms_median"] = out.median_total_ms;
+  j["first_frame_ms"] = out.first_total_ms;
+  // Of the whole process so far (all repeats; file writing not included).
+  j["peak_rss_mb"] = peakRssMb();
   long counts[4] = {0, 0, 0, 0};
   for (int y = 0; y < r.classes.rows; ++y)
-    for (int x = 0; x < r.classes.cols; ++x) ++counts[std::min<int>(3, r.classes.at<std::uint8_t>(y, x))];
+    for (int x = 0; x < r.classes.cols; ++x)
+      ++counts[std::min<int>(3, r.classes.at<std::uint8_t>(y, x))];
   const long pixels = static_cast<long>(r.disparity.total());
   j["counts"] = {{"pixels", pixels},
                  {"valid_disparity", countFinite(r.disparity)},
@@ -94,42 +110,58 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   return j.dump(2) + "\n";
 }
 
-}  // namespace
-
-ProcessOutcome runProcess(const ProcessRequest& req) {
-  validateConfig(req.config);
-  if (req.repeat < 1) throw InputError("process: --repeat must be >= 1");
-  cv::Mat rgb = checkedInput(req.rgb_path, "RGB image", true, req.quiet);
-  cv::Mat nir = checkedInput(req.nir_path, "NIR image", false, req.quiet);
+InputPair readInputPair(const std::string& rgb_path, const std::string& nir_path,
+                        const ProcessRequest& req) {
+  InputPair p;
+  p.rgb = checkedInput(rgb_path, "RGB image", true, req.quiet);
+  p.nir = checkedInput(nir_path, "NIR image", false, req.quiet);
+  const cv::Mat& rgb = p.rgb;
+  const cv::Mat& nir = p.nir;
   if (rgb.size() != nir.size())
-    throw InputError("RGB image '" + req.rgb_path + "' is " + std::to_string(rgb.cols) + "x" +
-                     std::to_string(rgb.rows) + " but NIR image '" + req.nir_path + "' is " +
+    throw InputError("RGB image '" + rgb_path + "' is " + std::to_string(rgb.cols) + "x" +
+                     std::to_string(rgb.rows) + " but NIR image '" + nir_path + "' is " +
                      std::to_string(nir.cols) + "x" + std::to_string(nir.rows));
   if (req.config.max_disparity >= rgb.cols)
     throw InputError("--max-disparity " + std::to_string(req.config.max_disparity) +
                      " must be smaller than the image width " + std::to_string(rgb.cols));
+  return p;
+}
 
-  ProcessOutcome out;
-  out.geometry = req.geometry;
-  if (!req.calib_path.empty()) {
-    const StereoCalibration calib = loadCalibrationPath(req.calib_path, rgb.size());
-    if (calib.image_size != rgb.size())
-      throw InputError("calibration '" + req.calib_path + "' is for " +
-                       std::to_string(calib.image_size.width) + "x" +
-                       std::to_string(calib.image_size.height) + " images, inputs are " +
-                       std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows));
-    const Rectifier rect = Rectifier::create(calib, req.geometry.rgb_is_left);
-    cv::Mat l, r;
-    if (req.geometry.rgb_is_left) {
-      rect.rectify(rgb, nir, l, r);
-      rgb = l, nir = r;
-    } else {
-      rect.rectify(nir, rgb, l, r);
-      nir = l, rgb = r;
-    }
-    out.geometry = rect.geometry;
-    out.geometry.rgb_is_left = req.geometry.rgb_is_left;
+std::optional<Rectifier> makeRectifier(const ProcessRequest& req, cv::Size size) {
+  if (req.calib_path.empty()) return std::nullopt;
+  const StereoCalibration calib = loadCalibrationPath(req.calib_path, size);
+  if (calib.image_size != size)
+    throw InputError("calibration '" + req.calib_path + "' is for " +
+                     std::to_string(calib.image_size.width) + "x" +
+                     std::to_string(calib.image_size.height) + " images, inputs are " +
+                     std::to_string(size.width) + "x" + std::to_string(size.height));
+  return Rectifier::create(calib, req.geometry.rgb_is_left);
+}
+
+StereoGeometry rectifyPair(const ProcessRequest& req, const std::optional<Rectifier>& rect,
+                           InputPair& p) {
+  if (!rect) return req.geometry;
+  cv::Mat l, r;
+  if (req.geometry.rgb_is_left) {
+    rect->rectify(p.rgb, p.nir, l, r);
+    p.rgb = l, p.nir = r;
+  } else {
+    rect->rectify(p.nir, p.rgb, l, r);
+    p.nir = l, p.rgb = r;
   }
+  StereoGeometry g = rect->geometry;
+  g.rgb_is_left = req.geometry.rgb_is_left;
+  return g;
+}
+
+ProcessOutcome runProcess(const ProcessRequest& req) {
+  validateConfig(req.config);
+  if (req.repeat < 1) throw InputError("process: --repeat must be >= 1");
+  InputPair pair = readInputPair(req.rgb_path, req.nir_path, req);
+  ProcessOutcome out;
+  out.geometry = rectifyPair(req, makeRectifier(req, pair.rgb.size()), pair);
+  const cv::Mat& rgb = pair.rgb;
+  const cv::Mat& nir = pair.nir;
 
   std::vector<std::vector<StageTiming>> runs;
   Pipeline pipeline(req.config);
@@ -152,12 +184,14 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
     totals.push_back(t);
   }
   out.median_total_ms = median(totals);
+  out.first_total_ms = totals.front();
   for (std::size_t s = 0; s < runs[0].size(); ++s) {
     std::vector<double> v;
     for (const auto& run : runs) v.push_back(run[s].milliseconds);
     out.median.push_back({runs[0][s].stage, median(v)});
   }
-  writeOutputs(req.out_dir, out.result, out.geometry, req.config.max_disparity, buildReport(req, out));
+  writeOutputs(req.out_dir, out.result, out.geometry, req.config.max_disparity,
+               buildReport(req, out));
   return out;
 }
 
@@ -166,10 +200,11 @@ int processCommand(const std::vector<std::string>& args) {
     std::cout << processUsage();
     return 0;
   }
-  Arguments a("process", args,
-              {"--rgb", "--nir", "--out", "--calib", "--focal", "--baseline", "--cx", "--cy",
-               "--rgb-side", "--max-disparity", "--config", "--repeat", "--backend", "--device", "--threads"},
-              {"--rectified", "--print-config", "--quiet"});
+  Arguments a(
+      "process", args,
+      {"--rgb", "--nir", "--out", "--calib", "--focal", "--baseline", "--cx", "--cy", "--rgb-side",
+       "--max-disparity", "--config", "--repeat", "--backend", "--device", "--threads", "--pairs"},
+      {"--rectified", "--print-config", "--quiet"});
   ProcessRequest req;
   req.config = a.has("--config") ? loadConfig(a.get("--config")) : Config{};
   if (a.has("--max-disparity")) req.config.max_disparity = a.getInt("--max-disparity", 100);
@@ -180,12 +215,19 @@ int processCommand(const std::vector<std::string>& args) {
     std::cout << configToYaml(req.config);
     return 0;
   }
-  if (req.config.max_disparity < 1)
-    throw InputError("process: --max-disparity must be >= 1");
+  if (req.config.max_disparity < 1) throw InputError("process: --max-disparity must be >= 1");
   validateConfig(req.config);
-  req.rgb_path = a.require("--rgb");
-  req.nir_path = a.require("--nir");
-  req.out_dir = a.require("--out");
+  const bool pairs = a.has("--pairs");
+  if (pairs && (a.has("--rgb") || a.has("--nir") || a.has("--repeat")))
+    throw InputError(
+        "process: --pairs DIR takes the images from DIR; leave out --rgb, --nir and --repeat");
+  if (!pairs) {
+    req.rgb_path = a.require("--rgb");
+    req.nir_path = a.require("--nir");
+    req.out_dir = a.require("--out");
+  } else {
+    req.out_dir = a.get("--out");
+  }
   req.repeat = a.getInt("--repeat", 1);
   req.quiet = a.has("--quiet");
   const std::string side = a.get("--rgb-side", "left");
@@ -193,7 +235,8 @@ int processCommand(const std::vector<std::string>& args) {
     throw InputError("process: --rgb-side must be 'left' or 'right', got '" + side + "'");
   req.geometry.rgb_is_left = side == "left";
   if (a.has("--calib") == a.has("--rectified"))
-    throw InputError("process: give exactly one of --calib CALIB.yaml or --rectified --focal F --baseline B");
+    throw InputError(
+        "process: give exactly one of --calib CALIB.yaml or --rectified --focal F --baseline B");
   if (a.has("--calib")) {
     req.calib_path = a.get("--calib");
   } else {
@@ -206,11 +249,12 @@ int processCommand(const std::vector<std::string>& args) {
     req.geometry.cx = a.getDouble("--cx", -1);
     req.geometry.cy = a.getDouble("--cy", -1);
   }
+  if (pairs) return runProcessPairs(req, a.get("--pairs"));
   const ProcessOutcome out = runProcess(req);
   if (!req.quiet) {
-    std::cout << "msstereo process: " << out.result.disparity.cols << "x" << out.result.disparity.rows
-              << ", max disparity " << req.config.max_disparity << ", " << out.result.superpixels
-              << " superpixels, backend " << req.config.backend << "\n";
+    std::cout << "msstereo process: " << out.result.disparity.cols << "x"
+              << out.result.disparity.rows << ", max disparity " << req.config.max_disparity << ", "
+              << out.result.superpixels << " superpixels, backend " << req.config.backend << "\n";
     std::cout << "stage timings (median of " << req.repeat << "):\n";
     for (const auto& s : out.median)
       std::printf("  %-20s %9.1f ms\n", s.stage.c_str(), s.milliseconds);

@@ -1,9 +1,11 @@
 // `msstereo process` as a function, shared by the CLI and `demo`.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "msstereo/calibration.hpp"
 #include "msstereo/config.hpp"
 #include "msstereo/pipeline.hpp"
 #include "msstereo/types.hpp"
@@ -20,11 +22,43 @@ struct ProcessRequest {
 };
 
 struct ProcessOutcome {
-  PipelineResult result;               ///< of the last repeat
-  std::vector<StageTiming> median;     ///< per stage, median over the repeats
+  PipelineResult result;            ///< of the last repeat
+  std::vector<StageTiming> median;  ///< per stage, median over the repeats
   double median_total_ms = 0;
-  StereoGeometry geometry;             ///< the geometry used (rectified one with --calib)
+  double first_total_ms = 0;  ///< of the first run (buffers allocated, pages faulted)
+  StereoGeometry geometry;    ///< the geometry used (rectified one with --calib)
 };
+
+/// A pair as the pipeline wants it: RGB with 3 channels, NIR with one, 8 or 16 bit.
+struct InputPair {
+  cv::Mat rgb, nir;
+};
+
+/// Reads and checks one pair (sizes agree, max disparity below the width); InputError naming
+/// the file otherwise.
+InputPair readInputPair(const std::string& rgb_path, const std::string& nir_path,
+                        const ProcessRequest& request);
+
+/// The rectifier for request.calib_path at this image size, or none for rectified inputs.
+std::optional<Rectifier> makeRectifier(const ProcessRequest& request, cv::Size size);
+
+/// Rectifies the pair in place when there is a rectifier; returns the geometry to use.
+StereoGeometry rectifyPair(const ProcessRequest& request, const std::optional<Rectifier>& rect,
+                           InputPair& pair);
+
+/// report.json of one frame: inputs, geometry, parameters, timings, counts, peak RSS.
+std::string buildReport(const ProcessRequest& request, const ProcessOutcome& outcome);
+
+/// Peak resident memory of this process so far (getrusage ru_maxrss), in MiB.
+double peakRssMb();
+
+/// `process --pairs DIR`: every NNNNNN_rgb / NNNNNN_nir pair of DIR (png or tiff, as
+/// `msstereo capture` writes them) through one Pipeline; each frame's outputs go to
+/// ROOT/frames/NNNNNN/ (ROOT = request.out_dir, or DIR when it is empty) while the next frame
+/// is computed, and ROOT/summary.json lists the frames. SIGINT stops after the frame being
+/// computed; every frame folder written is complete. Returns the exit code (0, or 130 when
+/// interrupted).
+int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir);
 
 /// Reads, checks, rectifies, runs and writes. Throws InputError for bad input before anything is
 /// written.

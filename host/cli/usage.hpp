@@ -33,8 +33,13 @@ inline std::string processUsage() {
                         [--rgb-side left|right] [--max-disparity N] [--config CONFIG.yaml]
                         [--repeat N] [--backend cpu|opencl|vulkan|auto] [--device D]
                         [--threads N] [--quiet]
+       msstereo process --pairs DIR [--out ROOT] (--calib ... | --rectified ...) [options above]
        msstereo process [--config CONFIG.yaml] --print-config
 
+  --pairs DIR          every NNNNNN_rgb.png / NNNNNN_nir.png pair of DIR (or .tiff, as 'msstereo
+                       capture' writes them) through one pipeline; outputs of each frame in
+                       ROOT/frames/NNNNNN/ (ROOT = --out, default DIR), ROOT/summary.json lists
+                       them; Ctrl-C stops after the current frame, finished frames stay complete
   --rgb FILE           RGB image (8 or 16 bit, 3 channels), the reference view
   --nir FILE           NIR image (8 or 16 bit; a 3-channel file is reduced to gray with a notice)
   --out DIR            output folder (created if missing)
