@@ -35,6 +35,20 @@ StereoGeometry geometry(double f, double b, double cx = -1, double cy = -1) {
   return g;
 }
 
+// Every point's position and colour equal, in order.
+void expectSamePoints(const pcl::PointCloud<pcl::PointXYZRGB>& back,
+                      const pcl::PointCloud<pcl::PointXYZRGB>& want) {
+  ASSERT_EQ(back.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(back[i].x, want[i].x) << i;
+    EXPECT_EQ(back[i].y, want[i].y) << i;
+    EXPECT_EQ(back[i].z, want[i].z) << i;
+    EXPECT_EQ(back[i].r, want[i].r) << i;
+    EXPECT_EQ(back[i].g, want[i].g) << i;
+    EXPECT_EQ(back[i].b, want[i].b) << i;
+  }
+}
+
 void expectColour(const pcl::PointXYZRGB& p, int r, int g, int b) {
   EXPECT_EQ(p.r, r);
   EXPECT_EQ(p.g, g);
@@ -157,15 +171,7 @@ class CloudFiles : public msstereo::test::TempDirTest {
   }
 
   void expectSameCloud(const pcl::PointCloud<pcl::PointXYZRGB>& back) const {
-    ASSERT_EQ(back.size(), cloud_.size());
-    for (std::size_t i = 0; i < cloud_.size(); ++i) {
-      EXPECT_EQ(back[i].x, cloud_[i].x) << i;
-      EXPECT_EQ(back[i].y, cloud_[i].y) << i;
-      EXPECT_EQ(back[i].z, cloud_[i].z) << i;
-      EXPECT_EQ(back[i].r, cloud_[i].r) << i;
-      EXPECT_EQ(back[i].g, cloud_[i].g) << i;
-      EXPECT_EQ(back[i].b, cloud_[i].b) << i;
-    }
+    expectSamePoints(back, cloud_);
   }
 
   pcl::PointCloud<pcl::PointXYZRGB> cloud_;
@@ -286,15 +292,7 @@ class DirectCloudFiles : public msstereo::test::TempDirTest {
                        const cv::Mat& confidence, LoadFn load) {
     pcl::PointCloud<pcl::PointXYZRGB> back;
     ASSERT_EQ(load(file, back), 0) << file;
-    ASSERT_EQ(back.size(), want.size()) << file;
-    for (std::size_t i = 0; i < want.size(); ++i) {
-      EXPECT_EQ(back[i].x, want[i].x) << i;
-      EXPECT_EQ(back[i].y, want[i].y) << i;
-      EXPECT_EQ(back[i].z, want[i].z) << i;
-      EXPECT_EQ(back[i].r, want[i].r) << i;
-      EXPECT_EQ(back[i].g, want[i].g) << i;
-      EXPECT_EQ(back[i].b, want[i].b) << i;
-    }
+    expectSamePoints(back, want);
     pcl::PCLPointCloud2 blob;
     ASSERT_EQ(load(file, blob), 0);
     const std::vector<float> conf = floatField(blob, "confidence");
