@@ -2,6 +2,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <sys/resource.h>
+
 #include <yaml-cpp/yaml.h>
 #include <algorithm>
 #include <cmath>
@@ -66,6 +68,14 @@ long countFinite(const cv::Mat& m) {
   return n;
 }
 
+}  // namespace
+
+double peakRssMb() {
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux: kilobytes
+}
+
 std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   const PipelineResult& r = out.result;
   nlohmann::json j;
@@ -85,6 +95,9 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   for (const auto& s : out.median) t[s.stage] = s.milliseconds;
   j["timings_ms_median"] = t;
   j["total_ms_median"] = out.median_total_ms;
+  j["first_frame_ms"] = out.first_total_ms;
+  // Of the whole process so far (all repeats; file writing not included).
+  j["peak_rss_mb"] = peakRssMb();
   long counts[4] = {0, 0, 0, 0};
   for (int y = 0; y < r.classes.rows; ++y)
     for (int x = 0; x < r.classes.cols; ++x)
@@ -100,6 +113,8 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
                  {"non_vegetation", counts[kClassNonVegetation]}};
   return j.dump(2) + "\n";
 }
+
+namespace {
 
 // The exclusion zones (descriptor border, no-overlap band, gray card) leave this many columns and
 // rows where a disparity can be found; none is an error, a thin strip a warning, so that an
@@ -175,43 +190,64 @@ void checkRectifiedShare(const Rectifier& rect, const std::string& where) {
 
 }  // namespace
 
+InputPair readInputPair(const std::string& rgb_path, const std::string& nir_path,
+                        const ProcessRequest& req) {
+  InputPair p;
+  p.rgb = checkedInput(rgb_path, "RGB image", true, req.quiet);
+  p.nir = checkedInput(nir_path, "NIR image", false, req.quiet);
+  const cv::Mat& rgb = p.rgb;
+  const cv::Mat& nir = p.nir;
+  if (rgb.size() != nir.size())
+    throw InputError("RGB image '" + rgb_path + "' is " + std::to_string(rgb.cols) + "x" +
+                     std::to_string(rgb.rows) + " but NIR image '" + nir_path + "' is " +
+                     std::to_string(nir.cols) + "x" + std::to_string(nir.rows));
+  checkMatchableArea(req.config, rgb.size(), req.quiet);
+  return p;
+}
+
+std::optional<Rectifier> makeRectifier(const ProcessRequest& req, cv::Size size) {
+  if (req.calib_path.empty()) return std::nullopt;
+  const StereoCalibration calib = loadCalibrationPath(req.calib_path, size);
+  if (calib.image_size != size)
+    throw InputError("calibration '" + req.calib_path + "' is for " +
+                     std::to_string(calib.image_size.width) + "x" +
+                     std::to_string(calib.image_size.height) + " images, inputs are " +
+                     std::to_string(size.width) + "x" + std::to_string(size.height));
+  Rectifier rect = Rectifier::create(calib, req.geometry.rgb_is_left);
+  checkRectifiedShare(rect, "calibration '" + req.calib_path + "'");
+  return rect;
+}
+
+StereoGeometry rectifyPair(const ProcessRequest& req, const std::optional<Rectifier>& rect,
+                           InputPair& p) {
+  StereoGeometry g = req.geometry;
+  if (rect) {
+    cv::Mat l, r;
+    if (req.geometry.rgb_is_left) {
+      rect->rectify(p.rgb, p.nir, l, r);
+      p.rgb = l, p.nir = r;
+    } else {
+      rect->rectify(p.nir, p.rgb, l, r);
+      p.nir = l, p.rgb = r;
+    }
+    g = rect->geometry;
+    g.rgb_is_left = req.geometry.rgb_is_left;
+  }
+  checkGeometry(g, p.rgb.size(),
+                req.calib_path.empty() ? "process" : "calibration '" + req.calib_path + "'");
+  return g;
+}
+
 ProcessOutcome runProcess(const ProcessRequest& req) {
   validateConfig(req.config);
   if (req.repeat < 1 || req.repeat > kMaxRepeat)
     throw InputError("process: --repeat must be 1 .. " + std::to_string(kMaxRepeat));
   if (req.quiet) pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
-  cv::Mat rgb = checkedInput(req.rgb_path, "RGB image", true, req.quiet);
-  cv::Mat nir = checkedInput(req.nir_path, "NIR image", false, req.quiet);
-  if (rgb.size() != nir.size())
-    throw InputError("RGB image '" + req.rgb_path + "' is " + std::to_string(rgb.cols) + "x" +
-                     std::to_string(rgb.rows) + " but NIR image '" + req.nir_path + "' is " +
-                     std::to_string(nir.cols) + "x" + std::to_string(nir.rows));
-  checkMatchableArea(req.config, rgb.size(), req.quiet);
-
+  InputPair pair = readInputPair(req.rgb_path, req.nir_path, req);
   ProcessOutcome out;
-  out.geometry = req.geometry;
-  if (!req.calib_path.empty()) {
-    const StereoCalibration calib = loadCalibrationPath(req.calib_path, rgb.size());
-    if (calib.image_size != rgb.size())
-      throw InputError("calibration '" + req.calib_path + "' is for " +
-                       std::to_string(calib.image_size.width) + "x" +
-                       std::to_string(calib.image_size.height) + " images, inputs are " +
-                       std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows));
-    const Rectifier rect = Rectifier::create(calib, req.geometry.rgb_is_left);
-    checkRectifiedShare(rect, "calibration '" + req.calib_path + "'");
-    cv::Mat l, r;
-    if (req.geometry.rgb_is_left) {
-      rect.rectify(rgb, nir, l, r);
-      rgb = l, nir = r;
-    } else {
-      rect.rectify(nir, rgb, l, r);
-      nir = l, rgb = r;
-    }
-    out.geometry = rect.geometry;
-    out.geometry.rgb_is_left = req.geometry.rgb_is_left;
-  }
-  checkGeometry(out.geometry, rgb.size(),
-                req.calib_path.empty() ? "process" : "calibration '" + req.calib_path + "'");
+  out.geometry = rectifyPair(req, makeRectifier(req, pair.rgb.size()), pair);
+  const cv::Mat& rgb = pair.rgb;
+  const cv::Mat& nir = pair.nir;
   std::vector<ExtraOutput> extra;
   if (req.save_rectified) {
     extra.push_back(
@@ -241,6 +277,7 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
     totals.push_back(t);
   }
   out.median_total_ms = median(totals);
+  out.first_total_ms = totals.front();
   for (std::size_t s = 0; s < runs[0].size(); ++s) {
     std::vector<double> v;
     for (const auto& run : runs) v.push_back(run[s].milliseconds);
@@ -259,7 +296,7 @@ int processCommand(const std::vector<std::string>& args) {
   Arguments a(
       "process", args,
       {"--rgb", "--nir", "--out", "--calib", "--focal", "--baseline", "--cx", "--cy", "--rgb-side",
-       "--max-disparity", "--config", "--repeat", "--backend", "--device", "--threads"},
+       "--max-disparity", "--config", "--repeat", "--backend", "--device", "--threads", "--pairs"},
       {"--rectified", "--print-config", "--quiet", "--save-rectified"});
   ProcessRequest req;
   req.config = a.has("--config") ? loadConfig(a.get("--config")) : Config{};
@@ -273,9 +310,18 @@ int processCommand(const std::vector<std::string>& args) {
     std::cout << configToYaml(req.config);
     return 0;
   }
-  req.rgb_path = a.require("--rgb");
-  req.nir_path = a.require("--nir");
-  req.out_dir = a.require("--out");
+  const bool pairs = a.has("--pairs");
+  if (pairs && (a.has("--rgb") || a.has("--nir") || a.has("--repeat") || a.has("--save-rectified")))
+    throw InputError(
+        "process: --pairs DIR takes the images from DIR; leave out --rgb, --nir, --repeat and "
+        "--save-rectified");
+  if (!pairs) {
+    req.rgb_path = a.require("--rgb");
+    req.nir_path = a.require("--nir");
+    req.out_dir = a.require("--out");
+  } else {
+    req.out_dir = a.get("--out");
+  }
   req.repeat = a.getInt("--repeat", 1, 1, kMaxRepeat);
   req.quiet = a.has("--quiet");
   req.save_rectified = a.has("--save-rectified");
@@ -303,6 +349,7 @@ int processCommand(const std::vector<std::string>& args) {
     req.geometry.cx = a.getDouble("--cx", -1, 0, 1e9);
     req.geometry.cy = a.getDouble("--cy", -1, 0, 1e9);
   }
+  if (pairs) return runProcessPairs(req, a.get("--pairs"));
   const ProcessOutcome out = runProcess(req);
   if (!req.quiet) {
     std::cout << "msstereo process: " << out.result.disparity.cols << "x"

@@ -5,8 +5,11 @@
 // exactly as it was; files that are not part of the set are never touched.
 #include <unistd.h>
 
+#include <opencv2/core/utility.hpp>
+
 #include <algorithm>
 #include <atomic>
+#include <exception>
 #include <filesystem>
 #include <set>
 #include <string>
@@ -75,6 +78,23 @@ void commitStaged(const fs::path& dir, const fs::path& staging,
   }
 }
 
+// The files are independent: encoded and written in parallel (PNG and cloud encoding dominate a
+// frame's output). The first error (in file order) is rethrown once all writers have stopped.
+void writeStagedInParallel(const fs::path& staging, const std::vector<FileWriter>& files) {
+  std::vector<std::exception_ptr> errors(files.size());
+  cv::parallel_for_(cv::Range(0, static_cast<int>(files.size())), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      try {
+        files[i].write((staging / files[i].name).string());
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  });
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
 }  // namespace
 
 void writeFileSet(const std::string& dir_name, const std::vector<FileWriter>& files,
@@ -108,7 +128,7 @@ void writeFileSet(const std::string& dir_name, const std::vector<FileWriter>& fi
     ours.insert(f.name);
   }
   try {
-    for (const FileWriter& f : files) f.write((staging / f.name).string());
+    writeStagedInParallel(staging, files);
     commitStaged(dir, staging, names, ours);
   } catch (...) {
     cleanup();

@@ -1,6 +1,7 @@
 // All-or-nothing output writing for `process` (writeFileSet): a failed run leaves an earlier
 // run's files exactly as they were.
 #include <functional>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "msstereo/cloud.hpp"
@@ -26,8 +27,9 @@ const std::vector<std::string>& optionalOutputFileNames() {
 void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoGeometry& geometry,
                   int max_disparity, const std::string& report_json,
                   const std::vector<ExtraOutput>& extra) {
-  const auto classified = makeClassifiedCloud(r.disparity, r.classes, r.sky, geometry);
-  const auto coloured = makeRgbCloud(r.disparity, r.rgb8, r.sky, geometry);
+  // Straight from the disparity into the files: no PCL cloud is built.
+  const DisparityCloud classified{r.disparity, r.classes, r.sky, r.confidence, geometry};
+  const DisparityCloud coloured{r.disparity, r.rgb8, r.sky, r.confidence, geometry};
   std::vector<std::function<void(const std::string&)>> writers = {
       [&](const std::string& p) { writePfm(p, r.disparity); },
       [&](const std::string& p) {
