@@ -32,6 +32,14 @@ if(MSSTEREO_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Only the core and its tests, with nothing but OpenCV core/imgproc and yaml-cpp: the aarch64
+# cross build of tools/cross_test.sh (cmake/core_only.cmake says what is in it).
+option(MSSTEREO_CORE_ONLY "Build only the core library, its tests and msstereo_run_pair" OFF)
+if(MSSTEREO_CORE_ONLY)
+  include(${CMAKE_SOURCE_DIR}/cmake/core_only.cmake)
+  return()
+endif()
+
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(PCL 1.10 REQUIRED COMPONENTS common io)

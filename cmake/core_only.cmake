@@ -1,0 +1,62 @@
+# MSSTEREO_CORE_ONLY: the core of msstereo (matcher, preprocess, vegetation, the cpu backend, the
+# Pipeline and its Config) with nothing but OpenCV core + imgproc and yaml-cpp, its unit tests
+# (msstereo_core_tests), msstereo_run_pair (one real pair through the Pipeline) and
+# msstereo_compare_disparity (for the cross-target comparison). This is what tools/cross_test.sh
+# builds for aarch64; see the README, "Building for Jetson-class targets". Included from
+# CMakeLists.txt, which stops after it.
+#
+# OpenCV is found module by module: its CMake package (libopencv-dev) lists every module and
+# fails where only core and imgproc are present, as in the cross sysroot.
+find_path(MSSTEREO_OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4)
+find_library(MSSTEREO_OPENCV_CORE_LIB opencv_core)
+find_library(MSSTEREO_OPENCV_IMGPROC_LIB opencv_imgproc)
+if(NOT MSSTEREO_OPENCV_INCLUDE_DIR OR NOT MSSTEREO_OPENCV_CORE_LIB OR NOT MSSTEREO_OPENCV_IMGPROC_LIB)
+  message(FATAL_ERROR "MSSTEREO_CORE_ONLY needs OpenCV core and imgproc (headers: "
+                      "${MSSTEREO_OPENCV_INCLUDE_DIR}, core: ${MSSTEREO_OPENCV_CORE_LIB}, imgproc: "
+                      "${MSSTEREO_OPENCV_IMGPROC_LIB})")
+endif()
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+# The core folders, plus the scene renderer and the disparity score that test_pipeline needs, and
+# the PFM writer. Everything else (PCL clouds, Aravis cameras, JSON, calib3d, imgcodecs, the
+# OpenCL and Vulkan backends, the CLI) is left out.
+file(GLOB_RECURSE MSSTEREO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
+list(FILTER MSSTEREO_SOURCES INCLUDE REGEX
+     ".*/host/(matching|preprocess|vegetation|backends/cpu|config|common)/.*|.*/host/backends/create_backend\\.cpp$|.*/host/pipeline/run_pipeline\\.cpp$|.*/host/io/(pfm|atomic_write)\\.cpp$|.*/host/synth/(render_scene|named_scenes|materials|material_table|scene_spec_yaml)\\.cpp$|.*/host/eval/score_disparity\\.cpp$")
+add_library(msstereo STATIC ${MSSTEREO_SOURCES})
+target_include_directories(msstereo PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/host)
+target_include_directories(msstereo SYSTEM PUBLIC ${MSSTEREO_OPENCV_INCLUDE_DIR})
+target_compile_definitions(msstereo PUBLIC MSSTEREO_VERSION="${PROJECT_VERSION}")
+target_link_libraries(msstereo PUBLIC ${MSSTEREO_OPENCV_IMGPROC_LIB} ${MSSTEREO_OPENCV_CORE_LIB}
+                                      yaml-cpp Threads::Threads)
+
+# The cross-target comparison on a real pair (tools/cross_test.sh).
+add_executable(msstereo_run_pair tools/cross/run_pair.cpp)
+target_link_libraries(msstereo_run_pair PRIVATE msstereo)
+add_executable(msstereo_compare_disparity tools/cross/compare_disparity.cpp)
+target_link_libraries(msstereo_compare_disparity PRIVATE msstereo)
+if(CMAKE_CROSSCOMPILING_EMULATOR)
+  # The toolchain file's emulator command as a script, so tools/cross_test.sh runs the cross-built
+  # programs exactly as ctest runs the tests.
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "' '" MSSTEREO_EMULATOR_WORDS)
+  file(WRITE ${CMAKE_BINARY_DIR}/emulator.sh
+       "#!/bin/sh\nexec '${MSSTEREO_EMULATOR_WORDS}' \"$@\"\n")
+endif()
+
+set(MSSTEREO_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of the shared real data sets")
+if(MSSTEREO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  # The test files that need only the core; a test file added here must not need more.
+  set(MSSTEREO_CORE_TEST_FILES test_matching test_preprocess test_vegetation test_pipeline
+                               test_config)
+  list(TRANSFORM MSSTEREO_CORE_TEST_FILES PREPEND ${CMAKE_SOURCE_DIR}/tests/)
+  list(TRANSFORM MSSTEREO_CORE_TEST_FILES APPEND .cpp)
+  add_executable(msstereo_core_tests ${MSSTEREO_CORE_TEST_FILES} tools/cross/sequential_test_main.cpp)
+  target_link_libraries(msstereo_core_tests PRIVATE msstereo GTest::gtest)
+  target_include_directories(msstereo_core_tests PRIVATE ${CMAKE_SOURCE_DIR}/host)
+  target_compile_definitions(msstereo_core_tests PRIVATE MSSTEREO_DATA_DIR="${MSSTEREO_DATA_DIR}")
+  include(GoogleTest)
+  gtest_discover_tests(msstereo_core_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+endif()
