@@ -48,11 +48,13 @@ set(MSSTEREO_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of
 if(MSSTEREO_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
-  # The test files that need only the core; a test file added here must not need more.
-  set(MSSTEREO_CORE_TEST_FILES test_matching test_preprocess test_vegetation test_pipeline
-                               test_config)
-  list(TRANSFORM MSSTEREO_CORE_TEST_FILES PREPEND ${CMAKE_SOURCE_DIR}/tests/)
-  list(TRANSFORM MSSTEREO_CORE_TEST_FILES APPEND .cpp)
+  # The test files named for a core stage, so that a new one (test_matching_simd.cpp, ...) is
+  # cross-tested without an edit here; such a file must need no more than the core.
+  set(MSSTEREO_CORE_TEST_FILES)
+  foreach(stem matching aggregat sgm preprocess vegetation pipeline config)
+    file(GLOB files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_${stem}*.cpp)
+    list(APPEND MSSTEREO_CORE_TEST_FILES ${files})
+  endforeach()
   add_executable(msstereo_core_tests ${MSSTEREO_CORE_TEST_FILES} tools/cross/sequential_test_main.cpp)
   target_link_libraries(msstereo_core_tests PRIVATE msstereo GTest::gtest)
   target_include_directories(msstereo_core_tests PRIVATE ${CMAKE_SOURCE_DIR}/host)
