@@ -162,3 +162,9 @@ if(MSSTEREO_BUILD_COMPARE AND MSSTEREO_BUILD_TESTS)
   target_compile_definitions(msstereo_tests PRIVATE MSSTEREO_COMPARE="$<TARGET_FILE:msstereo_compare>")
   add_dependencies(msstereo_tests msstereo_compare)
 endif()
+
+# ROS 1 nodelet, node and msstereo_bag (ros/): built when Debian's ROS packages are found.
+option(MSSTEREO_WITH_ROS "Build ros/ when the ROS 1 packages are installed" ON)
+if(MSSTEREO_WITH_ROS)
+  add_subdirectory(ros)
+endif()

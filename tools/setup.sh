@@ -16,6 +16,11 @@ PACKAGES=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools spirv-tools vulkan-tools
   # cameras (GenICam through Aravis)
   libaravis-dev aravis-tools aravis-tools-cli
+  # ROS 1 (Debian's ros_comm): the nodelet, node and msstereo bag in ros/, roscore and rosbag for
+  # their tests and tools/ros_demo.sh (Python modules for its recorder)
+  libroscpp-dev libnodeletlib-dev libnodeletlib-tools pluginlib-dev libsensor-msgs-dev
+  libstereo-msgs-dev libdiagnostic-msgs-dev libcv-bridge-dev libimage-geometry-dev librosbag-dev
+  ros-core python3-rosbag python3-sensor-msgs python3-stereo-msgs python3-diagnostic-msgs
 )
 
 missing=()

@@ -1,0 +1,356 @@
+#include "stereo_nodelet.hpp"
+
+#include <cv_bridge/cv_bridge.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/image_encodings.h>
+#include <stereo_msgs/DisparityImage.h>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "msstereo_ros/messages.hpp"
+
+namespace msstereo_ros {
+namespace {
+
+namespace enc = sensor_msgs::image_encodings;
+using msstereo::InputError;
+
+double wallNow() {
+  return ros::WallTime::now().toSec();
+}
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string sizeText(cv::Size s) {
+  return std::to_string(s.width) + "x" + std::to_string(s.height);
+}
+
+// What the rectification of a camera_info pair depends on, to notice when it changes.
+std::string fingerprint(const sensor_msgs::CameraInfo& a, const sensor_msgs::CameraInfo& b) {
+  std::ostringstream s;
+  s.precision(17);
+  for (const auto* i : {&a, &b}) {
+    s << i->width << 'x' << i->height << ' ' << i->distortion_model;
+    for (double v : i->D) s << ' ' << v;
+    for (double v : i->K) s << ' ' << v;
+    for (double v : i->R) s << ' ' << v;
+    for (double v : i->P) s << ' ' << v;
+    s << ';';
+  }
+  return s.str();
+}
+
+// RGB as the pipeline wants it: BGR, 8 or 16 bit; NIR: one channel, 8 or 16 bit.
+cv::Mat toPipelineImage(const sensor_msgs::ImageConstPtr& msg, bool colour) {
+  const bool wide = enc::bitDepth(msg->encoding) == 16;
+  const std::string want =
+      colour ? (wide ? enc::BGR16 : enc::BGR8) : (wide ? enc::MONO16 : enc::MONO8);
+  return cv_bridge::toCvShare(msg, want)->image;
+}
+
+}  // namespace
+
+StereoNodelet::StereoNodelet() = default;
+
+StereoNodelet::~StereoNodelet() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  if (worker_.joinable()) worker_.join();
+}
+
+void StereoNodelet::readParameters() {
+  ros::NodeHandle& pnh = getPrivateNodeHandle();
+  std::string config_path, side = "left";
+  pnh.param<std::string>("config", config_path, "");
+  if (!config_path.empty()) config_ = msstereo::loadConfig(config_path);
+  std::string text;
+  if (pnh.getParam("backend", text)) config_.backend = text;
+  if (pnh.getParam("device", text)) config_.device = text;
+  int value = 0;
+  if (pnh.getParam("threads", value)) config_.threads = value;
+  if (pnh.getParam("max_disparity", value)) config_.max_disparity = value;
+  msstereo::validateConfig(config_);
+  pnh.param<std::string>("rgb_side", side, "left");
+  if (side != "left" && side != "right")
+    throw InputError("parameter rgb_side must be 'left' or 'right', got '" + side + "'");
+  rgb_is_left_ = side == "left";
+  pnh.param<std::string>("calib", calib_path_, "");
+  pnh.param("approximate_sync", approximate_, false);
+  pnh.param("sync_tolerance", tolerance_s_, 0.02);
+  pnh.param("no_pair_warning", no_pair_warning_s_, 5.0);
+  pnh.param("queue_size", queue_size_, 1);
+  pnh.param("delta_d", delta_d_, 1.0 / 16);
+  if (!(tolerance_s_ >= 0)) throw InputError("parameter sync_tolerance must be >= 0 seconds");
+  if (!(no_pair_warning_s_ > 0)) throw InputError("parameter no_pair_warning must be > 0 seconds");
+  if (queue_size_ < 1) throw InputError("parameter queue_size must be >= 1");
+  if (!(delta_d_ > 0)) throw InputError("parameter delta_d must be > 0");
+}
+
+void StereoNodelet::onInit() {
+  try {
+    readParameters();
+    // Creates the backend now, so a bad backend or device stops the node at start.
+    pipeline_ = std::make_unique<msstereo::Pipeline>(config_);
+    if (!calib_path_.empty()) {
+      const msstereo::StereoCalibration calib =
+          msstereo::loadCalibrationPath(calib_path_, cv::Size());
+      rect_ = Rectification{msstereo::Rectifier::create(calib, rgb_is_left_), "calib parameter",
+                            calib.image_size};
+    }
+  } catch (const std::exception& e) {
+    // The CLI's message, so a launch file and `msstereo process` report a bad input alike.
+    NODELET_FATAL_STREAM("msstereo: error: " << e.what());
+    throw;
+  }
+  matcher_.emplace(approximate_ ? tolerance_s_ : -1.0, 8);
+  start_wall_ = wallNow();
+  advertise();
+  ros::NodeHandle& nh = getNodeHandle();
+  rgb_sub_ = nh.subscribe<sensor_msgs::Image>(
+      "rgb/image_raw", 5, [this](const sensor_msgs::ImageConstPtr& m) { onImage(Side::kRgb, m); });
+  nir_sub_ = nh.subscribe<sensor_msgs::Image>(
+      "nir/image_raw", 5, [this](const sensor_msgs::ImageConstPtr& m) { onImage(Side::kNir, m); });
+  if (calib_path_.empty()) {
+    rgb_info_sub_ = nh.subscribe<sensor_msgs::CameraInfo>(
+        "rgb/camera_info", 5,
+        [this](const sensor_msgs::CameraInfoConstPtr& m) { onInfo(Side::kRgb, m); });
+    nir_info_sub_ = nh.subscribe<sensor_msgs::CameraInfo>(
+        "nir/camera_info", 5,
+        [this](const sensor_msgs::CameraInfoConstPtr& m) { onInfo(Side::kNir, m); });
+  }
+  pairing_timer_ = nh.createWallTimer(ros::WallDuration(std::min(0.5, no_pair_warning_s_ / 2)),
+                                      &StereoNodelet::checkPairing, this);
+  worker_ = std::thread([this] { work(); });
+  NODELET_INFO_STREAM("msstereo: " << (approximate_ ? "approximate" : "exact") << " sync of '"
+                                   << rgb_sub_.getTopic() << "' and '" << nir_sub_.getTopic()
+                                   << "', RGB " << (rgb_is_left_ ? "left" : "right") << ", backend "
+                                   << config_.backend << ", calibration from "
+                                   << (calib_path_.empty() ? "camera_info" : calib_path_));
+}
+
+void StereoNodelet::advertise() {
+  ros::NodeHandle& nh = getNodeHandle();
+  disparity_pub_ = nh.advertise<stereo_msgs::DisparityImage>("disparity", 1);
+  points_pub_ = nh.advertise<sensor_msgs::PointCloud2>("points2", 1);
+  depth_pub_ = nh.advertise<sensor_msgs::Image>("depth", 1);
+  ndvi_pub_ = nh.advertise<sensor_msgs::Image>("ndvi", 1);
+  classes_pub_ = nh.advertise<sensor_msgs::Image>("classes", 1);
+  rgb_rect_pub_ = nh.advertise<sensor_msgs::Image>("rgb/image_rect_color", 1);
+  rgb_rect_info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("rgb/camera_info_rect", 1);
+  nir_rect_pub_ = nh.advertise<sensor_msgs::Image>("nir/image_rect", 1);
+  nir_rect_info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("nir/camera_info_rect", 1);
+  status_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("status", 5);
+  // TODO(traversability): once the traversability stage lands, advertise `traversability`
+  // (nav_msgs/OccupancyGrid) here and publish it in process() next to points2.
+}
+
+bool StereoNodelet::anySubscriber(bool pipeline_outputs_only) const {
+  const bool pipeline = disparity_pub_.getNumSubscribers() + points_pub_.getNumSubscribers() +
+                            depth_pub_.getNumSubscribers() + ndvi_pub_.getNumSubscribers() +
+                            classes_pub_.getNumSubscribers() >
+                        0;
+  if (pipeline_outputs_only) return pipeline;
+  return pipeline || rgb_rect_pub_.getNumSubscribers() + rgb_rect_info_pub_.getNumSubscribers() +
+                             nir_rect_pub_.getNumSubscribers() +
+                             nir_rect_info_pub_.getNumSubscribers() >
+                         0;
+}
+
+void StereoNodelet::onInfo(Side side, const sensor_msgs::CameraInfoConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  (side == Side::kRgb ? rgb_info_ : nir_info_) = msg;
+}
+
+void StereoNodelet::onImage(Side side, const sensor_msgs::ImageConstPtr& msg) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  auto pair = matcher_->add(side, msg, msg->header.stamp.toSec(), wallNow());
+  if (!pair) return;
+  // Lazy, like stereo_image_proc: nothing is computed while nobody listens.
+  if (!anySubscriber(false)) {
+    ++lazy_skipped_;
+    return;
+  }
+  queue_.push_back(Job{pair->rgb, pair->nir, rgb_info_, nir_info_});
+  if (static_cast<int>(queue_.size()) > queue_size_) {
+    queue_.pop_front();
+    ++dropped_;
+    NODELET_WARN_STREAM_THROTTLE(
+        2.0, "msstereo: " << dropped_
+                          << " frames dropped so far: processing is slower than the cameras "
+                             "(queue_size "
+                          << queue_size_ << ")");
+  }
+  lock.unlock();
+  wake_.notify_one();
+}
+
+void StereoNodelet::checkPairing(const ros::WallTimerEvent&) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const double now = wallNow();
+  const std::string why = matcher_->whyNoPair(now, start_wall_, no_pair_warning_s_);
+  if (why.empty() || now - last_no_pair_log_ < no_pair_warning_s_) return;
+  last_no_pair_log_ = now;
+  NODELET_WARN_STREAM("msstereo: " << why << " ('" << rgb_sub_.getTopic() << "', '"
+                                   << nir_sub_.getTopic() << "')");
+}
+
+void StereoNodelet::work() {
+  for (;;) {
+    Job job;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+      if (stop_) return;
+      job = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    try {
+      process(job);
+    } catch (const std::exception& e) {
+      // One bad frame must not end the node; say what was wrong with it.
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++refused_;
+      NODELET_ERROR_STREAM_THROTTLE(
+          1.0, "msstereo: frame at " << job.rgb->header.stamp << " refused: " << e.what());
+    }
+  }
+}
+
+const StereoNodelet::Rectification* StereoNodelet::rectificationFor(const Job& job, cv::Size size) {
+  if (!calib_path_.empty()) {
+    if (size != rect_->size)
+      throw InputError("images on '" + rgb_sub_.getTopic() + "' are " + sizeText(size) +
+                       " but the calib parameter '" + calib_path_ + "' is for " +
+                       sizeText(rect_->size));
+    return &*rect_;
+  }
+  if (!job.rgb_info || !job.nir_info) {
+    NODELET_WARN_STREAM_THROTTLE(
+        2.0, "msstereo: waiting for camera_info on '"
+                 << (job.rgb_info ? nir_info_sub_.getTopic() : rgb_info_sub_.getTopic())
+                 << "' (or give a 'calib' parameter); frame skipped");
+    return nullptr;
+  }
+  const cv::Size info_size(static_cast<int>(job.rgb_info->width),
+                           static_cast<int>(job.rgb_info->height));
+  if (info_size != size)
+    throw InputError("images on '" + rgb_sub_.getTopic() + "' are " + sizeText(size) +
+                     " but the camera_info on '" + rgb_info_sub_.getTopic() + "' says " +
+                     sizeText(info_size));
+  const std::string key = fingerprint(*job.rgb_info, *job.nir_info);
+  if (rect_ && rect_->source == key) return &*rect_;
+  const auto& left = rgb_is_left_ ? *job.rgb_info : *job.nir_info;
+  const auto& right = rgb_is_left_ ? *job.nir_info : *job.rgb_info;
+  const std::string left_name = rgb_is_left_ ? rgb_info_sub_.getTopic() : nir_info_sub_.getTopic();
+  const std::string right_name = rgb_is_left_ ? nir_info_sub_.getTopic() : rgb_info_sub_.getTopic();
+  const msstereo::StereoCalibration calib =
+      calibrationFromCameraInfos(left, right, left_name, right_name);
+  if (rect_) {
+    NODELET_WARN_STREAM("msstereo: camera_info changed (" << sizeText(rect_->size) << " -> "
+                                                          << sizeText(calib.image_size)
+                                                          << "): rectification reinitialised");
+  }
+  rect_ = Rectification{msstereo::Rectifier::create(calib, rgb_is_left_), key, calib.image_size};
+  return &*rect_;
+}
+
+void StereoNodelet::process(const Job& job) {
+  const auto t0 = std::chrono::steady_clock::now();
+  cv::Mat rgb = toPipelineImage(job.rgb, true), nir = toPipelineImage(job.nir, false);
+  if (rgb.size() != nir.size())
+    throw InputError("RGB image is " + sizeText(rgb.size()) + " but NIR image is " +
+                     sizeText(nir.size()));
+  const Rectification* rect = rectificationFor(job, rgb.size());
+  if (rect == nullptr) return;
+  cv::Mat left, right;
+  if (rgb_is_left_) {
+    rect->rectifier.rectify(rgb, nir, left, right);
+    rgb = left, nir = right;
+  } else {
+    rect->rectifier.rectify(nir, rgb, left, right);
+    nir = left, rgb = right;
+  }
+  msstereo::StereoGeometry geometry = rect->rectifier.geometry;
+  geometry.rgb_is_left = rgb_is_left_;
+  const double rectify_ms = msSince(t0);
+
+  // Every output has the RGB stamp and the RGB optical frame, the rectified NIR image and its
+  // camera_info too: image_geometry::StereoCameraModel requires both camera_infos in one frame
+  // (the right camera's P carries its offset in that frame).
+  const std_msgs::Header header = job.rgb->header;
+  const std_msgs::Header& nir_header = header;
+  sensor_msgs::CameraInfo left_info, right_info;
+  rectifiedCameraInfos(geometry, rgb.size(), left_info, right_info);
+  sensor_msgs::CameraInfoPtr rgb_info(
+      new sensor_msgs::CameraInfo(rgb_is_left_ ? left_info : right_info));
+  sensor_msgs::CameraInfoPtr nir_info(
+      new sensor_msgs::CameraInfo(rgb_is_left_ ? right_info : left_info));
+  rgb_info->header = header;
+  nir_info->header = nir_header;
+  if (rgb_rect_pub_.getNumSubscribers() > 0)
+    rgb_rect_pub_.publish(
+        imageMessage(rgb, rgb.depth() == CV_16U ? enc::BGR16 : enc::BGR8, header));
+  if (nir_rect_pub_.getNumSubscribers() > 0)
+    nir_rect_pub_.publish(
+        imageMessage(nir, nir.depth() == CV_16U ? enc::MONO16 : enc::MONO8, nir_header));
+  rgb_rect_info_pub_.publish(rgb_info);
+  nir_rect_info_pub_.publish(nir_info);
+
+  diagnostic_msgs::DiagnosticArrayPtr status(new diagnostic_msgs::DiagnosticArray);
+  status->header = header;
+  diagnostic_msgs::DiagnosticStatus s;
+  s.name = getName() + ": frame";
+  s.hardware_id = config_.backend + ":" + config_.device;
+  auto add = [&s](const std::string& key, double v) {
+    diagnostic_msgs::KeyValue kv;
+    kv.key = key;
+    std::ostringstream t;
+    t << v;
+    kv.value = t.str();
+    s.values.push_back(kv);
+  };
+  add("rectify_ms", rectify_ms);
+  if (anySubscriber(true)) {
+    const auto t1 = std::chrono::steady_clock::now();
+    const msstereo::PipelineResult r = pipeline_->run(rgb, nir, rgb_is_left_);
+    const double pipeline_ms = msSince(t1);
+    const auto t2 = std::chrono::steady_clock::now();
+    if (disparity_pub_.getNumSubscribers() > 0)
+      disparity_pub_.publish(
+          disparityMessage(r, geometry, config_.max_disparity, delta_d_, header));
+    if (points_pub_.getNumSubscribers() > 0) points_pub_.publish(cloudMessage(r, geometry, header));
+    if (depth_pub_.getNumSubscribers() > 0) depth_pub_.publish(depthMessage(r, geometry, header));
+    if (ndvi_pub_.getNumSubscribers() > 0)
+      ndvi_pub_.publish(imageMessage(r.ndvi, enc::TYPE_32FC1, header));
+    if (classes_pub_.getNumSubscribers() > 0)
+      classes_pub_.publish(imageMessage(r.classes, enc::MONO8, header));
+    const double publish_ms = msSince(t2);
+    for (const auto& t : r.timings) add(t.stage + "_ms", t.milliseconds);
+    add("pipeline_ms", pipeline_ms);
+    add("publish_ms", publish_ms);
+    add("valid_disparity", cv::countNonZero(r.disparity == r.disparity));
+    add("superpixels", r.superpixels);
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++processed_;
+  add("total_ms", msSince(t0));
+  add("frames_processed", static_cast<double>(processed_));
+  add("frames_dropped", static_cast<double>(dropped_));
+  add("frames_unpaired", static_cast<double>(matcher_->unmatched()));
+  add("frames_refused", static_cast<double>(refused_));
+  add("frames_skipped_no_subscriber", static_cast<double>(lazy_skipped_));
+  s.level = dropped_ > 0 ? diagnostic_msgs::DiagnosticStatus::WARN
+                         : diagnostic_msgs::DiagnosticStatus::OK;
+  s.message = dropped_ > 0 ? "frames dropped: processing is slower than the cameras" : "ok";
+  status->status.push_back(s);
+  status_pub_.publish(status);
+}
+
+}  // namespace msstereo_ros
