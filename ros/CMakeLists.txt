@@ -55,6 +55,12 @@ set_target_properties(msstereo_nodelet PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${MSS
 add_executable(msstereo_node src/stereo_node.cpp)
 target_link_libraries(msstereo_node PRIVATE msstereo_ros)
 
+add_executable(msstereo_bag src/bag_main.cpp src/pairs_folder.cpp)
+target_include_directories(msstereo_bag PRIVATE ${CMAKE_SOURCE_DIR}/host)
+target_link_libraries(msstereo_bag PRIVATE msstereo_ros ${rosbag_LIBRARIES})
+# Beside `msstereo`, whose `bag` command runs it (host/cli/main.cpp).
+set_target_properties(msstereo_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
 if(MSSTEREO_BUILD_TESTS)
   file(GLOB MSSTEREO_ROS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
   add_executable(msstereo_ros_tests ${MSSTEREO_ROS_TEST_SOURCES})
@@ -65,7 +71,7 @@ if(MSSTEREO_BUILD_TESTS)
     MSSTEREO_NODE="$<TARGET_FILE:msstereo_node>"
     MSSTEREO_ROS_PACKAGE_PATH="${MSSTEREO_ROS_PACKAGE_PATH}"
     MSSTEREO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  add_dependencies(msstereo_ros_tests msstereo_cli msstereo_node msstereo_nodelet)
+  add_dependencies(msstereo_ros_tests msstereo_cli msstereo_node msstereo_bag msstereo_nodelet)
   # Each test process starts its own roscore on a free loopback port (tests/ros_fixture.hpp).
   gtest_discover_tests(msstereo_ros_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endif()

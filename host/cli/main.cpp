@@ -1,5 +1,10 @@
 // msstereo command-line entry: dispatch and the one place that turns errors into exit codes
 // (2 = bad input or usage, 1 = internal error).
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <opencv2/core.hpp>
 
@@ -25,6 +30,17 @@ int main(int argc, char** argv) {
     if (command == "synth") return synthCommand(args);
     if (command == "capture") return captureCommand(args);
     if (command == "cameras") return camerasCommand(args);
+    if (command == "bag") {
+      // Needs rosbag, so it is its own program (ros/), built beside this one with ROS.
+      const auto exe =
+          std::filesystem::read_symlink("/proc/self/exe").parent_path() / "msstereo_bag";
+      std::vector<char*> argv_bag{const_cast<char*>(exe.c_str())};
+      for (auto& a : args) argv_bag.push_back(a.data());
+      argv_bag.push_back(nullptr);
+      execv(exe.c_str(), argv_bag.data());
+      throw msstereo::InputError("'bag' needs " + exe.string() + " (built when the ROS packages " +
+                                 "of tools/setup.sh are installed): " + std::strerror(errno));
+    }
     if (command == "version" || command == "--version") {
       std::cout << "msstereo " << MSSTEREO_VERSION << "\n";
       return 0;
