@@ -74,4 +74,8 @@ if(MSSTEREO_BUILD_TESTS)
   add_dependencies(msstereo_ros_tests msstereo_cli msstereo_node msstereo_bag msstereo_nodelet)
   # Each test process starts its own roscore on a free loopback port (tests/ros_fixture.hpp).
   gtest_discover_tests(msstereo_ros_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  add_test(NAME RosDemo COMMAND bash ${CMAKE_SOURCE_DIR}/tools/ros_demo.sh
+                                ${CMAKE_CURRENT_BINARY_DIR}/ros_demo_test.bag)
+  set_tests_properties(RosDemo PROPERTIES TIMEOUT 240
+    ENVIRONMENT "MSSTEREO_BUILD_DIR=${CMAKE_BINARY_DIR};MSSTEREO_ROS_DEMO_WIDTH=320")
 endif()
