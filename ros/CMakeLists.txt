@@ -10,6 +10,13 @@ find_package(sensor_msgs QUIET)
 find_package(stereo_msgs QUIET)
 find_package(diagnostic_msgs QUIET)
 find_package(pluginlib QUIET)
+if(MSSTEREO_SANITIZE)
+  # Not in the sanitizer build: the nodelet test loads the plugin into Debian's uninstrumented
+  # nodelet manager, where an ASan-instrumented library cannot load (the ASan runtime must come
+  # first), and Debian's ROS libraries are not instrumented, so ASan would check our code only.
+  message(STATUS "msstereo: ros/ is not built with MSSTEREO_SANITIZE (see ros/CMakeLists.txt)")
+  return()
+endif()
 foreach(pkg roscpp nodelet cv_bridge rosbag image_geometry sensor_msgs stereo_msgs diagnostic_msgs
             pluginlib)
   if(NOT ${pkg}_FOUND)

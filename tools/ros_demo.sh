@@ -5,7 +5,7 @@
 # output topic into OUT.bag, stops everything it started, and exits 0 only when every output
 # topic has a message for every input frame (stamped with that frame's RGB stamp).
 # Environment: MSSTEREO_BUILD_DIR (default build), MSSTEREO_ROS_DEMO_WIDTH (default 640),
-# MSSTEREO_ROS_DEMO_FRAMES (default 3).
+# MSSTEREO_ROS_DEMO_FRAMES (default 3), MSSTEREO_ROS_DEMO_MAX_DISPARITY (default width / 10).
 set -euo pipefail
 if [ $# -ne 1 ]; then
   echo "usage: tools/ros_demo.sh OUT.bag" >&2
@@ -16,6 +16,7 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${MSSTEREO_BUILD_DIR:-$ROOT/build}
 WIDTH=${MSSTEREO_ROS_DEMO_WIDTH:-640}
 FRAMES=${MSSTEREO_ROS_DEMO_FRAMES:-3}
+MAX_DISPARITY=${MSSTEREO_ROS_DEMO_MAX_DISPARITY:-$((WIDTH / 10))}
 PY=/usr/bin/python3  # the ROS Python modules are Debian's, not a virtual environment's
 for exe in "$BUILD/msstereo" "$BUILD/msstereo_bag" "$BUILD/ros/msstereo_node"; do
   if [ ! -x "$exe" ]; then
@@ -58,7 +59,7 @@ timeout 60 bash -c "until rosnode list >/dev/null 2>&1; do sleep 0.2; done" ||
   { echo "ros_demo: roscore did not start:"; cat "$WORK/roscore.log"; exit 1; } >&2
 # max disparity in proportion to the width (the scenes' focal length scales with it); the queue
 # holds every frame, so a slow machine delays frames instead of dropping them.
-setsid "$BUILD/ros/msstereo_node" __name:=msstereo _max_disparity:=$((WIDTH / 10)) \
+setsid "$BUILD/ros/msstereo_node" __name:=msstereo _max_disparity:="$MAX_DISPARITY" \
   _queue_size:=$FRAMES >"$WORK/node.log" 2>&1 &
 PIDS+=($!)
 
@@ -81,10 +82,13 @@ with rosbag.Bag(input_bag) as b:
 rospy.init_node("msstereo_ros_demo_recorder", disable_signals=True)
 lock = threading.Lock()
 got = {t: [] for t in topics}
+arrivals = []
 def keep(topic):
     def cb(msg):
         with lock:
             got[topic].append(msg)
+            if topic == "/disparity":
+                arrivals.append(time.time())
     return cb
 subs = [rospy.Subscriber(t, types.get(t, Image), keep(t), queue_size=100) for t in topics]
 master = rosgraph.Master("/msstereo_ros_demo_recorder")
@@ -118,10 +122,13 @@ if missing:
     sys.exit("recorder: no message for some input frame on " + ", ".join(missing))
 fps = [kv for m in got["/status"] for s in m.status for kv in s.values]
 print("recorder: %d frames, every output topic complete" % len(stamps))
-for key in ("pipeline_ms", "publish_ms", "total_ms"):
+for key in ("rectify_ms", "pipeline_ms", "convert_ms", "publish_ms", "total_ms"):
     values = sorted(float(kv.value) for kv in fps if kv.key == key)
     if values:
         print("  %-12s median %.1f ms" % (key, values[len(values) // 2]))
+if len(arrivals) > 1:
+    print("  %.2f frames per second (disparity arrivals, %d frames)" %
+          ((len(arrivals) - 1) / (arrivals[-1] - arrivals[0]), len(arrivals)))
 PYEOF
 RECORDER=$!
 PIDS+=($RECORDER)

@@ -107,30 +107,33 @@ sensor_msgs::PointCloud2Ptr cloudMessage(const msstereo::PipelineResult& result,
   const Reprojection reprojection(geometry, disp.size());
   const bool has_confidence = !result.confidence.empty();
   std::uint8_t* data = msg->data.data();
-  const std::uint32_t off_x = msg->fields[0].offset, off_rgb = msg->fields[3].offset,
-                      off_ndvi = msg->fields[4].offset, off_class = msg->fields[5].offset,
-                      off_conf = msg->fields[6].offset;
-  for (int v = 0; v < disp.rows; ++v) {
-    const float* d = disp.ptr<float>(v);
-    const uchar* sky = result.sky.empty() ? nullptr : result.sky.ptr<uchar>(v);
-    const cv::Vec3b* bgr = result.rgb8.ptr<cv::Vec3b>(v);
-    const float* ndvi = result.ndvi.ptr<float>(v);
-    const uchar* cls = result.classes.ptr<uchar>(v);
-    const float* conf = has_confidence ? result.confidence.ptr<float>(v) : nullptr;
-    for (int u = 0; u < disp.cols; ++u) {
-      std::uint8_t* p = data + (static_cast<std::size_t>(v) * disp.cols + u) * msg->point_step;
-      float xyz[3] = {kNaN, kNaN, kNaN};
-      reprojection.point(u, v, d[u], sky != nullptr && sky[u] != 0, xyz[0], xyz[1], xyz[2]);
-      std::memcpy(p + off_x, xyz, sizeof xyz);
-      const std::uint32_t packed = (static_cast<std::uint32_t>(bgr[u][2]) << 16) |
-                                   (static_cast<std::uint32_t>(bgr[u][1]) << 8) | bgr[u][0];
-      std::memcpy(p + off_rgb, &packed, 4);
-      std::memcpy(p + off_ndvi, &ndvi[u], 4);
-      p[off_class] = cls[u];
-      const float c = conf != nullptr ? conf[u] : kNaN;
-      std::memcpy(p + off_conf, &c, 4);
+  const std::uint32_t step = msg->point_step, off_x = msg->fields[0].offset,
+                      off_rgb = msg->fields[3].offset, off_ndvi = msg->fields[4].offset,
+                      off_class = msg->fields[5].offset, off_conf = msg->fields[6].offset;
+  // Rows in parallel: at 1280x1024 this is 37 MB, a noticeable share of a frame otherwise.
+  cv::parallel_for_(cv::Range(0, disp.rows), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) {
+      const float* d = disp.ptr<float>(v);
+      const uchar* sky = result.sky.empty() ? nullptr : result.sky.ptr<uchar>(v);
+      const cv::Vec3b* bgr = result.rgb8.ptr<cv::Vec3b>(v);
+      const float* ndvi = result.ndvi.ptr<float>(v);
+      const uchar* cls = result.classes.ptr<uchar>(v);
+      const float* conf = has_confidence ? result.confidence.ptr<float>(v) : nullptr;
+      std::uint8_t* p = data + static_cast<std::size_t>(v) * disp.cols * step;
+      for (int u = 0; u < disp.cols; ++u, p += step) {
+        float xyz[3] = {kNaN, kNaN, kNaN};
+        reprojection.point(u, v, d[u], sky != nullptr && sky[u] != 0, xyz[0], xyz[1], xyz[2]);
+        std::memcpy(p + off_x, xyz, sizeof xyz);
+        const std::uint32_t packed = (static_cast<std::uint32_t>(bgr[u][2]) << 16) |
+                                     (static_cast<std::uint32_t>(bgr[u][1]) << 8) | bgr[u][0];
+        std::memcpy(p + off_rgb, &packed, 4);
+        std::memcpy(p + off_ndvi, &ndvi[u], 4);
+        p[off_class] = cls[u];
+        const float c = conf != nullptr ? conf[u] : kNaN;
+        std::memcpy(p + off_conf, &c, 4);
+      }
     }
-  }
+  });
   return msg;
 }
 
@@ -138,18 +141,29 @@ sensor_msgs::ImagePtr depthMessage(const msstereo::PipelineResult& result,
                                    const msstereo::StereoGeometry& geometry,
                                    const std_msgs::Header& header) {
   const cv::Mat& disp = result.disparity;
-  cv::Mat depth(disp.size(), CV_32FC1);
+  sensor_msgs::ImagePtr msg(new sensor_msgs::Image);
+  msg->header = header;
+  msg->height = static_cast<std::uint32_t>(disp.rows);
+  msg->width = static_cast<std::uint32_t>(disp.cols);
+  msg->encoding = sensor_msgs::image_encodings::TYPE_32FC1;
+  msg->is_bigendian = 0;
+  msg->step = static_cast<std::uint32_t>(disp.cols * sizeof(float));
+  msg->data.resize(static_cast<std::size_t>(msg->step) * disp.rows);
+  // Written in place (no intermediate image), rows in parallel.
+  cv::Mat depth(disp.rows, disp.cols, CV_32FC1, msg->data.data(), msg->step);
   const Reprojection reprojection(geometry, disp.size());
-  for (int v = 0; v < disp.rows; ++v) {
-    const float* d = disp.ptr<float>(v);
-    const uchar* sky = result.sky.empty() ? nullptr : result.sky.ptr<uchar>(v);
-    float* z = depth.ptr<float>(v);
-    for (int u = 0; u < disp.cols; ++u) {
-      float x, y;
-      if (!reprojection.point(u, v, d[u], sky != nullptr && sky[u] != 0, x, y, z[u])) z[u] = kNaN;
+  cv::parallel_for_(cv::Range(0, disp.rows), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) {
+      const float* d = disp.ptr<float>(v);
+      const uchar* sky = result.sky.empty() ? nullptr : result.sky.ptr<uchar>(v);
+      float* z = depth.ptr<float>(v);
+      for (int u = 0; u < disp.cols; ++u) {
+        float x, y;
+        if (!reprojection.point(u, v, d[u], sky != nullptr && sky[u] != 0, x, y, z[u])) z[u] = kNaN;
+      }
     }
-  }
-  return imageMessage(depth, sensor_msgs::image_encodings::TYPE_32FC1, header);
+  });
+  return msg;
 }
 
 }  // namespace msstereo_ros

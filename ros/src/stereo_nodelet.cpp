@@ -164,8 +164,18 @@ bool StereoNodelet::anySubscriber(bool pipeline_outputs_only) const {
 }
 
 void StereoNodelet::onInfo(Side side, const sensor_msgs::CameraInfoConstPtr& msg) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::unique_lock<std::mutex> lock(mutex_);
   (side == Side::kRgb ? rgb_info_ : nir_info_) = msg;
+  // A pair that completed before its camera_infos (they travel on other connections, so a
+  // replayed bag's first frame often does) goes on now.
+  if (!waiting_for_info_ || !rgb_info_ || !nir_info_) return;
+  Job job = std::move(*waiting_for_info_);
+  waiting_for_info_.reset();
+  job.rgb_info = rgb_info_;
+  job.nir_info = nir_info_;
+  enqueue(std::move(job));
+  lock.unlock();
+  wake_.notify_one();
 }
 
 void StereoNodelet::onImage(Side side, const sensor_msgs::ImageConstPtr& msg) {
@@ -177,7 +187,20 @@ void StereoNodelet::onImage(Side side, const sensor_msgs::ImageConstPtr& msg) {
     ++lazy_skipped_;
     return;
   }
-  queue_.push_back(Job{pair->rgb, pair->nir, rgb_info_, nir_info_});
+  Job job{pair->rgb, pair->nir, rgb_info_, nir_info_};
+  if (calib_path_.empty() && (!rgb_info_ || !nir_info_)) {
+    if (waiting_for_info_) ++dropped_;  // only the newest pair waits
+    waiting_for_info_ = std::move(job);
+    waiting_since_ = wallNow();
+    return;
+  }
+  enqueue(std::move(job));
+  lock.unlock();
+  wake_.notify_one();
+}
+
+void StereoNodelet::enqueue(Job job) {
+  queue_.push_back(std::move(job));
   if (static_cast<int>(queue_.size()) > queue_size_) {
     queue_.pop_front();
     ++dropped_;
@@ -187,14 +210,17 @@ void StereoNodelet::onImage(Side side, const sensor_msgs::ImageConstPtr& msg) {
                              "(queue_size "
                           << queue_size_ << ")");
   }
-  lock.unlock();
-  wake_.notify_one();
 }
 
 void StereoNodelet::checkPairing(const ros::WallTimerEvent&) {
   std::lock_guard<std::mutex> lock(mutex_);
   const double now = wallNow();
-  const std::string why = matcher_->whyNoPair(now, start_wall_, no_pair_warning_s_);
+  std::string why = matcher_->whyNoPair(now, start_wall_, no_pair_warning_s_);
+  if (why.empty() && waiting_for_info_ && now - waiting_since_ >= no_pair_warning_s_) {
+    why = "pairs are waiting for camera_info on '" +
+          (rgb_info_ ? nir_info_sub_.getTopic() : rgb_info_sub_.getTopic()) +
+          "' (or give a 'calib' parameter)";
+  }
   if (why.empty() || now - last_no_pair_log_ < no_pair_warning_s_) return;
   last_no_pair_log_ = now;
   NODELET_WARN_STREAM("msstereo: " << why << " ('" << rgb_sub_.getTopic() << "', '"
@@ -321,19 +347,29 @@ void StereoNodelet::process(const Job& job) {
     const auto t1 = std::chrono::steady_clock::now();
     const msstereo::PipelineResult r = pipeline_->run(rgb, nir, rgb_is_left_);
     const double pipeline_ms = msSince(t1);
+    // Messages are built first (convert_ms), then handed to roscpp (publish_ms: serialisation
+    // for subscribers in other processes; nothing but a pointer for those in the same manager).
     const auto t2 = std::chrono::steady_clock::now();
+    stereo_msgs::DisparityImagePtr disparity;
+    sensor_msgs::PointCloud2Ptr cloud;
+    sensor_msgs::ImagePtr depth, ndvi, classes;
     if (disparity_pub_.getNumSubscribers() > 0)
-      disparity_pub_.publish(
-          disparityMessage(r, geometry, config_.max_disparity, delta_d_, header));
-    if (points_pub_.getNumSubscribers() > 0) points_pub_.publish(cloudMessage(r, geometry, header));
-    if (depth_pub_.getNumSubscribers() > 0) depth_pub_.publish(depthMessage(r, geometry, header));
-    if (ndvi_pub_.getNumSubscribers() > 0)
-      ndvi_pub_.publish(imageMessage(r.ndvi, enc::TYPE_32FC1, header));
-    if (classes_pub_.getNumSubscribers() > 0)
-      classes_pub_.publish(imageMessage(r.classes, enc::MONO8, header));
-    const double publish_ms = msSince(t2);
+      disparity = disparityMessage(r, geometry, config_.max_disparity, delta_d_, header);
+    if (points_pub_.getNumSubscribers() > 0) cloud = cloudMessage(r, geometry, header);
+    if (depth_pub_.getNumSubscribers() > 0) depth = depthMessage(r, geometry, header);
+    if (ndvi_pub_.getNumSubscribers() > 0) ndvi = imageMessage(r.ndvi, enc::TYPE_32FC1, header);
+    if (classes_pub_.getNumSubscribers() > 0) classes = imageMessage(r.classes, enc::MONO8, header);
+    const double convert_ms = msSince(t2);
+    const auto t3 = std::chrono::steady_clock::now();
+    if (disparity) disparity_pub_.publish(disparity);
+    if (cloud) points_pub_.publish(cloud);
+    if (depth) depth_pub_.publish(depth);
+    if (ndvi) ndvi_pub_.publish(ndvi);
+    if (classes) classes_pub_.publish(classes);
+    const double publish_ms = msSince(t3);
     for (const auto& t : r.timings) add(t.stage + "_ms", t.milliseconds);
     add("pipeline_ms", pipeline_ms);
+    add("convert_ms", convert_ms);
     add("publish_ms", publish_ms);
     add("valid_disparity", cv::countNonZero(r.disparity == r.disparity));
     add("superpixels", r.superpixels);

@@ -46,6 +46,7 @@ class StereoNodelet : public nodelet::Nodelet {
   void advertise();
   void onImage(Side side, const sensor_msgs::ImageConstPtr& msg);
   void onInfo(Side side, const sensor_msgs::CameraInfoConstPtr& msg);
+  void enqueue(Job job);  ///< with mutex_ held; drops the oldest beyond queue_size
   void checkPairing(const ros::WallTimerEvent&);
   void work();
   void process(const Job& job);
@@ -76,6 +77,8 @@ class StereoNodelet : public nodelet::Nodelet {
   std::optional<PairMatcher<sensor_msgs::ImageConstPtr>> matcher_;
   sensor_msgs::CameraInfoConstPtr rgb_info_, nir_info_;
   std::deque<Job> queue_;
+  std::optional<Job> waiting_for_info_;  ///< the newest pair, while a camera_info is missing
+  double waiting_since_ = 0;
   bool stop_ = false;
   double start_wall_ = 0, last_no_pair_log_ = -1e300;
   std::size_t processed_ = 0, dropped_ = 0, refused_ = 0, lazy_skipped_ = 0;
