@@ -166,14 +166,15 @@ bool StereoNodelet::anySubscriber(bool pipeline_outputs_only) const {
 void StereoNodelet::onInfo(Side side, const sensor_msgs::CameraInfoConstPtr& msg) {
   std::unique_lock<std::mutex> lock(mutex_);
   (side == Side::kRgb ? rgb_info_ : nir_info_) = msg;
-  // A pair that completed before its camera_infos (they travel on other connections, so a
-  // replayed bag's first frame often does) goes on now.
-  if (!waiting_for_info_ || !rgb_info_ || !nir_info_) return;
-  Job job = std::move(*waiting_for_info_);
-  waiting_for_info_.reset();
-  job.rgb_info = rgb_info_;
-  job.nir_info = nir_info_;
-  enqueue(std::move(job));
+  // Pairs that completed before the camera_infos (they travel on other connections, so a
+  // replayed bag's first frames often do) go on now.
+  if (waiting_for_info_.empty() || !rgb_info_ || !nir_info_) return;
+  for (Job& job : waiting_for_info_) {
+    job.rgb_info = rgb_info_;
+    job.nir_info = nir_info_;
+    enqueue(std::move(job));
+  }
+  waiting_for_info_.clear();
   lock.unlock();
   wake_.notify_one();
 }
@@ -189,9 +190,12 @@ void StereoNodelet::onImage(Side side, const sensor_msgs::ImageConstPtr& msg) {
   }
   Job job{pair->rgb, pair->nir, rgb_info_, nir_info_};
   if (calib_path_.empty() && (!rgb_info_ || !nir_info_)) {
-    if (waiting_for_info_) ++dropped_;  // only the newest pair waits
-    waiting_for_info_ = std::move(job);
-    waiting_since_ = wallNow();
+    if (waiting_for_info_.empty()) waiting_since_ = wallNow();
+    waiting_for_info_.push_back(std::move(job));
+    if (static_cast<int>(waiting_for_info_.size()) > queue_size_) {
+      waiting_for_info_.pop_front();
+      ++dropped_;
+    }
     return;
   }
   enqueue(std::move(job));
@@ -216,7 +220,7 @@ void StereoNodelet::checkPairing(const ros::WallTimerEvent&) {
   std::lock_guard<std::mutex> lock(mutex_);
   const double now = wallNow();
   std::string why = matcher_->whyNoPair(now, start_wall_, no_pair_warning_s_);
-  if (why.empty() && waiting_for_info_ && now - waiting_since_ >= no_pair_warning_s_) {
+  if (why.empty() && !waiting_for_info_.empty() && now - waiting_since_ >= no_pair_warning_s_) {
     why = "pairs are waiting for camera_info on '" +
           (rgb_info_ ? nir_info_sub_.getTopic() : rgb_info_sub_.getTopic()) +
           "' (or give a 'calib' parameter)";

@@ -77,7 +77,7 @@ class StereoNodelet : public nodelet::Nodelet {
   std::optional<PairMatcher<sensor_msgs::ImageConstPtr>> matcher_;
   sensor_msgs::CameraInfoConstPtr rgb_info_, nir_info_;
   std::deque<Job> queue_;
-  std::optional<Job> waiting_for_info_;  ///< the newest pair, while a camera_info is missing
+  std::deque<Job> waiting_for_info_;  ///< pairs (up to queue_size) while a camera_info is missing
   double waiting_since_ = 0;
   bool stop_ = false;
   double start_wall_ = 0, last_no_pair_log_ = -1e300;

@@ -67,6 +67,19 @@ struct Collector {
   bool connected() { return sub.getNumPublishers() > 0; }
 };
 
+// Publishers of the default input topics and a collector of /disparity.
+struct DefaultTopics {
+  ros::Publisher rgb, nir;
+  Collector<stereo_msgs::DisparityImage> disparity;
+  explicit DefaultTopics(ros::NodeHandle& nh)
+      : rgb(nh.advertise<sensor_msgs::Image>("/rgb/image_raw", 2)),
+        nir(nh.advertise<sensor_msgs::Image>("/nir/image_raw", 2)),
+        disparity(nh, "/disparity") {}
+  bool connected() {
+    return rgb.getNumSubscribers() && nir.getNumSubscribers() && disparity.connected();
+  }
+};
+
 sensor_msgs::ImagePtr imageOf(const std::string& path, const std::string& encoding, ros::Time stamp,
                               const std::string& frame) {
   const cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
@@ -258,21 +271,14 @@ TEST_F(RosNode, ApproximateSyncPairsFramesFiveMsApartAndExplainsRefusals) {
   Child node({kNode, "__name:=stereo_b", "_calib:=" + scene + "/calib.yaml", "_max_disparity:=16",
               "_approximate_sync:=true", "_sync_tolerance:=0.02", "_no_pair_warning:=1.0"},
              nodeLog("approximate"));
-  ros::Publisher rgb_pub = nh_.advertise<sensor_msgs::Image>("/rgb/image_raw", 2);
-  ros::Publisher nir_pub = nh_.advertise<sensor_msgs::Image>("/nir/image_raw", 2);
-  Collector<stereo_msgs::DisparityImage> disparity(nh_, "/disparity");
-  ASSERT_TRUE(waitFor(
-      [&] {
-        return rgb_pub.getNumSubscribers() && nir_pub.getNumSubscribers() && disparity.connected();
-      },
-      30))
-      << node.log();
+  DefaultTopics io(nh_);
+  ASSERT_TRUE(waitFor([&] { return io.connected(); }, 30)) << node.log();
   const auto rgb = imageOf(scene + "/rgb.png", enc::BGR8, ros::Time(100.0), "rgb");
   const auto nir = imageOf(scene + "/nir.png", enc::MONO8, ros::Time(100.005), "nir");
-  rgb_pub.publish(rgb);
-  nir_pub.publish(nir);
-  ASSERT_TRUE(waitFor([&] { return disparity.count() == 1; }, 30)) << node.log();
-  EXPECT_EQ(disparity.last()->header.stamp, ros::Time(100.0));  // the RGB stamp
+  io.rgb.publish(rgb);
+  io.nir.publish(nir);
+  ASSERT_TRUE(waitFor([&] { return io.disparity.count() == 1; }, 30)) << node.log();
+  EXPECT_EQ(io.disparity.last()->header.stamp, ros::Time(100.0));  // the RGB stamp
 
   // A stream with NIR 200 ms behind never pairs, and the log says why.
   int k = 0;
@@ -283,15 +289,15 @@ TEST_F(RosNode, ApproximateSyncPairsFramesFiveMsApartAndExplainsRefusals) {
           auto n = boost::make_shared<sensor_msgs::Image>(*nir);
           r->header.stamp = ros::Time(200.0 + k);
           n->header.stamp = ros::Time(200.2 + k);
-          rgb_pub.publish(r);
-          nir_pub.publish(n);
+          io.rgb.publish(r);
+          io.nir.publish(n);
         }
         return node.logContains("stamps too far apart");
       },
       20);
   ASSERT_TRUE(explained) << node.log();
   EXPECT_TRUE(node.logContains("difference -0.200 s; tolerance 0.020 s")) << node.log();
-  EXPECT_EQ(disparity.count(), 1u);
+  EXPECT_EQ(io.disparity.count(), 1u);
 
   // RGB alone: the NIR topic is named as silent.
   k = 0;
@@ -300,13 +306,13 @@ TEST_F(RosNode, ApproximateSyncPairsFramesFiveMsApartAndExplainsRefusals) {
         if (k++ % 10 == 0) {
           auto r = boost::make_shared<sensor_msgs::Image>(*rgb);
           r->header.stamp = ros::Time(300.0 + k);
-          rgb_pub.publish(r);
+          io.rgb.publish(r);
         }
         return node.logContains("the NIR image topic is silent");
       },
       20))
       << node.log();
-  EXPECT_EQ(disparity.count(), 1u);
+  EXPECT_EQ(io.disparity.count(), 1u);
 }
 
 TEST_F(RosNode, BadConfigParameterEndsTheNodeWithTheCliMessage) {
@@ -386,19 +392,12 @@ TEST_F(RosNode, NodeletLoadsThroughPluginlib) {
   Child nodelet({"/usr/lib/nodelet/nodelet", "standalone", "msstereo/StereoNodelet",
                  "__name:=stereo_e", "_calib:=" + scene + "/calib.yaml", "_max_disparity:=16"},
                 nodeLog("nodelet"));
-  ros::Publisher rgb_pub = nh_.advertise<sensor_msgs::Image>("/rgb/image_raw", 2);
-  ros::Publisher nir_pub = nh_.advertise<sensor_msgs::Image>("/nir/image_raw", 2);
-  Collector<stereo_msgs::DisparityImage> disparity(nh_, "/disparity");
-  ASSERT_TRUE(waitFor(
-      [&] {
-        return rgb_pub.getNumSubscribers() && nir_pub.getNumSubscribers() && disparity.connected();
-      },
-      30))
-      << nodelet.log();
-  rgb_pub.publish(imageOf(scene + "/rgb.png", enc::BGR8, ros::Time(5.0), "rgb"));
-  nir_pub.publish(imageOf(scene + "/nir.png", enc::MONO8, ros::Time(5.0), "nir"));
-  ASSERT_TRUE(waitFor([&] { return disparity.count() == 1; }, 30)) << nodelet.log();
-  EXPECT_EQ(disparity.last()->image.width, 160u);
+  DefaultTopics io(nh_);
+  ASSERT_TRUE(waitFor([&] { return io.connected(); }, 30)) << nodelet.log();
+  io.rgb.publish(imageOf(scene + "/rgb.png", enc::BGR8, ros::Time(5.0), "rgb"));
+  io.nir.publish(imageOf(scene + "/nir.png", enc::MONO8, ros::Time(5.0), "nir"));
+  ASSERT_TRUE(waitFor([&] { return io.disparity.count() == 1; }, 30)) << nodelet.log();
+  EXPECT_EQ(io.disparity.last()->image.width, 160u);
 }
 
 }  // namespace
