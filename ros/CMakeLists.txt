@@ -1,6 +1,18 @@
 # ROS 1 integration (Debian 12's ros_comm packages; tools/setup.sh installs them): the nodelet
 # msstereo/StereoNodelet, the node msstereo_node, msstereo_bag, and their tests. Everything ROS
 # lives here; the core library stays free of ROS. Skipped with a notice when ROS is not found.
+if(MSSTEREO_SANITIZE)
+  # Not in the sanitizer build: the nodelet test loads the plugin into Debian's uninstrumented
+  # nodelet manager, where an ASan-instrumented library cannot load (the ASan runtime must come
+  # first), and Debian's ROS libraries are not instrumented, so ASan would check our code only.
+  message(STATUS "msstereo: ros/ is not built with MSSTEREO_SANITIZE (see ros/CMakeLists.txt)")
+  return()
+endif()
+# Debian's ROS CMake files run Python with Debian's modules (ament_package, catkin_pkg); a
+# Python found first on PATH (pyenv, a virtual environment) lacks them and fails the configure.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for Debian's ROS CMake files")
+endif()
 find_package(roscpp QUIET)
 find_package(nodelet QUIET)
 find_package(cv_bridge QUIET)
@@ -10,13 +22,6 @@ find_package(sensor_msgs QUIET)
 find_package(stereo_msgs QUIET)
 find_package(diagnostic_msgs QUIET)
 find_package(pluginlib QUIET)
-if(MSSTEREO_SANITIZE)
-  # Not in the sanitizer build: the nodelet test loads the plugin into Debian's uninstrumented
-  # nodelet manager, where an ASan-instrumented library cannot load (the ASan runtime must come
-  # first), and Debian's ROS libraries are not instrumented, so ASan would check our code only.
-  message(STATUS "msstereo: ros/ is not built with MSSTEREO_SANITIZE (see ros/CMakeLists.txt)")
-  return()
-endif()
 foreach(pkg roscpp nodelet cv_bridge rosbag image_geometry sensor_msgs stereo_msgs diagnostic_msgs
             pluginlib)
   if(NOT ${pkg}_FOUND)
