@@ -25,6 +25,15 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+void addValue(diagnostic_msgs::DiagnosticStatus& s, const std::string& key, double v) {
+  diagnostic_msgs::KeyValue kv;
+  kv.key = key;
+  std::ostringstream t;
+  t << v;
+  kv.value = t.str();
+  s.values.push_back(kv);
+}
+
 std::string sizeText(cv::Size s) {
   return std::to_string(s.width) + "x" + std::to_string(s.height);
 }
@@ -61,8 +70,14 @@ StereoNodelet::~StereoNodelet() {
     std::lock_guard<std::mutex> lock(mutex_);
     stop_ = true;
   }
+  {
+    std::lock_guard<std::mutex> lock(out_mutex_);
+    out_stop_ = true;
+  }
   wake_.notify_all();
+  out_wake_.notify_all();
   if (worker_.joinable()) worker_.join();
+  if (publisher_.joinable()) publisher_.join();
 }
 
 void StereoNodelet::readParameters() {
@@ -128,6 +143,7 @@ void StereoNodelet::onInit() {
   pairing_timer_ = nh.createWallTimer(ros::WallDuration(std::min(0.5, no_pair_warning_s_ / 2)),
                                       &StereoNodelet::checkPairing, this);
   worker_ = std::thread([this] { work(); });
+  publisher_ = std::thread([this] { publishLoop(); });
   NODELET_INFO_STREAM("msstereo: " << (approximate_ ? "approximate" : "exact") << " sync of '"
                                    << rgb_sub_.getTopic() << "' and '" << nir_sub_.getTopic()
                                    << "', RGB " << (rgb_is_left_ ? "left" : "right") << ", backend "
@@ -333,26 +349,61 @@ void StereoNodelet::process(const Job& job) {
   rgb_rect_info_pub_.publish(rgb_info);
   nir_rect_info_pub_.publish(nir_info);
 
-  diagnostic_msgs::DiagnosticArrayPtr status(new diagnostic_msgs::DiagnosticArray);
-  status->header = header;
-  diagnostic_msgs::DiagnosticStatus s;
-  s.name = getName() + ": frame";
-  s.hardware_id = config_.backend + ":" + config_.device;
-  auto add = [&s](const std::string& key, double v) {
-    diagnostic_msgs::KeyValue kv;
-    kv.key = key;
-    std::ostringstream t;
-    t << v;
-    kv.value = t.str();
-    s.values.push_back(kv);
-  };
-  add("rectify_ms", rectify_ms);
+  Output out;
+  out.start = t0;
+  out.header = header;
+  out.geometry = geometry;
+  out.status.name = getName() + ": frame";
+  out.status.hardware_id = config_.backend + ":" + config_.device;
+  addValue(out.status, "rectify_ms", rectify_ms);
   if (anySubscriber(true)) {
     const auto t1 = std::chrono::steady_clock::now();
-    const msstereo::PipelineResult r = pipeline_->run(rgb, nir, rgb_is_left_);
-    const double pipeline_ms = msSince(t1);
+    out.result = pipeline_->run(rgb, nir, rgb_is_left_);
+    out.pipeline_ms = msSince(t1);
+  }
+  handOver(std::move(out));
+}
+
+void StereoNodelet::handOver(Output out) {
+  std::unique_lock<std::mutex> lock(out_mutex_);
+  // One frame may be published while the next is computed; a third waits here.
+  out_wake_.wait(lock, [this] { return !pending_output_ || out_stop_; });
+  if (out_stop_) return;
+  pending_output_ = std::move(out);
+  lock.unlock();
+  out_wake_.notify_all();
+}
+
+void StereoNodelet::publishLoop() {
+  for (;;) {
+    Output out;
+    {
+      std::unique_lock<std::mutex> lock(out_mutex_);
+      out_wake_.wait(lock, [this] { return pending_output_ || out_stop_; });
+      if (out_stop_) return;
+      out = std::move(*pending_output_);
+      pending_output_.reset();
+    }
+    out_wake_.notify_all();
+    try {
+      publishOutput(out);
+    } catch (const std::exception& e) {
+      NODELET_ERROR_STREAM_THROTTLE(1.0, "msstereo: outputs of the frame at "
+                                             << out.header.stamp << " not published: " << e.what());
+    }
+  }
+}
+
+void StereoNodelet::publishOutput(Output& out) {
+  diagnostic_msgs::DiagnosticStatus& s = out.status;
+  if (out.result) {
+    const msstereo::PipelineResult& r = *out.result;
+    const std_msgs::Header& header = out.header;
+    const msstereo::StereoGeometry& geometry = out.geometry;
     // Messages are built first (convert_ms), then handed to roscpp (publish_ms: serialisation
     // for subscribers in other processes; nothing but a pointer for those in the same manager).
+    // This runs in its own thread, beside the next frame's pipeline, whose single-threaded
+    // stages (mean shift) leave a core free.
     const auto t2 = std::chrono::steady_clock::now();
     stereo_msgs::DisparityImagePtr disparity;
     sensor_msgs::PointCloud2Ptr cloud;
@@ -371,21 +422,23 @@ void StereoNodelet::process(const Job& job) {
     if (ndvi) ndvi_pub_.publish(ndvi);
     if (classes) classes_pub_.publish(classes);
     const double publish_ms = msSince(t3);
-    for (const auto& t : r.timings) add(t.stage + "_ms", t.milliseconds);
-    add("pipeline_ms", pipeline_ms);
-    add("convert_ms", convert_ms);
-    add("publish_ms", publish_ms);
-    add("valid_disparity", cv::countNonZero(r.disparity == r.disparity));
-    add("superpixels", r.superpixels);
+    for (const auto& t : r.timings) addValue(s, t.stage + "_ms", t.milliseconds);
+    addValue(s, "pipeline_ms", out.pipeline_ms);
+    addValue(s, "convert_ms", convert_ms);
+    addValue(s, "publish_ms", publish_ms);
+    addValue(s, "valid_disparity", cv::countNonZero(r.disparity == r.disparity));
+    addValue(s, "superpixels", r.superpixels);
   }
+  diagnostic_msgs::DiagnosticArrayPtr status(new diagnostic_msgs::DiagnosticArray);
+  status->header = out.header;
   std::lock_guard<std::mutex> lock(mutex_);
   ++processed_;
-  add("total_ms", msSince(t0));
-  add("frames_processed", static_cast<double>(processed_));
-  add("frames_dropped", static_cast<double>(dropped_));
-  add("frames_unpaired", static_cast<double>(matcher_->unmatched()));
-  add("frames_refused", static_cast<double>(refused_));
-  add("frames_skipped_no_subscriber", static_cast<double>(lazy_skipped_));
+  addValue(s, "total_ms", msSince(out.start));
+  addValue(s, "frames_processed", static_cast<double>(processed_));
+  addValue(s, "frames_dropped", static_cast<double>(dropped_));
+  addValue(s, "frames_unpaired", static_cast<double>(matcher_->unmatched()));
+  addValue(s, "frames_refused", static_cast<double>(refused_));
+  addValue(s, "frames_skipped_no_subscriber", static_cast<double>(lazy_skipped_));
   s.level = dropped_ > 0 ? diagnostic_msgs::DiagnosticStatus::WARN
                          : diagnostic_msgs::DiagnosticStatus::OK;
   s.message = dropped_ > 0 ? "frames dropped: processing is slower than the cameras" : "ok";

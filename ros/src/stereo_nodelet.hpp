@@ -9,6 +9,7 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <memory>
@@ -41,7 +42,20 @@ class StereoNodelet : public nodelet::Nodelet {
     cv::Size size;
   };
 
+  // A processed frame on its way from the worker to the publisher thread.
+  struct Output {
+    std::optional<msstereo::PipelineResult> result;  ///< empty: only rectified images wanted
+    msstereo::StereoGeometry geometry;
+    std_msgs::Header header;
+    diagnostic_msgs::DiagnosticStatus status;
+    double pipeline_ms = 0;
+    std::chrono::steady_clock::time_point start;
+  };
+
   void onInit() override;
+  void handOver(Output out);
+  void publishLoop();
+  void publishOutput(Output& out);
   void readParameters();
   void advertise();
   void onImage(Side side, const sensor_msgs::ImageConstPtr& msg);
@@ -83,6 +97,12 @@ class StereoNodelet : public nodelet::Nodelet {
   double start_wall_ = 0, last_no_pair_log_ = -1e300;
   std::size_t processed_ = 0, dropped_ = 0, refused_ = 0, lazy_skipped_ = 0;
   std::thread worker_;
+
+  std::mutex out_mutex_;  // guards the two below
+  std::condition_variable out_wake_;
+  std::optional<Output> pending_output_;
+  bool out_stop_ = false;
+  std::thread publisher_;
 };
 
 }  // namespace msstereo_ros
