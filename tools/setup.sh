@@ -36,6 +36,11 @@ PACKAGES=(
   opencv-doc
   # fuzzing (tools/fuzz.sh): clang with libFuzzer and the sanitizer runtimes
   clang-14 libclang-rt-14-dev
+  # ROS 1 (Debian's ros_comm): the nodelet, node and msstereo bag in ros/, roscore and rosbag for
+  # their tests and tools/ros_demo.sh (Python modules for its recorder)
+  libroscpp-dev libnodeletlib-dev libnodeletlib-tools pluginlib-dev libsensor-msgs-dev
+  libstereo-msgs-dev libdiagnostic-msgs-dev libcv-bridge-dev libimage-geometry-dev librosbag-dev
+  ros-core python3-rosbag python3-sensor-msgs python3-stereo-msgs python3-diagnostic-msgs
 )
 if [ -n "$CROSS" ]; then
   # The cross compiler (glibc and libstdc++ for aarch64 come with it, in /usr/aarch64-linux-gnu),
