@@ -50,6 +50,25 @@ void printClass(const char* name, const ClassScores::PerClass& c) {
               c.recall);
 }
 
+// Sparsification curve of a confidence map (confidence.pfm of 'msstereo process'), over the
+// non-occluded pixels when an occlusion mask is given, else over all known pixels.
+void addSparsification(const std::string& path, const cv::Mat& est, const cv::Mat& gt,
+                       const cv::Mat& mask, const cv::Mat& visible, bool json, nlohmann::json& j) {
+  const cv::Mat conf = readDisparityMap(path, DisparityFileOptions{}, "confidence file");
+  if (conf.size() != est.size())
+    throw InputError("eval: confidence '" + path + "' differs in size from the disparity");
+  const auto curve =
+      sparsificationCurve(est, gt, conf, visible.empty() ? mask : combine(mask, visible));
+  nlohmann::json c = nlohmann::json::array();
+  for (const auto& p : curve)
+    c.push_back({{"percent", p.percent}, {"pixels", p.pixels}, {"bad2", p.bad2}});
+  j["sparsification"] = c;
+  if (json) return;
+  std::printf("sparsification (bad-2 of the most confident k %% of %s pixels):\n",
+              visible.empty() ? "known" : "non-occluded");
+  for (const auto& p : curve) std::printf("  %3d %%  %6.2f %%\n", p.percent, p.bad2);
+}
+
 }  // namespace
 
 int evalCommand(const std::vector<std::string>& args) {
@@ -57,13 +76,13 @@ int evalCommand(const std::vector<std::string>& args) {
     if (s == "--help") return std::cout << evalUsage(), 0;
   Arguments a("eval", args,
               {"--disparity", "--disparity-scale", "--gt", "--gt-scale", "--gt-right", "--mask",
-               "--occlusion", "--lr-tolerance", "--max-error-image", "--thin-mask", "--points",
-               "--points-reference", "--rgb-side", "--classes", "--labels"},
+               "--occlusion", "--lr-tolerance", "--max-error-image", "--thin-mask", "--confidence",
+               "--points", "--points-reference", "--rgb-side", "--classes", "--labels"},
               {"--json", "--gt-negate", "--gt-zero-unknown", "--disparity-negate"});
   const bool dense = a.has("--gt"), sparse = a.has("--points"),
              classes = a.has("--classes") || a.has("--labels");
   for (const char* o : {"--gt-scale", "--gt-right", "--mask", "--occlusion", "--lr-tolerance",
-                        "--max-error-image", "--thin-mask"})
+                        "--max-error-image", "--thin-mask", "--confidence"})
     if (a.has(o) && !dense) throw InputError(std::string("eval: ") + o + " needs --gt");
   if (!dense && !sparse && !classes)
     throw InputError(
@@ -143,6 +162,8 @@ int evalCommand(const std::vector<std::string>& args) {
         std::printf("thin-object score: %.2f %% of %ld mask pixels within 2 px\n", hit, t.known);
       }
     }
+    if (a.has("--confidence"))
+      addSparsification(a.get("--confidence"), est, gt, mask, visible, json, j);
     if (a.has("--max-error-image")) {
       writeImageAtomic(a.get("--max-error-image"), renderErrorMap(est, gt, mask));
       j["error_image"] = a.get("--max-error-image");

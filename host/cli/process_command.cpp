@@ -168,7 +168,8 @@ int processCommand(const std::vector<std::string>& args) {
   }
   Arguments a("process", args,
               {"--rgb", "--nir", "--out", "--calib", "--focal", "--baseline", "--cx", "--cy",
-               "--rgb-side", "--max-disparity", "--config", "--repeat", "--backend", "--device", "--threads"},
+               "--rgb-side", "--max-disparity", "--config", "--repeat", "--backend", "--device", "--threads",
+               "--min-confidence"},
               {"--rectified", "--print-config", "--quiet"});
   ProcessRequest req;
   req.config = a.has("--config") ? loadConfig(a.get("--config")) : Config{};
@@ -176,6 +177,8 @@ int processCommand(const std::vector<std::string>& args) {
   if (a.has("--backend")) req.config.backend = a.get("--backend");
   if (a.has("--device")) req.config.device = a.get("--device");
   if (a.has("--threads")) req.config.threads = a.getInt("--threads", 0);
+  if (a.has("--min-confidence"))
+    req.config.pixel.min_confidence = a.getDouble("--min-confidence", 0.0);
   if (a.has("--print-config")) {
     std::cout << configToYaml(req.config);
     return 0;

@@ -32,7 +32,7 @@ inline std::string processUsage() {
                         (--calib CALIB.yaml | --rectified --focal F --baseline B [--cx CX --cy CY])
                         [--rgb-side left|right] [--max-disparity N] [--config CONFIG.yaml]
                         [--repeat N] [--backend cpu|opencl|vulkan|auto] [--device D]
-                        [--threads N] [--quiet]
+                        [--threads N] [--min-confidence C] [--quiet]
        msstereo process [--config CONFIG.yaml] --print-config
 
   --rgb FILE           RGB image (8 or 16 bit, 3 channels), the reference view
@@ -54,6 +54,8 @@ inline std::string processUsage() {
   --device D           device of the backend: index or part of the name (see 'msstereo devices';
                        default: the first)
   --threads N          worker threads for CPU stages (default 0 = all cores)
+  --min-confidence C   drop disparities (and their points) whose confidence is below C, 0..1
+                       (config key pixel.min_confidence; default 0 = keep all)
   --quiet              print nothing but errors
   --print-config       print the parameters (defaults, or as loaded) as YAML and exit
 )";
@@ -127,7 +129,7 @@ inline std::string evalUsage() {
   return R"(usage: msstereo eval --disparity D --gt GT [--gt-scale S] [--gt-negate] [--gt-zero-unknown]
                      [--mask M.png]
                      [--occlusion OCC.png | --gt-right GT_RIGHT [--lr-tolerance T]]
-                     [--thin-mask M.png] [--max-error-image OUT.png] [--json]
+                     [--thin-mask M.png] [--confidence C.pfm] [--max-error-image OUT.png] [--json]
        msstereo eval --disparity D --points FILE [--points-reference first|second]
                      [--rgb-side left|right] [--json]
        msstereo eval --classes PRED.png --labels GT.png [--json]
@@ -153,6 +155,9 @@ with --occlusion or --gt-right, over the non-occluded ones. The modes can be com
   --lr-tolerance T       pixels (default 1)
   --thin-mask FILE       8-bit mask of thin objects: thin-object score = percent of its known
                          pixels whose estimate is within 2 px (missing = miss)
+  --confidence FILE      confidence map (confidence.pfm of 'process'): sparsification curve, the
+                         bad-2 of the most confident 10, 20, ..., 100 % (non-occluded with
+                         --occlusion/--gt-right); it should rise with the share
   --max-error-image OUT  colour error map PNG: dark green <= 0.5 px, green <= 1, yellow <= 2,
                          orange <= 4, red > 4, magenta no estimate, black unknown/masked
 Sparse mode (--points): one 'x1 y1 x2 y2' line per correspondence (# comments allowed).

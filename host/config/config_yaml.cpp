@@ -47,6 +47,18 @@ void visitConfig(Config& c, V& v) {
   v.field("box_radius", c.aggregation.box_radius, "box window radius, 0 = off");
   v.field("sgm_p1", c.aggregation.sgm_p1, "penalty for a disparity change of 1 (0..255 scale)");
   v.field("sgm_p2", c.aggregation.sgm_p2, "penalty for larger disparity changes");
+  v.field("sgm_paths", c.aggregation.sgm_paths, "semi-global scan lines: 4 or 8");
+  v.field("sgm_p2_edge", c.aggregation.sgm_p2_edge,
+          "P2 shrinks to P2*e/(e+gradient) across RGB edges, 0 = constant");
+  v.section("pixel", "matcher v2: per-pixel winners, left-right check, superpixel planes");
+  v.field("enabled", c.pixel.enabled, "false = the paper's superpixel value everywhere");
+  v.field("lr_tolerance", c.pixel.lr_tolerance, "left-right check tolerance (px)");
+  v.field("uniqueness", c.pixel.uniqueness, "min (c2 - c1) / c2 to keep a pixel's own winner");
+  v.field("margin_full", c.pixel.margin_full, "margin at which confidence reaches 1");
+  v.field("fill", c.pixel.fill, "unreliable pixels: plane (superpixel plane) | none (NaN)");
+  v.field("plane_min_pixels", c.pixel.plane_min_pixels, "reliable pixels needed for a plane");
+  v.field("plane_inlier", c.pixel.plane_inlier, "RANSAC inlier distance (px)");
+  v.field("min_confidence", c.pixel.min_confidence, "drop disparities below this confidence");
   v.section("segmentation", "mean-shift superpixels");
   v.field("downsample", c.segmentation.downsample, "shrink factor before mean shift");
   v.field("spatial_radius", c.segmentation.spatial_radius, "mean-shift spatial window");

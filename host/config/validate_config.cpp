@@ -52,6 +52,20 @@ void validateConfig(const Config& c) {
   require(c.aggregation.sgm_p1 >= 0 && c.aggregation.sgm_p1 <= c.aggregation.sgm_p2 &&
               c.aggregation.sgm_p2 <= 4096,
           "aggregation.sgm_p1/sgm_p2", "need 0 <= sgm_p1 <= sgm_p2 <= 4096");
+  require(c.aggregation.sgm_paths == 4 || c.aggregation.sgm_paths == 8, "aggregation.sgm_paths",
+          "must be 4 or 8");
+  require(c.aggregation.sgm_p2_edge >= 0 && c.aggregation.sgm_p2_edge <= 255,
+          "aggregation.sgm_p2_edge", "must be 0..255");
+  require(c.pixel.lr_tolerance >= 0 && c.pixel.lr_tolerance <= 8, "pixel.lr_tolerance",
+          "must be 0..8");
+  require(c.pixel.uniqueness >= 0 && c.pixel.uniqueness <= 1, "pixel.uniqueness", "must be 0..1");
+  require(c.pixel.margin_full > 0 && c.pixel.margin_full <= 1, "pixel.margin_full",
+          "must be in (0, 1]");
+  require(c.pixel.fill == "plane" || c.pixel.fill == "none", "pixel.fill", "must be plane or none");
+  require(c.pixel.plane_min_pixels >= 3, "pixel.plane_min_pixels", "must be >= 3");
+  require(c.pixel.plane_inlier > 0, "pixel.plane_inlier", "must be > 0");
+  require(c.pixel.min_confidence >= 0 && c.pixel.min_confidence <= 1, "pixel.min_confidence",
+          "must be 0..1");
   require(c.segmentation.downsample >= 1 && c.segmentation.downsample <= 16,
           "segmentation.downsample", "must be 1..16");
   require(c.segmentation.spatial_radius > 0, "segmentation.spatial_radius", "must be > 0");

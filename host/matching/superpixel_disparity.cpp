@@ -13,34 +13,9 @@
 #include <cmath>
 #include <limits>
 
-#include "msstereo/matching.hpp"
+#include "matching/group_pixels.hpp"
 
 namespace msstereo {
-namespace {
-
-// Pixel indices grouped by label (counting sort), so each superpixel is processed on its own.
-void groupPixels(const Superpixels& sp, const cv::Mat& invalid, std::vector<int>& start,
-                 std::vector<int>& order) {
-  const int w = sp.labels.cols, h = sp.labels.rows;
-  start.assign(sp.count + 1, 0);
-  for (int y = 0; y < h; ++y) {
-    const int* l = sp.labels.ptr<int>(y);
-    const std::uint8_t* inv = invalid.empty() ? nullptr : invalid.ptr<std::uint8_t>(y);
-    for (int x = 0; x < w; ++x)
-      if (!inv || !inv[x]) ++start[l[x] + 1];
-  }
-  for (int k = 0; k < sp.count; ++k) start[k + 1] += start[k];
-  order.resize(start[sp.count]);
-  std::vector<int> fill(start.begin(), start.end() - 1);
-  for (int y = 0; y < h; ++y) {
-    const int* l = sp.labels.ptr<int>(y);
-    const std::uint8_t* inv = invalid.empty() ? nullptr : invalid.ptr<std::uint8_t>(y);
-    for (int x = 0; x < w; ++x)
-      if (!inv || !inv[x]) order[fill[l[x]]++] = y * w + x;
-  }
-}
-
-}  // namespace
 
 SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixels& superpixels,
                                         const cv::Mat& invalid_mask,
@@ -54,9 +29,11 @@ SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixe
 
   std::vector<int> start, order;
   groupPixels(superpixels, invalid_mask, start, order);
-  const int minima_tol = static_cast<int>(std::lround(config.minima_tolerance * CostVolume::kMaxCost));
+  const int minima_tol =
+      static_cast<int>(std::lround(config.minima_tolerance * CostVolume::kMaxCost));
   const double cost_tol = config.cost_tolerance * CostVolume::kMaxCost;
-  const int bin_width = std::max(1, (nd + config.histogram_bins - 1) / std::max(1, config.histogram_bins));
+  const int bin_width =
+      std::max(1, (nd + config.histogram_bins - 1) / std::max(1, config.histogram_bins));
   const int max_minima = std::max(1, config.max_minima_per_pixel);
 
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "msstereo/backend.hpp"
 #include "msstereo/matching.hpp"
@@ -42,6 +43,22 @@ cv::Mat unitScale(const cv::Mat& channel) {
     for (int x = 0; x < out.cols; ++x) p[x] /= full;
   }
   return out;
+}
+
+// Confidence is NaN exactly where there is no disparity (DESIGN.md); below `min_confidence` both
+// become NaN, so every later stage (NDVI, clouds) drops the point.
+void dropUnconfident(cv::Mat& disparity, cv::Mat& confidence, float min_confidence) {
+  for (int y = 0; y < disparity.rows; ++y) {
+    float* d = disparity.ptr<float>(y);
+    float* c = confidence.ptr<float>(y);
+    for (int x = 0; x < disparity.cols; ++x) {
+      if (std::isnan(c[x])) c[x] = 0.f;  // a subpixel value without a confidence: the lowest
+      if (!std::isfinite(d[x]) || c[x] < min_confidence) {
+        d[x] = std::numeric_limits<float>::quiet_NaN();
+        c[x] = std::numeric_limits<float>::quiet_NaN();
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -132,7 +149,15 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
     current = &ws.boxed;
   }
   if (ag.method == "sgm") {
-    aggregateSemiGlobal(*current, ag.sgm_p1, ag.sgm_p2, ws.costs, ws.path_sums);
+    SemiGlobalParams sg;
+    sg.p1 = ag.sgm_p1;
+    sg.p2 = ag.sgm_p2;
+    sg.paths = ag.sgm_paths;
+    sg.p2_edge = ag.sgm_p2_edge;
+    // Guide: the reference view only; the NIR pixel at the same coordinates is another scene point
+    // (it is d pixels away), so its edges would not mark this pixel's object border.
+    aggregateSemiGlobal(*current, sg, ag.sgm_p2_edge > 0 ? en_rgb : cv::Mat(), ws.costs,
+                        ws.path_sums);
     current = &ws.costs;
   }
   const CostVolume& costs = *current;
@@ -145,9 +170,12 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   clock.lap("superpixel_stats");
 
   const int border = std::max(dc.local_radius, dc.area_radius);
-  const int no_overlap = config.exclusion.no_overlap_columns < 0
-                             ? config.max_disparity
-                             : config.exclusion.no_overlap_columns;
+  // -1: the paper's band of max-disparity columns for the superpixel path; matcher v2 needs no
+  // band (a match outside the NIR image costs kMaxCost and the left-right check rejects the
+  // rest), which keeps the band's near pixels (measured: about +12 % density on Middlebury).
+  const int no_overlap = config.exclusion.no_overlap_columns >= 0
+                             ? config.exclusion.no_overlap_columns
+                             : (config.pixel.enabled ? 0 : config.max_disparity);
   r.excluded =
       exclusionMask(rgb.size(), config.exclusion.gray_card_rows, border, no_overlap, rgb_is_left);
   cv::Mat invalid;
@@ -160,12 +188,30 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   r.disparity_stage1 = paintSuperpixelDisparity(voted, sp, invalid);
   clock.lap("refine_vote");
   const SuperpixelDisparity clustered = refineClusters(voted, stats, config.refine_cluster);
-  const cv::Mat coarse = paintSuperpixelDisparity(clustered, sp, invalid);
-  clock.lap("refine_clusters");
+  cv::Mat coarse;
+  if (config.pixel.enabled) {
+    clock.lap("refine_clusters");
+    // Matcher v2: each pixel's own winner where reliable, superpixel planes elsewhere.
+    const PixelWinners winners = pixelWinners(costs, rgb_is_left);
+    const cv::Mat consistent = leftRightConsistent(winners, rgb_is_left, config.pixel.lr_tolerance);
+    clock.lap("pixel_winners");
+    FusedDisparity fused = fuseDisparity(winners, consistent, sp, clustered, invalid, config.pixel);
+    coarse = fused.disparity;
+    r.confidence = fused.confidence;
+    clock.lap("fuse_planes");
+  } else {
+    // The paper's path: one value per superpixel; its histogram support is the confidence.
+    coarse = paintSuperpixelDisparity(clustered, sp, invalid);
+    SuperpixelDisparity support = clustered;
+    support.disparity = clustered.confidence;
+    r.confidence = paintSuperpixelDisparity(support, sp, invalid);
+    clock.lap("refine_clusters");
+  }
 
   // The integer search runs on the backend, the parabola on the host (subpixelDisparity's halves).
   backend.parabolaInputs(costs, coarse, config.subpixel.search_radius, ws.parabola);
   r.disparity = subpixelFromParabola(ws.parabola, costs.disparities);
+  dropUnconfident(r.disparity, r.confidence, static_cast<float>(config.pixel.min_confidence));
   clock.lap("subpixel");
 
   std::vector<cv::Mat> bgr;

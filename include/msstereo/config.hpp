@@ -52,6 +52,10 @@ struct AggregationConfig {
   int box_radius = 2;          ///< box window radius for "box" and before "sgm"; 0 = off
   int sgm_p1 = 40;             ///< semi-global penalty for a disparity change of 1 (0..255 scale)
   int sgm_p2 = 300;            ///< semi-global penalty for larger changes
+  int sgm_paths = 8;           ///< semi-global scan lines: 4 or 8 (with the diagonals)
+  int sgm_p2_edge = 48;        ///< > 0: P2 shrinks to max(P1, P2 * e / (e + g)) across an edge of
+                               ///< the enhanced RGB image (g = largest channel step), so depth
+                               ///< steps follow object edges; 0 = constant P2
 };
 
 /// Mean-shift superpixels on the downsampled enhanced RGB image.
@@ -69,7 +73,8 @@ struct SegmentationConfig {
 struct ExclusionConfig {
   int gray_card_rows = 0;       ///< rows at the top covered by the gray card (0 = none)
   int no_overlap_columns = -1;  ///< width of the band without overlap on the NIR-facing side;
-                                ///< -1 = max disparity (the paper), 0 = none
+                                ///< -1 = max disparity (the paper) with pixel.enabled false,
+                                ///< none with matcher v2 (its left-right check does the job)
 };
 
 /// Superpixel disparity from histograms of pixel minima (paper).
@@ -105,6 +110,22 @@ struct RefineClusterConfig {
   double confident_cost = 0.25;     ///< "matches well": mean best cost below this fraction of scale
 };
 
+/// Matcher v2 (our addition, beyond the paper): every pixel keeps the winner of the aggregated
+/// costs where that winner is reliable; the superpixel stage (planes fitted to the reliable
+/// pixels) only fills in where it is not. Keeps thin objects (a 3-7 px post has no superpixel of
+/// its own) and slanted ground (a superpixel has one plane, not one value).
+struct PixelMatchConfig {
+  bool enabled = true;          ///< false: the paper's superpixel value for every pixel
+  int lr_tolerance = 1;         ///< left-right check: winners of both views within this (px)
+  double uniqueness = 0.05;     ///< a pixel keeps its winner when (c2 - c1) / c2 >= this
+  double margin_full = 0.3;     ///< margin at which the own winner's confidence reaches 1
+  std::string fill = "plane";   ///< unreliable pixels: "plane" (superpixel plane) | "none" (NaN)
+  int plane_min_pixels = 12;    ///< reliable pixels a superpixel needs for a plane
+  double plane_inlier = 1.0;    ///< RANSAC inlier distance (px)
+  double min_confidence = 0.0;  ///< output: disparities of lower confidence are dropped (NaN);
+                                ///< applies to the paper's path too (its superpixel confidence)
+};
+
 /// Subpixel disparity: parabola through the pre-match costs around the found disparity.
 struct SubpixelConfig {
   int search_radius = 2;  ///< pixel-level search around the superpixel disparity
@@ -127,6 +148,7 @@ struct Config {
   SuperpixelMatchConfig superpixel;
   RefineVoteConfig refine_vote;
   RefineClusterConfig refine_cluster;
+  PixelMatchConfig pixel;
   SubpixelConfig subpixel;
   NdviConfig ndvi;
   std::string backend = "cpu";  ///< compute backend for edges, descriptors, pre-matching:

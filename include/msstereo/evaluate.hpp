@@ -23,6 +23,22 @@ struct DisparityScores {
 DisparityScores scoreDisparity(const cv::Mat& estimate, const cv::Mat& ground_truth,
                                const cv::Mat& mask = cv::Mat());
 
+/// One point of a sparsification curve: bad-2 (percent, missing = bad) of the `percent` % most
+/// confident of the known pixels (`pixels` of them).
+struct SparsificationPoint {
+  int percent = 0;
+  long pixels = 0;
+  double bad2 = 0;
+};
+
+/// bad-2 of the most confident 10, 20, ..., 100 % of the known ground-truth pixels (mask set if
+/// given), ranked by `confidence` (CV_32FC1; pixels without an estimate or confidence last). The
+/// 100 % point is scoreDisparity's bad-2. An honest confidence gives a curve that rises with k.
+std::vector<SparsificationPoint> sparsificationCurve(const cv::Mat& estimate,
+                                                     const cv::Mat& ground_truth,
+                                                     const cv::Mat& confidence,
+                                                     const cv::Mat& mask = cv::Mat());
+
 /// How readDisparityMap turns file values into pixels of disparity.
 struct DisparityFileOptions {
   /// Divisor for integer images (PNG/PGM). 0 = the format's default: 256 for 16-bit PNG (KITTI),

@@ -95,6 +95,31 @@ inline CostVolume aggregateCosts(const CostVolume& costs, int radius) {
   return out;
 }
 
+/// Parameters of the semi-global aggregation.
+struct SemiGlobalParams {
+  int p1 = 40;      ///< penalty for a disparity change of 1 (0..255 cost scale)
+  int p2 = 300;     ///< penalty for larger changes; 0 <= P1 <= P2 <= 4096
+  int paths = 8;    ///< 4 (left, right, down, up) or 8 (and the four diagonals)
+  int p2_edge = 0;  ///< with a guide image: P2 at the step q -> p is max(P1, P2 * e / (e + g)),
+                    ///< e = p2_edge, g = largest channel difference |guide(p) - guide(q)|;
+                    ///< 0 = constant P2
+};
+
+/// Semi-global aggregation, vectorised (16-bit lanes): per path r,
+///   L_r(p,d) = C(p,d) + min(L_r(q,d), L_r(q,d+-1) + P1, min_k L_r(q,k) + P2(q,p)) - min_k L_r(q,k)
+/// with q = p - r, L_r = C at the first pixel of a path; result min(sum_r L_r / paths, 254) (a
+/// shift), kMaxCost kept where the input was kMaxCost. `guide` is CV_8U with 1..4 channels and
+/// the volume's size, or empty. `scratch` holds the 16-bit path sums (reused, w*h*(max+1)).
+/// Throws std::invalid_argument on bad parameters.
+void aggregateSemiGlobal(const CostVolume& costs, const SemiGlobalParams& params,
+                         const cv::Mat& guide, CostVolume& out,
+                         LargeBuffer<std::uint16_t>& scratch);
+
+/// The same result from the obvious loops (one path at a time, 64-bit sums): the reference the
+/// tests hold aggregateSemiGlobal to, bit for bit.
+void aggregateSemiGlobalReference(const CostVolume& costs, const SemiGlobalParams& params,
+                                  const cv::Mat& guide, CostVolume& out);
+
 /// Semi-global aggregation along four scan lines with penalties P1 (disparity change of 1) and
 /// P2 (larger change), on the 0..255 cost scale; the result is the mean over the paths, 0..254,
 /// with kMaxCost kept where the input was kMaxCost (outside the NIR image). 0 <= P1 <= P2 <= 4096.
@@ -168,6 +193,44 @@ cv::Mat paintSuperpixelDisparity(const SuperpixelDisparity& sp, const Superpixel
 /// similar neighbouring superpixel outside the cluster, or none), unless they match confidently.
 SuperpixelDisparity refineClusters(const SuperpixelDisparity& input, const SuperpixelStats& stats,
                                    const RefineClusterConfig& config);
+
+// ---- Per-pixel matching (matcher v2) -----------------------------------------------------
+
+/// Winner-takes-all of a cost volume in both views. The other (NIR) view's winners come from the
+/// same volume read diagonally: the NIR pixel xo at disparity d is the reference pixel xo + d
+/// (rgb_is_left) or xo - d, so no second volume is built.
+struct PixelWinners {
+  cv::Mat disparity;        ///< CV_16SC1 reference-view winner (first of equal costs); -1 = none
+  cv::Mat margin;           ///< CV_32FC1 uniqueness (c2 - c1) / max(c2, 1) in [0, 1], where c1
+                            ///< is the winner's cost and c2 the least cost more than 1 px away
+  cv::Mat other_disparity;  ///< CV_16SC1 winner of each pixel of the other view; -1 = none
+};
+PixelWinners pixelWinners(const CostVolume& costs, bool rgb_is_left);
+
+/// CV_8UC1, 255 where the reference winner passes the left-right check: the other view's winner
+/// at the matched pixel is within `tolerance` px of it. 0 where it fails or there is no winner.
+cv::Mat leftRightConsistent(const PixelWinners& winners, bool rgb_is_left, int tolerance);
+
+/// The matcher v2 result before the subpixel stage.
+struct FusedDisparity {
+  cv::Mat disparity;   ///< CV_32FC1 coarse disparity, NaN = none
+  cv::Mat confidence;  ///< CV_32FC1 in [0, 1], NaN where disparity is NaN (see fuseDisparity)
+  cv::Mat own;         ///< CV_8UC1, 255 where the pixel kept its own winner
+};
+
+/// Per pixel: the pixel's own winner where it is reliable (left-right consistent and margin >=
+/// config.uniqueness); elsewhere (config.fill == "plane") the plane fitted robustly (RANSAC on
+/// the reliable pixels, least squares on the inliers) to the superpixel's reliable pixels, or the
+/// superpixel's own value `fallback` (CV_32FC1, NaN = none) where no plane could be fitted.
+/// Confidence, higher = more likely right (sorted by it, the bad-pixel share falls):
+///  - own winner:       0.5 + 0.5 * min(1, margin / config.margin_full)
+///  - superpixel plane: 0.5 * inlier share of the plane * sqrt(share of reliable pixels in the
+///                      superpixel), so a plane carried by few or scattered pixels ranks low
+///  - fallback value:   0.1 * the superpixel's histogram confidence
+/// invalid_mask != 0 (excluded, sky) gives NaN.
+FusedDisparity fuseDisparity(const PixelWinners& winners, const cv::Mat& consistent,
+                             const Superpixels& superpixels, const SuperpixelDisparity& fallback,
+                             const cv::Mat& invalid_mask, const PixelMatchConfig& config);
 
 // ---- Subpixel ----------------------------------------------------------------------------
 

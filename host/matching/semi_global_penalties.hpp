@@ -1,0 +1,52 @@
+// The penalties of one semi-global step, shared by the fast aggregation and its reference so both
+// compute P2 the same way.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <stdexcept>
+
+#include "msstereo/matching.hpp"
+
+namespace msstereo {
+
+class SemiGlobalPenalties {
+ public:
+  SemiGlobalPenalties(const SemiGlobalParams& p, const cv::Mat& guide, int width, int height)
+      : p1(static_cast<std::uint16_t>(p.p1)), guide_(guide) {
+    if (p.p1 < 0 || p.p2 < p.p1 || p.p2 > 4096)
+      throw std::invalid_argument("aggregateSemiGlobal: need 0 <= P1 <= P2 <= 4096");
+    if (p.paths != 4 && p.paths != 8)
+      throw std::invalid_argument("aggregateSemiGlobal: paths must be 4 or 8");
+    if (p.p2_edge < 0) throw std::invalid_argument("aggregateSemiGlobal: p2_edge must be >= 0");
+    if (!guide.empty() && (guide.depth() != CV_8U || guide.cols != width || guide.rows != height ||
+                           guide.channels() > 4))
+      throw std::invalid_argument(
+          "aggregateSemiGlobal: guide must be 8-bit, 1..4 channels, the "
+          "size of the cost volume");
+    // P2 / (1 + g / p2_edge), never below P1, for every gradient g = 0..255.
+    for (int g = 0; g < 256; ++g) {
+      const int v = guide.empty() || p.p2_edge == 0 ? p.p2 : p.p2 * p.p2_edge / (p.p2_edge + g);
+      lut_[g] = static_cast<std::uint16_t>(std::max(p.p1, v));
+    }
+  }
+
+  /// P2 for the step from pixel (qx, qy) to (x, y): the guide's largest channel difference.
+  std::uint16_t p2At(int x, int y, int qx, int qy) const {
+    if (guide_.empty()) return lut_[0];
+    const int ch = guide_.channels();
+    const std::uint8_t* a = guide_.ptr<std::uint8_t>(y) + static_cast<std::size_t>(x) * ch;
+    const std::uint8_t* b = guide_.ptr<std::uint8_t>(qy) + static_cast<std::size_t>(qx) * ch;
+    int g = 0;
+    for (int i = 0; i < ch; ++i) g = std::max(g, std::abs(a[i] - b[i]));
+    return lut_[g];
+  }
+
+  const std::uint16_t p1;
+
+ private:
+  cv::Mat guide_;
+  std::array<std::uint16_t, 256> lut_{};
+};
+
+}  // namespace msstereo

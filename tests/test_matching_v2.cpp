@@ -1,0 +1,239 @@
+// Matcher v2: the vectorised semi-global aggregation against its scalar reference (bit-exact on
+// random odd-sized volumes), per-pixel winners in both views, the left-right check, the fusion
+// with superpixel planes, and on real data that the confidence ranks pixels honestly.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "msstereo/evaluate.hpp"
+#include "msstereo/matching.hpp"
+#include "msstereo/pipeline.hpp"
+
+namespace fs = std::filesystem;
+using msstereo::CostVolume;
+using msstereo::SemiGlobalParams;
+
+namespace {
+
+CostVolume randomVolume(int w, int h, int nd, cv::RNG& rng, double share_max) {
+  CostVolume v;
+  v.width = w;
+  v.height = h;
+  v.disparities = nd;
+  v.cost.resize(static_cast<std::size_t>(w) * h * nd);
+  for (auto& c : v.cost)
+    c = rng.uniform(0.0, 1.0) < share_max ? std::uint8_t{255}
+                                          : static_cast<std::uint8_t>(rng.uniform(0, 255));
+  return v;
+}
+
+}  // namespace
+
+TEST(MatchingV2Sgm, VectorisedEqualsScalarReference) {
+  cv::RNG rng(8128);
+  struct Size {
+    int w, h, nd;
+  };
+  // Disparity counts around the 16-lane width (1, 15, 16, 17, 33) and odd image sizes.
+  for (const Size s : {Size{13, 9, 7}, Size{31, 17, 33}, Size{1, 1, 1}, Size{5, 1, 16},
+                       Size{1, 6, 17}, Size{23, 19, 15}, Size{2, 3, 101}}) {
+    const CostVolume v = randomVolume(s.w, s.h, s.nd, rng, 0.1);
+    for (int channels : {0, 1, 3}) {
+      cv::Mat guide;
+      if (channels > 0) {
+        guide.create(s.h, s.w, CV_8UC(channels));
+        rng.fill(guide, cv::RNG::UNIFORM, 0, 256);
+      }
+      for (const SemiGlobalParams p :
+           {SemiGlobalParams{40, 300, 8, 16}, SemiGlobalParams{40, 300, 4, 16},
+            SemiGlobalParams{7, 7, 8, 0}, SemiGlobalParams{0, 4096, 8, 255},
+            SemiGlobalParams{4096, 4096, 8, 1}, SemiGlobalParams{0, 0, 4, 0}}) {
+        CostVolume fast, ref;
+        msstereo::LargeBuffer<std::uint16_t> scratch;
+        msstereo::aggregateSemiGlobal(v, p, guide, fast, scratch);
+        msstereo::aggregateSemiGlobalReference(v, p, guide, ref);
+        ASSERT_EQ(fast.width, s.w);
+        ASSERT_EQ(fast.height, s.h);
+        ASSERT_EQ(fast.disparities, s.nd);
+        ASSERT_EQ(fast.cost.size(), ref.cost.size());
+        for (std::size_t i = 0; i < ref.cost.size(); ++i)
+          ASSERT_EQ(fast.cost[i], ref.cost[i])
+              << s.w << "x" << s.h << "x" << s.nd << " paths " << p.paths << " P1 " << p.p1
+              << " P2 " << p.p2 << " edge " << p.p2_edge << " guide channels " << channels
+              << " at element " << i;
+      }
+    }
+  }
+}
+
+TEST(MatchingV2Sgm, EdgeAwarePenaltyLetsDepthStepAtGuideEdge) {
+  // Left half: strong evidence for d = 2; right half: weak evidence for d = 7 (a textured
+  // foreground beside a weakly textured background); the guide has an edge where the costs
+  // change. A constant, strong P2 carries d = 2 into the weak half (fattening); the edge-aware P2
+  // lets the step happen at the edge.
+  const int w = 40, h = 3, nd = 10, edge = 20;
+  CostVolume v;
+  v.width = w, v.height = h, v.disparities = nd;
+  v.cost.assign(static_cast<std::size_t>(w) * h * nd, 50);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) v.at(x, y)[x < edge ? 2 : 7] = x < edge ? 20 : 48;
+  cv::Mat guide(h, w, CV_8UC1, cv::Scalar(40));
+  guide.colRange(edge, w).setTo(200);
+  auto stepErrors = [&](int p2_edge) {
+    CostVolume out;
+    msstereo::LargeBuffer<std::uint16_t> scratch;
+    msstereo::aggregateSemiGlobal(v, SemiGlobalParams{5, 400, 8, p2_edge}, guide, out, scratch);
+    int wrong = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const std::uint8_t* c = out.at(x, y);
+        const int best = static_cast<int>(std::min_element(c, c + nd) - c);
+        wrong += best != (x < edge ? 2 : 7);
+      }
+    return wrong;
+  };
+  const int with_edges = stepErrors(8), constant = stepErrors(0);
+  EXPECT_LE(with_edges, h) << "at most one column off the edge";
+  EXPECT_GE(constant, 4 * h) << "the constant P2 should fatten the strong side (else the test "
+                                "is void); edge-aware: "
+                             << with_edges;
+}
+
+TEST(MatchingV2Winners, BothViewsAndLeftRightCheck) {
+  // A volume whose costs are those of a scene at constant disparity 3 (RGB left), except one
+  // pixel whose winner is made inconsistent.
+  const int w = 24, h = 3, nd = 8, s = 3;
+  CostVolume v;
+  v.width = w, v.height = h, v.disparities = nd;
+  v.cost.resize(static_cast<std::size_t>(w) * h * nd);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int d = 0; d < nd; ++d)
+        v.at(x, y)[d] = d > x ? 255 : static_cast<std::uint8_t>(d == s ? 10 : 100 + 5 * d);
+  v.at(12, 1)[6] = 5;  // pixel (12,1) now prefers d = 6 ...
+  v.at(9, 1)[3] = 2;   // ... but NIR pixel 6 matches reference pixel 9 better: inconsistent
+  const msstereo::PixelWinners win = msstereo::pixelWinners(v, true);
+  EXPECT_EQ(win.disparity.at<short>(1, 12), 6);
+  EXPECT_EQ(win.disparity.at<short>(0, 12), 3);
+  EXPECT_EQ(win.disparity.at<short>(0, 0), 0);  // only d = 0 is inside the NIR image
+  // Margin of a clean pixel: second-best outside +-1 of 3 is d = 0 (100) or, for x >= 5, d = 5.
+  EXPECT_NEAR(win.margin.at<float>(0, 12), (100.f - 10.f) / 100.f, 1e-6);
+  // The NIR view: pixel xo sees reference pixel xo + d; its winner is 3 where xo + 3 < w.
+  for (int xo = 0; xo + s < w; ++xo)
+    if (xo != 12 - s) EXPECT_EQ(win.other_disparity.at<short>(0, xo), s) << xo;
+  const cv::Mat ok = msstereo::leftRightConsistent(win, true, 1);
+  EXPECT_EQ(ok.at<std::uint8_t>(0, 12), 255);
+  EXPECT_EQ(ok.at<std::uint8_t>(1, 12), 0);
+  // RGB right: the NIR pixel is at x + d; the same costs read the other way round.
+  const msstereo::PixelWinners right = msstereo::pixelWinners(v, false);
+  EXPECT_EQ(right.disparity.at<short>(2, 10), 3);
+}
+
+TEST(MatchingV2Fuse, ReliablePixelsKeptPlaneFillsTheRest) {
+  // One superpixel covering a slanted plane d = 10 + 0.25 x; every third column unreliable (its
+  // winner wrong and left-right inconsistent); a 3-px-wide "post" at d = 30 that is reliable.
+  const int w = 40, h = 12;
+  msstereo::PixelWinners win;
+  win.disparity.create(h, w, CV_16SC1);
+  win.margin = cv::Mat(h, w, CV_32FC1, cv::Scalar(0.4f));
+  cv::Mat consistent(h, w, CV_8UC1, cv::Scalar(255));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const bool post = x >= 20 && x < 23;
+      win.disparity.at<short>(y, x) = static_cast<short>(post ? 30 : std::lround(10 + 0.25 * x));
+      if (x % 3 == 0 && !post) {
+        win.disparity.at<short>(y, x) = 50;
+        consistent.at<std::uint8_t>(y, x) = 0;
+      }
+    }
+  msstereo::Superpixels sp;
+  sp.labels = cv::Mat(h, w, CV_32SC1, cv::Scalar(0));
+  sp.count = 1;
+  msstereo::SuperpixelDisparity fallback;
+  fallback.disparity = {12.f};
+  fallback.confidence = {1.f};
+  msstereo::PixelMatchConfig config;
+  const msstereo::FusedDisparity f =
+      msstereo::fuseDisparity(win, consistent, sp, fallback, cv::Mat(), config);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const float d = f.disparity.at<float>(y, x), c = f.confidence.at<float>(y, x);
+      ASSERT_TRUE(std::isfinite(d) && c >= 0.f && c <= 1.f) << x << "," << y;
+      if (x >= 20 && x < 23) {
+        EXPECT_EQ(d, 30.f) << "the reliable post must keep its own disparity";
+      } else if (x % 3 == 0) {
+        EXPECT_NEAR(d, 10 + 0.25 * x, 0.75) << "unreliable pixel filled from the plane, x=" << x;
+        EXPECT_LT(c, 0.5f);
+      } else {
+        EXPECT_GE(c, 0.5f);
+      }
+    }
+  // fill: none leaves the unreliable pixels empty (NaN disparity and confidence).
+  config.fill = "none";
+  const msstereo::FusedDisparity g =
+      msstereo::fuseDisparity(win, consistent, sp, fallback, cv::Mat(), config);
+  EXPECT_TRUE(std::isnan(g.disparity.at<float>(0, 3)));
+  EXPECT_TRUE(std::isnan(g.confidence.at<float>(0, 3)));
+}
+
+// ---- Real data: the confidence ranks pixels honestly ------------------------------------------
+
+namespace {
+
+const fs::path kData = MSSTEREO_DATA_DIR;
+
+struct HalfRates {
+  double top = 0, bottom = 0;
+};
+
+// bad-2 (missing = bad) of the more confident half and of the other half of the known pixels.
+HalfRates halves(const msstereo::PipelineResult& r, const cv::Mat& gt, const cv::Mat& mask) {
+  std::vector<std::pair<float, bool>> px;  // (confidence, bad)
+  for (int y = 0; y < gt.rows; ++y)
+    for (int x = 0; x < gt.cols; ++x) {
+      const float g = gt.at<float>(y, x);
+      if (!std::isfinite(g) || (!mask.empty() && !mask.at<std::uint8_t>(y, x))) continue;
+      const float d = r.disparity.at<float>(y, x), c = r.confidence.at<float>(y, x);
+      const bool has = std::isfinite(d);
+      px.emplace_back(has ? c : -1.f, !has || std::fabs(d - g) > 2.f);
+    }
+  std::stable_sort(px.begin(), px.end(), [](auto& a, auto& b) { return a.first > b.first; });
+  HalfRates h;
+  const std::size_t half = px.size() / 2;
+  for (std::size_t i = 0; i < px.size(); ++i) (i < half ? h.top : h.bottom) += px[i].second;
+  h.top /= std::max<std::size_t>(1, half);
+  h.bottom /= std::max<std::size_t>(1, px.size() - half);
+  return h;
+}
+
+}  // namespace
+
+TEST(MatchingV2Confidence, MoreConfidentHalfHasClearlyFewerBadPixels) {
+  for (const char* name : {"xspectral-middlebury/teddy", "xspectral-warped/epfl-0044"}) {
+    const fs::path dir = kData / name;
+    if (!fs::exists(dir / "gt.pfm")) GTEST_SKIP() << "data missing: " << dir;
+    const cv::Mat rgb = cv::imread((dir / "rgb.png").string(), cv::IMREAD_COLOR);
+    const cv::Mat nir = cv::imread((dir / "nir.png").string(), cv::IMREAD_GRAYSCALE);
+    const cv::Mat gt = msstereo::readDisparityMap((dir / "gt.pfm").string(), {}, "gt");
+    cv::Mat mask;
+    if (fs::exists(dir / "nonocc.png")) mask = cv::imread((dir / "nonocc.png").string(), 0);
+    msstereo::Config config;
+    config.max_disparity = 64;
+    const msstereo::PipelineResult r = msstereo::runPipeline(rgb, nir, config, true);
+    ASSERT_EQ(r.confidence.type(), CV_32FC1);
+    for (int y = 0; y < r.disparity.rows; ++y)
+      for (int x = 0; x < r.disparity.cols; ++x) {
+        const float d = r.disparity.at<float>(y, x), c = r.confidence.at<float>(y, x);
+        ASSERT_EQ(std::isnan(d), std::isnan(c)) << "confidence NaN exactly where no disparity";
+        if (!std::isnan(c)) ASSERT_TRUE(c >= 0.f && c <= 1.f);
+      }
+    const HalfRates h = halves(r, gt, mask);
+    EXPECT_LT(h.top, 0.5 * h.bottom)
+        << name << ": bad-2 of the confident half " << h.top << " vs the other half " << h.bottom;
+  }
+}
