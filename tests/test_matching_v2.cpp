@@ -237,3 +237,57 @@ TEST(MatchingV2Confidence, MoreConfidentHalfHasClearlyFewerBadPixels) {
         << name << ": bad-2 of the confident half " << h.top << " vs the other half " << h.bottom;
   }
 }
+
+TEST(MatchingV2Confidence, ThinPostKeptOnRealNir) {
+  // xspectral-warped/epfl-0044: real RGB against real NIR, a 3-7 px post. Before matcher v2 the
+  // superpixel value kept 8.6 % of the post within 2 px; measured with v2: 65.9 %, non-occluded
+  // bad-2 49.0 %. Floors with a margin for other machines' threading.
+  const fs::path dir = kData / "xspectral-warped/epfl-0044";
+  if (!fs::exists(dir / "thin_mask.png")) GTEST_SKIP() << "data missing: " << dir;
+  const cv::Mat rgb = cv::imread((dir / "rgb.png").string(), cv::IMREAD_COLOR);
+  const cv::Mat nir = cv::imread((dir / "nir.png").string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat gt = msstereo::readDisparityMap((dir / "gt.pfm").string(), {}, "gt");
+  const cv::Mat thin = cv::imread((dir / "thin_mask.png").string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat nonocc = cv::imread((dir / "nonocc.png").string(), cv::IMREAD_GRAYSCALE);
+  msstereo::Config config;
+  config.max_disparity = 64;
+  const msstereo::PipelineResult r = msstereo::runPipeline(rgb, nir, config, true);
+  const double thin_hit = 100.0 - msstereo::scoreDisparity(r.disparity, gt, thin).bad2;
+  EXPECT_GE(thin_hit, 50.0);
+  EXPECT_LE(msstereo::scoreDisparity(r.disparity, gt, nonocc).bad2, 53.0);
+  // The same pair with --min-confidence 0.5: only confident values remain, and fewer of them.
+  config.pixel.min_confidence = 0.5;
+  const msstereo::PipelineResult s = msstereo::runPipeline(rgb, nir, config, true);
+  long kept = 0, before = 0;
+  for (int y = 0; y < s.disparity.rows; ++y)
+    for (int x = 0; x < s.disparity.cols; ++x) {
+      before += std::isfinite(r.disparity.at<float>(y, x));
+      if (!std::isfinite(s.disparity.at<float>(y, x))) continue;
+      ++kept;
+      ASSERT_GE(s.confidence.at<float>(y, x), 0.5f);
+    }
+  EXPECT_GT(kept, 0);
+  EXPECT_LT(kept, before);
+}
+
+TEST(MatchingV2Eval, SparsificationCurveRanksByConfidence) {
+  // 10 known pixels, confidence 1.0, 0.9, ..., 0.1; the three least confident are wrong (one by
+  // a missing estimate), plus one unknown pixel that must not count.
+  cv::Mat est(1, 11, CV_32FC1, cv::Scalar(5.f)), gt(1, 11, CV_32FC1, cv::Scalar(5.f)),
+      conf(1, 11, CV_32FC1);
+  for (int i = 0; i < 10; ++i) conf.at<float>(0, i) = 1.f - 0.1f * i;
+  est.at<float>(0, 7) = 9.f;
+  est.at<float>(0, 8) = 2.5f;
+  est.at<float>(0, 9) = std::numeric_limits<float>::quiet_NaN();
+  conf.at<float>(0, 9) = std::numeric_limits<float>::quiet_NaN();
+  gt.at<float>(0, 10) = std::numeric_limits<float>::quiet_NaN();
+  conf.at<float>(0, 10) = 1.f;
+  const auto curve = msstereo::sparsificationCurve(est, gt, conf);
+  ASSERT_EQ(curve.size(), 10u);
+  for (int k = 0; k < 7; ++k) EXPECT_EQ(curve[k].bad2, 0.0) << curve[k].percent;
+  EXPECT_NEAR(curve[7].bad2, 100.0 / 8, 1e-9);
+  EXPECT_NEAR(curve[8].bad2, 200.0 / 9, 1e-9);
+  EXPECT_NEAR(curve[9].bad2, 30.0, 1e-9);
+  EXPECT_EQ(curve[9].pixels, 10);
+  EXPECT_NEAR(curve[9].bad2, msstereo::scoreDisparity(est, gt).bad2, 1e-9);
+}
