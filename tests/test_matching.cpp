@@ -16,6 +16,7 @@
 
 #include "msstereo/matching.hpp"
 #include "msstereo/preprocess.hpp"
+#include "test_cost_volumes.hpp"
 
 using msstereo::CostVolume;
 using msstereo::DescriptorImage;
@@ -56,18 +57,7 @@ DescriptorImage randomDescriptors(int w, int h, cv::RNG& rng) {
   return d;
 }
 
-// Random costs 0..254 with about `share_max` of the elements set to kMaxCost.
-CostVolume randomVolume(int w, int h, int nd, cv::RNG& rng, double share_max) {
-  CostVolume v;
-  v.width = w;
-  v.height = h;
-  v.disparities = nd;
-  v.cost.resize(static_cast<std::size_t>(w) * h * nd);
-  for (auto& c : v.cost)
-    c = rng.uniform(0.0, 1.0) < share_max ? std::uint8_t{255}
-                                          : static_cast<std::uint8_t>(rng.uniform(0, 255));
-  return v;
-}
+using msstereo::test::randomVolume;
 
 int cost(const CostVolume& v, int x, int y, int d) {
   return v.at(x, y)[d];

@@ -13,26 +13,13 @@
 #include "msstereo/evaluate.hpp"
 #include "msstereo/matching.hpp"
 #include "msstereo/pipeline.hpp"
+#include "test_cost_volumes.hpp"
 
 namespace fs = std::filesystem;
 using msstereo::CostVolume;
 using msstereo::SemiGlobalParams;
 
-namespace {
-
-CostVolume randomVolume(int w, int h, int nd, cv::RNG& rng, double share_max) {
-  CostVolume v;
-  v.width = w;
-  v.height = h;
-  v.disparities = nd;
-  v.cost.resize(static_cast<std::size_t>(w) * h * nd);
-  for (auto& c : v.cost)
-    c = rng.uniform(0.0, 1.0) < share_max ? std::uint8_t{255}
-                                          : static_cast<std::uint8_t>(rng.uniform(0, 255));
-  return v;
-}
-
-}  // namespace
+using msstereo::test::randomVolume;
 
 TEST(MatchingV2Sgm, VectorisedEqualsScalarReference) {
   cv::RNG rng(8128);
