@@ -121,6 +121,28 @@ TEST(MatchingV2Winners, BothViewsAndLeftRightCheck) {
   EXPECT_EQ(right.disparity.at<short>(2, 10), 3);
 }
 
+TEST(MatchingV2Winners, OtherViewEqualsDiagonalScanOnRandomVolumes) {
+  // The other view's winner from its definition: least cost along the diagonal, first of equal.
+  cv::RNG rng(4242);
+  for (const bool left : {true, false})
+    for (const int nd : {1, 5, 17}) {
+      CostVolume v = randomVolume(29, 7, nd, rng, 0.2);
+      for (auto& c : v.cost) c = static_cast<std::uint8_t>(c == 255 ? 255 : c % 16 * 16);  // ties
+      const msstereo::PixelWinners win = msstereo::pixelWinners(v, left);
+      for (int y = 0; y < v.height; ++y)
+        for (int xo = 0; xo < v.width; ++xo) {
+          int best = -1, best_cost = CostVolume::kMaxCost;
+          for (int d = 0; d < nd; ++d) {
+            const int xr = left ? xo + d : xo - d;
+            if (xr < 0 || xr >= v.width) break;
+            if (v.at(xr, y)[d] < best_cost) best_cost = v.at(xr, y)[d], best = d;
+          }
+          ASSERT_EQ(win.other_disparity.at<short>(y, xo), best)
+              << (left ? "left" : "right") << " nd " << nd << " at " << xo << "," << y;
+        }
+    }
+}
+
 TEST(MatchingV2Fuse, ReliablePixelsKeptPlaneFillsTheRest) {
   // One superpixel covering a slanted plane d = 10 + 0.25 x; every third column unreliable (its
   // winner wrong and left-right inconsistent); a 3-px-wide "post" at d = 30 that is reliable.

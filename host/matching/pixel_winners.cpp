@@ -4,6 +4,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
+#include <vector>
 
 #include "msstereo/matching.hpp"
 
@@ -16,6 +17,7 @@ PixelWinners pixelWinners(const CostVolume& costs, bool rgb_is_left) {
   out.margin.create(h, w, CV_32FC1);
   out.other_disparity.create(h, w, CV_16SC1);
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+    std::vector<int> row_best;
     for (int y = rows.start; y < rows.end; ++y) {
       short* dref = out.disparity.ptr<short>(y);
       float* mref = out.margin.ptr<float>(y);
@@ -36,17 +38,25 @@ PixelWinners pixelWinners(const CostVolume& costs, bool rgb_is_left) {
         dref[x] = static_cast<short>(best);
         mref[x] = static_cast<float>(second - c[best]) / static_cast<float>(std::max(second, 1));
       }
-      // Other view: pixel xo sees reference pixel xo + d (RGB left) or xo - d.
+      // Other view: pixel xo sees reference pixel xo + d (RGB left) or xo - d. Scattered from
+      // the reference pixels in memory order (one sequential pass over the row's costs); the
+      // first of equal costs in d wins, as in the reference view: with RGB left a given xo
+      // meets its candidates in increasing d (strict <), with RGB right in decreasing d (<=).
       short* doth = out.other_disparity.ptr<short>(y);
-      for (int xo = 0; xo < w; ++xo) {
-        int best = -1, best_cost = CostVolume::kMaxCost;
+      std::vector<int>& best_cost = row_best;
+      best_cost.assign(w, CostVolume::kMaxCost);
+      std::fill(doth, doth + w, static_cast<short>(-1));
+      for (int x = 0; x < w; ++x) {
+        const std::uint8_t* c = costs.at(x, y);
         for (int d = 0; d < nd; ++d) {
-          const int xr = rgb_is_left ? xo + d : xo - d;
-          if (xr < 0 || xr >= w) break;
-          const int v = costs.at(xr, y)[d];
-          if (v < best_cost) best_cost = v, best = d;
+          const int xo = rgb_is_left ? x - d : x + d;
+          if (xo < 0 || xo >= w) break;
+          const int v = c[d];
+          if (v < best_cost[xo] || (!rgb_is_left && v == best_cost[xo] && doth[xo] >= 0)) {
+            best_cost[xo] = v;
+            doth[xo] = static_cast<short>(d);
+          }
         }
-        doth[xo] = static_cast<short>(best);
       }
     }
   });
