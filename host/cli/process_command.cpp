@@ -121,8 +121,10 @@ namespace {
 // image too small for the settings never gives an empty result with exit 0.
 void checkMatchableArea(const Config& c, cv::Size size, bool quiet) {
   const int border = std::max(c.descriptor.local_radius, c.descriptor.area_radius);
-  const int no_overlap =
-      c.exclusion.no_overlap_columns < 0 ? c.max_disparity : c.exclusion.no_overlap_columns;
+  // As in the pipeline: -1 is the paper's band for its superpixel path, none for matcher v2.
+  const int no_overlap = c.exclusion.no_overlap_columns >= 0 ? c.exclusion.no_overlap_columns
+                         : c.pixel.enabled                   ? 0
+                                                             : c.max_disparity;
   const std::string image = std::to_string(size.width) + "x" + std::to_string(size.height);
   if (c.max_disparity >= size.width)
     throw InputError("--max-disparity " + std::to_string(c.max_disparity) +
@@ -293,17 +295,19 @@ int processCommand(const std::vector<std::string>& args) {
     std::cout << processUsage();
     return 0;
   }
-  Arguments a(
-      "process", args,
-      {"--rgb", "--nir", "--out", "--calib", "--focal", "--baseline", "--cx", "--cy", "--rgb-side",
-       "--max-disparity", "--config", "--repeat", "--backend", "--device", "--threads", "--pairs"},
-      {"--rectified", "--print-config", "--quiet", "--save-rectified"});
+  Arguments a("process", args,
+              {"--rgb", "--nir", "--out", "--calib", "--focal", "--baseline", "--cx", "--cy",
+               "--rgb-side", "--max-disparity", "--config", "--repeat", "--backend", "--device",
+               "--threads", "--pairs", "--min-confidence"},
+              {"--rectified", "--print-config", "--quiet", "--save-rectified"});
   ProcessRequest req;
   req.config = a.has("--config") ? loadConfig(a.get("--config")) : Config{};
   if (a.has("--max-disparity")) req.config.max_disparity = a.getInt("--max-disparity", 100);
   if (a.has("--backend")) req.config.backend = a.get("--backend");
   if (a.has("--device")) req.config.device = a.get("--device");
   if (a.has("--threads")) req.config.threads = a.getInt("--threads", 0);
+  if (a.has("--min-confidence"))
+    req.config.pixel.min_confidence = a.getDouble("--min-confidence", 0.0, 0.0, 1.0);
   // Checked before printing too: --print-config must never print a value --config refuses.
   validateConfig(req.config);
   if (a.has("--print-config")) {

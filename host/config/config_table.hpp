@@ -56,6 +56,21 @@ void visitConfig(C& c, V& v) {
   v.field("sgm_p1", c.aggregation.sgm_p1, 0, 4096,
           "penalty for a disparity change of 1 (0..255 scale)");
   v.field("sgm_p2", c.aggregation.sgm_p2, 0, 4096, "penalty for larger changes, >= sgm_p1");
+  v.field("sgm_paths", c.aggregation.sgm_paths, 4, 8, "semi-global scan lines: 4 or 8");
+  v.field("sgm_p2_edge", c.aggregation.sgm_p2_edge, 0, 255,
+          "P2 shrinks to P2*e/(e+gradient) across RGB edges, 0 = constant");
+  v.section("pixel", "matcher v2: per-pixel winners, left-right check, superpixel planes");
+  v.field("enabled", c.pixel.enabled, "false = the paper's superpixel value everywhere");
+  v.field("lr_tolerance", c.pixel.lr_tolerance, 0, 8, "left-right check tolerance (px)");
+  v.field("uniqueness", c.pixel.uniqueness, 0.0, 1.0,
+          "min (c2 - c1) / c2 to keep a pixel's own winner");
+  v.field("margin_full", c.pixel.margin_full, 0.001, 1.0, "margin at which confidence reaches 1");
+  v.field("fill", c.pixel.fill, "unreliable pixels: plane (superpixel plane) | none (NaN)");
+  v.field("plane_min_pixels", c.pixel.plane_min_pixels, 3, 1000000,
+          "reliable pixels needed for a plane");
+  v.field("plane_inlier", c.pixel.plane_inlier, 0.01, 64.0, "RANSAC inlier distance (px)");
+  v.field("min_confidence", c.pixel.min_confidence, 0.0, 1.0,
+          "drop disparities below this confidence");
   v.section("segmentation", "mean-shift superpixels");
   v.field("downsample", c.segmentation.downsample, 1, 16, "shrink factor before mean shift");
   v.field("spatial_radius", c.segmentation.spatial_radius, 0.5, 64.0, "mean-shift spatial window");

@@ -53,6 +53,9 @@ void validateConfig(const Config& c) {
           "need sgm_p1 <= sgm_p2");
   require(c.sky.blue_hue_min <= c.sky.blue_hue_max, "sky.blue_hue_min/blue_hue_max",
           "need blue_hue_min <= blue_hue_max");
+  require(c.aggregation.sgm_paths == 4 || c.aggregation.sgm_paths == 8, "aggregation.sgm_paths",
+          "must be 4 or 8");
+  require(c.pixel.fill == "plane" || c.pixel.fill == "none", "pixel.fill", "must be plane or none");
 }
 
 }  // namespace msstereo
