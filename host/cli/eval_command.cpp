@@ -2,6 +2,7 @@
 // Dense (--gt), sparse (--points) and classification (--classes/--labels) modes can be combined
 // in one call; each adds its section to the table and the JSON.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -9,9 +10,11 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
 #include "cli/usage.hpp"
+#include "eval/score_traversability.hpp"
 #include "eval/scores_json.hpp"
 #include "msstereo/evaluate.hpp"
 #include "msstereo/io.hpp"
+#include "msstereo/traversability.hpp"
 
 namespace msstereo::cli {
 namespace {
@@ -55,19 +58,24 @@ void printClass(const char* name, const ClassScores::PerClass& c) {
 int evalCommand(const std::vector<std::string>& args) {
   for (const auto& s : args)
     if (s == "--help") return std::cout << evalUsage(), 0;
-  Arguments a("eval", args,
-              {"--disparity", "--disparity-scale", "--gt", "--gt-scale", "--gt-right", "--mask",
-               "--occlusion", "--lr-tolerance", "--max-error-image", "--thin-mask", "--points",
-               "--points-reference", "--rgb-side", "--classes", "--labels"},
-              {"--json", "--gt-negate", "--gt-zero-unknown", "--disparity-negate"});
+  Arguments a(
+      "eval", args,
+      {"--disparity", "--disparity-scale", "--gt", "--gt-scale", "--gt-right", "--mask",
+       "--occlusion", "--lr-tolerance", "--max-error-image", "--thin-mask", "--points",
+       "--points-reference", "--rgb-side", "--classes", "--labels", "--scene", "--traversability"},
+      {"--json", "--gt-negate", "--gt-zero-unknown", "--disparity-negate"});
   const bool dense = a.has("--gt"), sparse = a.has("--points"),
-             classes = a.has("--classes") || a.has("--labels");
+             classes = a.has("--classes") || a.has("--labels"),
+             traversability = a.has("--scene") || a.has("--traversability");
   for (const char* o : {"--gt-scale", "--gt-right", "--mask", "--occlusion", "--lr-tolerance",
                         "--max-error-image", "--thin-mask"})
     if (a.has(o) && !dense) throw InputError(std::string("eval: ") + o + " needs --gt");
-  if (!dense && !sparse && !classes)
+  if (traversability && !(a.has("--scene") && a.has("--traversability")))
+    throw InputError("eval: --scene and --traversability go together");
+  if (!dense && !sparse && !classes && !traversability)
     throw InputError(
-        "eval: nothing to score: give --gt, --points or --classes/--labels (see "
+        "eval: nothing to score: give --gt, --points, --classes/--labels or "
+        "--scene/--traversability (see "
         "'msstereo eval --help')");
   if (a.has("--occlusion") && a.has("--gt-right"))
     throw InputError("eval: give either --occlusion or --gt-right, not both");
@@ -184,6 +192,15 @@ int evalCommand(const std::vector<std::string>& args) {
       printClass("non-vegetation", c.non_vegetation);
       printClass("sky", c.sky);
     }
+  }
+  if (traversability) {
+    // Truth from the scene folder of `msstereo synth`, the map from a `process` output folder.
+    const SceneSpec scene =
+        loadSceneSpec((std::filesystem::path(a.get("--scene")) / "scene.yaml").string());
+    const TraversabilityScores t =
+        scoreTraversability(scene, readTraversabilityOutput(a.get("--traversability")));
+    j["traversability"] = traversabilityScoresJson(t);
+    if (!json) printTraversabilityScores(t);
   }
   if (json) std::cout << j.dump(2) << "\n";
   return 0;

@@ -2,11 +2,12 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <yaml-cpp/yaml.h>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
@@ -14,6 +15,7 @@
 #include "msstereo/calibration.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/outputs.hpp"
+#include "msstereo/traversability.hpp"
 
 namespace msstereo::cli {
 namespace {
@@ -91,6 +93,7 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
                  {"superpixels", r.superpixels},
                  {"vegetation", counts[kClassVegetation]},
                  {"non_vegetation", counts[kClassNonVegetation]}};
+  j["traversability"] = nlohmann::json::parse(traversabilityReportJson(r.traversability));
   return j.dump(2) + "\n";
 }
 
@@ -135,6 +138,14 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   Pipeline pipeline(req.config);
   for (int i = 0; i < req.repeat; ++i) {
     out.result = pipeline.run(rgb, nir, out.geometry.rgb_is_left);
+    // The traversability step needs the geometry, which only `process` knows; timed as a stage.
+    const auto t0 = std::chrono::steady_clock::now();
+    PipelineResult& pr = out.result;
+    pr.traversability = computeTraversability(pr.disparity, pr.classes, pr.sky, pr.confidence,
+                                              out.geometry, req.config.traversability);
+    pr.timings.push_back(
+        {"traversability",
+         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()});
     runs.push_back(out.result.timings);
     if (!req.quiet && req.repeat > 1)
       std::cerr << "\rrun " << (i + 1) << "/" << req.repeat << std::flush;

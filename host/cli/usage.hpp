@@ -131,6 +131,7 @@ inline std::string evalUsage() {
        msstereo eval --disparity D --points FILE [--points-reference first|second]
                      [--rgb-side left|right] [--json]
        msstereo eval --classes PRED.png --labels GT.png [--json]
+       msstereo eval --scene SCENE_DIR --traversability OUT_DIR [--json]
 
 Dense mode (--gt): bad-0.5/1/2/4 in percent of known ground-truth pixels (a missing estimate
 counts as bad), mean and RMS error over estimated pixels, density; over all known pixels and,
@@ -170,8 +171,16 @@ labelled pixels (an unknown prediction is a miss), accuracy, share classified.
   --labels FILE          labels: PixelClass values (0 = unlabelled, not scored), a 0/255 vegetation
                          mask (255 vegetation, 0 non-vegetation), or an image in the classes.png
                          colours without the legend strip
+Traversability mode: a 'process' output folder against the 'synth' scene folder it came from.
+  --scene DIR            scene folder (its scene.yaml holds every object's footprint)
+  --traversability DIR   output folder (traversability.yaml, traversability_classes.png,
+                         obstacles.json). Per solid object: detected (an obstacle centre within
+                         15 cm of its footprint) and position error; false obstacle share = solid
+                         cells among the known cells in grass patches > 20 cm from any solid
+                         object; free-space accuracy = known truly free/grass cells in view
+                         marked free or grass
   --json                 print JSON instead of tables (top-level keys = all-pixel scores; sections
-                         all, nonocc, thin, points, classes)
+                         all, nonocc, thin, points, classes, traversability)
 )";
 }
 

@@ -87,6 +87,31 @@ void visitConfig(Config& c, V& v) {
   v.section("ndvi", "NDVI classification");
   v.field("threshold", c.ndvi.threshold, "NDVI above this is vegetation");
   v.field("min_signal", c.ndvi.min_signal, "NIR+RED below this (0..1) gives no NDVI");
+  v.section("traversability", "ground plane, bird's-eye grid, obstacles (ground frame, metres)");
+  v.field("cell_size", c.traversability.cell_size, "grid cell side");
+  v.field("range_min", c.traversability.range_min, "grid starts this far ahead");
+  v.field("range_max", c.traversability.range_max, "grid ends this far ahead");
+  v.field("lateral_extent", c.traversability.lateral_extent, "grid from -this to +this in x");
+  v.field("min_points", c.traversability.min_points, "fewer points in a cell: unknown");
+  v.field("min_confidence", c.traversability.min_confidence, "points below are left out, 0 = all");
+  v.field("free_max_height", c.traversability.free_max_height, "free: nothing higher above ground");
+  v.field("grass_max_height", c.traversability.grass_max_height,
+          "higher vegetation is vegetation_high");
+  v.field("solid_min_height", c.traversability.solid_min_height,
+          "non-vegetation from here up may be solid");
+  v.field("solid_min_points", c.traversability.solid_min_points, "high points a solid cell needs");
+  v.field("solid_min_share", c.traversability.solid_min_share,
+          "non-vegetation share of those points");
+  v.field("solid_min_column", c.traversability.solid_min_column,
+          "contiguous column a supported cell needs");
+  v.field("ground_tolerance", c.traversability.ground_tolerance, "RANSAC inlier distance");
+  v.field("rig_height_m", c.traversability.rig_height_m, "prior camera height, 0 = no prior");
+  v.field("rig_pitch_deg", c.traversability.rig_pitch_deg, "prior downward pitch");
+  v.field("prior_tolerance_deg", c.traversability.prior_tolerance_deg,
+          "fit may tilt this far from the prior");
+  v.field("prior_tolerance_m", c.traversability.prior_tolerance_m, "fit height vs prior height");
+  v.field("vegetation_high_in_map", c.traversability.vegetation_high_in_map,
+          "in traversability.pgm: occupied | free | unknown");
   v.end();
 }
 

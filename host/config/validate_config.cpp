@@ -69,6 +69,41 @@ void validateConfig(const Config& c) {
   require(c.subpixel.search_radius >= 0, "subpixel.search_radius", "must be >= 0");
   require(c.ndvi.threshold >= -1 && c.ndvi.threshold <= 1, "ndvi.threshold", "must be -1..1");
   require(c.ndvi.min_signal >= 0, "ndvi.min_signal", "must be >= 0");
+  {
+    const TraversabilityConfig& t = c.traversability;
+    require(t.cell_size >= 0.005 && t.cell_size <= 1, "traversability.cell_size",
+            "must be 0.005..1");
+    require(t.range_min >= 0 && t.range_max > t.range_min && t.range_max <= 100,
+            "traversability.range_min/range_max", "need 0 <= range_min < range_max <= 100");
+    require(t.lateral_extent > 0 && t.lateral_extent <= 100, "traversability.lateral_extent",
+            "must be in (0, 100]");
+    require((t.range_max - t.range_min) / t.cell_size * (2 * t.lateral_extent / t.cell_size) <= 4e6,
+            "traversability.cell_size", "gives more than 4 million cells");
+    require(t.min_points >= 1, "traversability.min_points", "must be >= 1");
+    require(t.min_confidence >= 0 && t.min_confidence <= 1, "traversability.min_confidence",
+            "must be 0..1");
+    require(t.free_max_height >= 0, "traversability.free_max_height", "must be >= 0");
+    require(t.solid_min_height > 0 && t.solid_min_height < 3, "traversability.solid_min_height",
+            "must be in (0, 3)");
+    require(t.grass_max_height >= t.free_max_height, "traversability.grass_max_height",
+            "must be >= free_max_height");
+    require(t.solid_min_points >= 1, "traversability.solid_min_points", "must be >= 1");
+    require(t.solid_min_share >= 0 && t.solid_min_share <= 1, "traversability.solid_min_share",
+            "must be 0..1");
+    require(t.solid_min_column > 0 && t.solid_min_column < 3, "traversability.solid_min_column",
+            "must be in (0, 3)");
+    require(t.ground_tolerance > 0 && t.ground_tolerance <= 1, "traversability.ground_tolerance",
+            "must be in (0, 1]");
+    require(t.rig_height_m >= 0 && t.rig_height_m <= 20, "traversability.rig_height_m",
+            "must be 0..20 (0 = no prior)");
+    require(std::abs(t.rig_pitch_deg) <= 60, "traversability.rig_pitch_deg", "must be -60..60");
+    require(t.prior_tolerance_deg > 0 && t.prior_tolerance_deg <= 90,
+            "traversability.prior_tolerance_deg", "must be in (0, 90]");
+    require(t.prior_tolerance_m > 0, "traversability.prior_tolerance_m", "must be > 0");
+    require(t.vegetation_high_in_map == "occupied" || t.vegetation_high_in_map == "free" ||
+                t.vegetation_high_in_map == "unknown",
+            "traversability.vegetation_high_in_map", "must be occupied, free or unknown");
+  }
 }
 
 }  // namespace msstereo

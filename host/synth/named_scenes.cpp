@@ -1,6 +1,7 @@
 // The built-in scenes: the paper's four experiments (a tree trunk with grass and bare patches,
 // tall vegetation with blossoms, a post in front of a hedge, an 8 mm screw rod in front of a hedge)
-// and harder cases (the rod at 3 m, tall grass hiding obstacles, a solar-panel edge). The rig is
+// and harder cases (the rod at 3 m, tall grass hiding obstacles, a solar-panel edge), then the
+// traversability cases. The rig is
 // the default one (1280x1024, f = 1100 px, 48 mm baseline, 0.5 m above the ground).
 #include <functional>
 #include <map>
@@ -159,12 +160,103 @@ SceneSpec solarPanel() {
   return s;
 }
 
+// Traversability cases (README "Traversability"): obstacles at known distances, a rod hidden in
+// tall grass, low-NDVI plants without any obstacle, and sloped ground. Lateral positions are
+// staggered so no object hides another.
+SceneSpec postsDistances() {
+  SceneSpec s;
+  s.name = "posts-1-4m";
+  s.description = "traversability: painted posts at 1, 2, 3 and 4 m on a lawn, hedge at 6 m";
+  s.lawn_cover = 0.5;
+  const double spots[][2] = {{-0.1, 1.0}, {0.45, 2.0}, {-0.85, 3.0}, {1.3, 4.0}};
+  for (const auto& p : spots)
+    s.objects.push_back(box("post", SceneMaterial::kPaintedWood, p[0] - 0.04, p[0] + 0.04,
+                            p[1] - 0.04, p[1] + 0.04, 1.0, false));
+  s.objects.push_back(hedge(-6, 6, 6.0, 1.6));
+  return s;
+}
+
+SceneSpec rodsDistances() {
+  SceneSpec s;
+  s.name = "rods-1-4m";
+  s.description = "traversability: 8 mm screw rods at 1, 2, 3 and 4 m on a lawn, hedge at 6 m";
+  s.lawn_cover = 0.5;
+  const double spots[][2] = {{0.35, 1.0}, {-0.45, 2.0}, {0.9, 3.0}, {-1.4, 4.0}};
+  for (const auto& p : spots) s.objects.push_back(screwRod(p[0], p[1]));
+  s.objects.push_back(hedge(-6, 6, 6.0, 1.6));
+  return s;
+}
+
+SceneSpec rodTallGrass() {
+  SceneSpec s;
+  s.name = "rod-in-tall-grass";
+  s.description = "traversability: an 8 mm screw rod standing inside tall grass at 2 m";
+  s.lawn_cover = 0.55;
+  s.objects.push_back(screwRod(0.1, 2.0));
+  GrassPatch g = grass(-1.2, 1.2, 1.5, 2.6, 600, 0.3, 0.6);
+  g.dry_fraction = 0.1;
+  s.grass.push_back(g);
+  s.objects.push_back(hedge(-5, 5, 5.0, 1.5));
+  return s;
+}
+
+SceneSpec blossomsDryGrass() {
+  SceneSpec s;
+  s.name = "blossoms-dry-grass";
+  s.description = "traversability: blossoms and dry grass (low NDVI) without any solid object";
+  s.lawn_cover = 0.5;
+  GrassPatch dry = grass(-1.4, 0.0, 1.2, 2.8, 500, 0.1, 0.4);
+  dry.dry_fraction = 0.8;
+  s.grass.push_back(dry);
+  GrassPatch flowers = grass(0.1, 1.5, 1.4, 3.2, 450, 0.15, 0.45);
+  flowers.dry_fraction = 0.2;
+  flowers.blossoms = 0.5;
+  s.grass.push_back(flowers);
+  s.objects.push_back(hedge(-6, 6, 5.5, 1.6));
+  return s;
+}
+
+SceneSpec slope() {
+  SceneSpec s;
+  s.name = "slope";
+  s.description = "traversability: ground rising 12 % away from the rig, a post and a rod";
+  s.ground_slope = 0.12;
+  s.lawn_cover = 0.5;
+  s.objects.push_back(box("post", SceneMaterial::kPaintedWood, 0.3, 0.38, 2.5, 2.58, 1.0, false));
+  s.objects.push_back(screwRod(-0.35, 1.5));
+  s.objects.push_back(hedge(-6, 6, 5.5, 1.6));
+  addTufts(s, 4);
+  return s;
+}
+
+SceneSpec crossSlope() {
+  SceneSpec s;
+  s.name = "cross-slope";
+  s.description = "traversability: ground rising 10 % to the right, a rod and a post";
+  s.ground_cross_slope = 0.1;
+  s.lawn_cover = 0.5;
+  s.objects.push_back(screwRod(0.3, 2.0));
+  s.objects.push_back(box("post", SceneMaterial::kPaintedWood, -0.7, -0.62, 3.0, 3.08, 1.0, false));
+  s.objects.push_back(hedge(-6, 6, 5.5, 1.6));
+  addTufts(s, 4);
+  return s;
+}
+
 const std::map<std::string, std::function<SceneSpec()>>& registry() {
   static const std::map<std::string, std::function<SceneSpec()>> scenes = {
-      {"trunk-grass", trunkGrass}, {"tall-vegetation", tallVegetation},
-      {"post-hedge", postHedge},   {"rod-hedge", rodHedge},
-      {"rod-3m", rod3m},           {"tall-grass-occlusion", tallGrassOcclusion},
+      {"trunk-grass", trunkGrass},
+      {"tall-vegetation", tallVegetation},
+      {"post-hedge", postHedge},
+      {"rod-hedge", rodHedge},
+      {"rod-3m", rod3m},
+      {"tall-grass-occlusion", tallGrassOcclusion},
       {"solar-panel", solarPanel},
+      {"posts-1-4m", postsDistances},
+      {"rods-1-4m", rodsDistances},
+      {"rod-in-tall-grass", rodTallGrass},
+      {"blossoms-dry-grass", blossomsDryGrass},
+      {"slope", slope},
+      {"cross-slope", crossSlope},
   };
   return scenes;
 }
@@ -173,8 +265,9 @@ const std::map<std::string, std::function<SceneSpec()>>& registry() {
 
 std::vector<std::string> namedSceneNames() {
   // The paper's four first, then the harder ones.
-  return {"trunk-grass", "tall-vegetation",      "post-hedge", "rod-hedge",
-          "rod-3m",      "tall-grass-occlusion", "solar-panel"};
+  return {"trunk-grass",          "tall-vegetation", "post-hedge", "rod-hedge", "rod-3m",
+          "tall-grass-occlusion", "solar-panel",     "posts-1-4m", "rods-1-4m", "rod-in-tall-grass",
+          "blossoms-dry-grass",   "slope",           "cross-slope"};
 }
 
 SceneSpec namedScene(const std::string& name) {

@@ -1,7 +1,9 @@
 #include <cmath>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "msstereo/traversability.hpp"
 #include "msstereo/types.hpp"
 #include "msstereo/visualize.hpp"
 
@@ -42,6 +44,28 @@ cv::Mat renderOverlay(const cv::Mat& rgb8, const cv::Mat& classes) {
       }
     }
   }
+  return out;
+}
+
+}  // namespace msstereo
+
+namespace msstereo {
+
+cv::Mat markObstacles(const cv::Mat& overlay, const cv::Mat& obstacle_pixels) {
+  if (overlay.type() != CV_8UC3 || obstacle_pixels.type() != CV_8UC1 ||
+      overlay.size() != obstacle_pixels.size())
+    throw InputError("markObstacles: need a CV_8UC3 picture and a CV_8UC1 mask of one size, got " +
+                     sizeText(overlay) + " and " + sizeText(obstacle_pixels));
+  cv::Mat out = overlay.clone();
+  // Yellow stands apart from the overlay's blue and red.
+  cv::Mat yellow(out.size(), CV_8UC3, cv::Scalar(0, 255, 255)), blended;
+  cv::addWeighted(out, 0.35, yellow, 0.65, 0, blended);
+  blended.copyTo(out, obstacle_pixels);
+  cv::Mat grown;
+  cv::dilate(obstacle_pixels, grown, cv::Mat(), cv::Point(-1, -1), 3);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(grown, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::drawContours(out, contours, -1, cv::Scalar(0, 255, 255), 2);
   return out;
 }
 

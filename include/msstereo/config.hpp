@@ -116,6 +116,30 @@ struct NdviConfig {
   double min_signal = 0.02;  ///< NIR + RED below this (0..1 scale) gives no NDVI value
 };
 
+/// Traversability (host/traversability/, README "Traversability"): ground plane, bird's-eye grid in
+/// the ground frame (x right, y up, z forward along the ground, origin below the RGB camera).
+struct TraversabilityConfig {
+  double cell_size = 0.05;         ///< grid cell side, m
+  double range_min = 0.0;          ///< grid from z = range_min ...
+  double range_max = 6.0;          ///< ... to z = range_max ahead, m
+  double lateral_extent = 3.0;     ///< grid from x = -lateral_extent to +lateral_extent, m
+  int min_points = 3;              ///< fewer points in a cell: unknown
+  double min_confidence = 0.0;     ///< points with a lower confidence are left out (0 = keep all)
+  double free_max_height = 0.05;   ///< free: nothing higher above the ground, m
+  double grass_max_height = 0.8;   ///< higher vegetation is vegetation_high (hedges, bushes), m
+  double solid_min_height = 0.10;  ///< non-vegetation from this height up may be an obstacle, m
+  int solid_min_points = 8;        ///< high non-vegetation points a solid cell needs
+  double solid_min_share = 0.5;    ///< non-vegetation share of a solid cell's high points
+  double solid_min_column = 0.2;   ///< a supported cell's contiguous non-vegetation column, m
+  double ground_tolerance = 0.04;  ///< RANSAC inlier distance, m
+  double rig_height_m = 0.0;       ///< prior: camera height above the ground, m (0 = no prior)
+  double rig_pitch_deg = 0.0;      ///< prior: downward pitch of the cameras, degrees
+  double prior_tolerance_deg = 12.0;  ///< the fitted plane may tilt this far from the prior
+  double prior_tolerance_m = 0.2;     ///< and its height differ this much
+  std::string vegetation_high_in_map = "occupied";  ///< vegetation_high in traversability.pgm:
+                                                    ///< occupied | free | unknown
+};
+
 struct Config {
   int max_disparity = 100;  ///< disparities 0..max are searched (paper: 100)
   SkyConfig sky;
@@ -129,6 +153,7 @@ struct Config {
   RefineClusterConfig refine_cluster;
   SubpixelConfig subpixel;
   NdviConfig ndvi;
+  TraversabilityConfig traversability;
   std::string backend = "cpu";  ///< compute backend for edges, descriptors, pre-matching:
                                 ///< cpu | opencl | vulkan | auto (backend.hpp)
   std::string device = "0";     ///< device of the backend: index (0 = the first) or part of

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "msstereo/config.hpp"
+#include "msstereo/traversability.hpp"
 #include "msstereo/types.hpp"
 
 namespace msstereo {
@@ -29,6 +30,9 @@ struct PipelineResult {
   /// CV_32FC1 in [0, 1] per pixel, NaN where there is no disparity; higher = more likely within
   /// 1 px of the truth (DESIGN.md, "Confidence"). Empty when the matcher gives none.
   cv::Mat confidence;
+  /// Ground, bird's-eye grid and obstacles; filled by `process` (runProcess), which knows the
+  /// geometry; computed = false when the caller did not run the step.
+  TraversabilityMap traversability;
   int superpixels = 0;
   std::vector<StageTiming> timings;  ///< one entry per stage, in order
 };
