@@ -22,10 +22,11 @@ void longestRun(std::uint64_t bits, int& first, int& length) {
   }
 }
 
-// Top of what stands on the ground in a cell: the run of occupied bins (either class) from the
-// lowest two up; points floating above it (mismatches) do not raise it.
+// Top of the vegetation standing on the ground in a cell: the run of occupied bins from the
+// lowest two up; points floating above it (mismatches) do not raise it. Non-vegetation is left
+// out: points of a post smeared into the cells beside it would hide the post's top.
 double standingTop(const CellStats& st, double s) {
-  const std::uint64_t bits = st.veg_bins | st.nonveg_bins;
+  const std::uint64_t bits = st.veg_bins;
   int b = 0;
   while (b < 2 && !((bits >> b) & 1u)) ++b;
   if (b == 2) return 0;
@@ -46,9 +47,9 @@ CellDecision classifyCells(const TraversabilityGrid& grid, const TraversabilityC
   // shows its non-vegetation only above the grass).
   const int column_bins = static_cast<int>(std::ceil(config.solid_min_column / s - 1e-9));
   const int start_bin_max = static_cast<int>(config.grass_max_height / s);
-  // The grass canopy: cells with standing vegetation whose top stays within grass height; their
-  // top counts whatever its NDVI (dry blades and blossoms are part of the grass). A structure must
-  // rise above the canopy of the cells around it (itself left out: a stake in grass counts).
+  // The grass canopy: cells with standing vegetation whose top stays within grass height. A
+  // structure must rise above the canopy of the cells around it (itself left out: a stake in
+  // grass counts); dry blades and blossoms grow among green blades of their own height.
   cv::Mat canopy(grid.rows, grid.cols, CV_32FC1);
   for (int r = 0; r < grid.rows; ++r)
     for (int c = 0; c < grid.cols; ++c) {
