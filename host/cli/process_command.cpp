@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 #include "msstereo/calibration.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/outputs.hpp"
+#include "msstereo/traversability.hpp"
 
 #include <pcl/console/print.h>
 
@@ -111,6 +113,7 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
                  {"superpixels", r.superpixels},
                  {"vegetation", counts[kClassVegetation]},
                  {"non_vegetation", counts[kClassNonVegetation]}};
+  j["traversability"] = nlohmann::json::parse(traversabilityReportJson(r.traversability));
   return j.dump(2) + "\n";
 }
 
@@ -262,6 +265,14 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   Pipeline pipeline(req.config);
   for (int i = 0; i < req.repeat; ++i) {
     out.result = pipeline.run(rgb, nir, out.geometry.rgb_is_left);
+    // The traversability step needs the geometry, which only `process` knows; timed as a stage.
+    const auto t0 = std::chrono::steady_clock::now();
+    PipelineResult& pr = out.result;
+    pr.traversability = computeTraversability(pr.disparity, pr.classes, pr.sky, pr.confidence,
+                                              out.geometry, req.config.traversability);
+    pr.timings.push_back(
+        {"traversability",
+         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()});
     runs.push_back(out.result.timings);
     if (!req.quiet && req.repeat > 1)
       std::cerr << "\rrun " << (i + 1) << "/" << req.repeat << std::flush;

@@ -119,6 +119,39 @@ void visitConfig(C& c, V& v) {
   v.section("ndvi", "NDVI classification");
   v.field("threshold", c.ndvi.threshold, -1.0, 1.0, "NDVI above this is vegetation");
   v.field("min_signal", c.ndvi.min_signal, 0.0, 2.0, "NIR+RED below this (0..1) gives no NDVI");
+  v.section("traversability", "ground plane, bird's-eye grid, obstacles (ground frame, metres)");
+  v.field("cell_size", c.traversability.cell_size, 0.005, 1.0, "grid cell side");
+  v.field("range_min", c.traversability.range_min, 0.0, 100.0, "grid starts this far ahead");
+  v.field("range_max", c.traversability.range_max, 0.01, 100.0,
+          "grid ends this far ahead, > range_min");
+  v.field("lateral_extent", c.traversability.lateral_extent, 0.01, 100.0,
+          "grid from -this to +this in x");
+  v.field("min_points", c.traversability.min_points, 1, 1000000, "fewer points in a cell: unknown");
+  v.field("min_confidence", c.traversability.min_confidence, 0.0, 1.0,
+          "points below are left out, 0 = all");
+  v.field("free_max_height", c.traversability.free_max_height, 0.0, 10.0,
+          "free: nothing higher above ground");
+  v.field("grass_max_height", c.traversability.grass_max_height, 0.0, 10.0,
+          "higher vegetation is vegetation_high, >= free_max_height");
+  v.field("solid_min_height", c.traversability.solid_min_height, 0.001, 2.999,
+          "non-vegetation from here up may be solid");
+  v.field("solid_min_points", c.traversability.solid_min_points, 1, 1000000,
+          "high points a solid cell needs");
+  v.field("solid_min_share", c.traversability.solid_min_share, 0.0, 1.0,
+          "non-vegetation share of those points");
+  v.field("solid_min_column", c.traversability.solid_min_column, 0.001, 2.999,
+          "contiguous column a supported cell needs");
+  v.field("ground_tolerance", c.traversability.ground_tolerance, 0.001, 1.0,
+          "RANSAC inlier distance");
+  v.field("rig_height_m", c.traversability.rig_height_m, 0.0, 20.0,
+          "prior camera height, 0 = no prior");
+  v.field("rig_pitch_deg", c.traversability.rig_pitch_deg, -60.0, 60.0, "prior downward pitch");
+  v.field("prior_tolerance_deg", c.traversability.prior_tolerance_deg, 0.01, 90.0,
+          "fit may tilt this far from the prior");
+  v.field("prior_tolerance_m", c.traversability.prior_tolerance_m, 0.001, 100.0,
+          "fit height vs prior height");
+  v.field("vegetation_high_in_map", c.traversability.vegetation_high_in_map,
+          "in traversability.pgm: occupied | free | unknown");
   v.end();
 }
 

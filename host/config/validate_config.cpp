@@ -56,6 +56,18 @@ void validateConfig(const Config& c) {
   require(c.aggregation.sgm_paths == 4 || c.aggregation.sgm_paths == 8, "aggregation.sgm_paths",
           "must be 4 or 8");
   require(c.pixel.fill == "plane" || c.pixel.fill == "none", "pixel.fill", "must be plane or none");
+  require(c.traversability.range_max > c.traversability.range_min,
+          "traversability.range_min/range_max", "need range_min < range_max");
+  require(c.traversability.grass_max_height >= c.traversability.free_max_height,
+          "traversability.grass_max_height", "must be >= free_max_height");
+  {
+    const TraversabilityConfig& t = c.traversability;
+    require((t.range_max - t.range_min) / t.cell_size * (2 * t.lateral_extent / t.cell_size) <= 4e6,
+            "traversability.cell_size", "gives more than 4 million cells");
+    require(t.vegetation_high_in_map == "occupied" || t.vegetation_high_in_map == "free" ||
+                t.vegetation_high_in_map == "unknown",
+            "traversability.vegetation_high_in_map", "must be occupied, free or unknown");
+  }
 }
 
 }  // namespace msstereo

@@ -9,6 +9,7 @@
 #include "msstereo/cloud.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/outputs.hpp"
+#include "msstereo/traversability.hpp"
 #include "msstereo/visualize.hpp"
 
 namespace msstereo {
@@ -35,11 +36,24 @@ cv::Mat renderConfidence(const cv::Mat& confidence) {
 }  // namespace
 
 const std::vector<std::string>& outputFileNames() {
-  static const std::vector<std::string> names = {
-      "disparity.pfm", "disparity.png", "disparity16.png",      "ndvi.tiff",
-      "classes.png",   "overlay.png",   "cloud_classified.pcd", "cloud_classified.ply",
-      "cloud_rgb.pcd", "cloud_rgb.ply", "confidence.pfm",       "confidence.png",
-      "report.json"};
+  static const std::vector<std::string> names = {"disparity.pfm",
+                                                 "disparity.png",
+                                                 "disparity16.png",
+                                                 "ndvi.tiff",
+                                                 "classes.png",
+                                                 "overlay.png",
+                                                 "cloud_classified.pcd",
+                                                 "cloud_classified.ply",
+                                                 "cloud_rgb.pcd",
+                                                 "cloud_rgb.ply",
+                                                 "confidence.pfm",
+                                                 "confidence.png",
+                                                 "report.json",
+                                                 "traversability.png",
+                                                 "traversability.pgm",
+                                                 "traversability.yaml",
+                                                 "traversability_classes.png",
+                                                 "obstacles.json"};
   return names;
 }
 
@@ -54,6 +68,13 @@ void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoG
   // Straight from the disparity into the files: no PCL cloud is built.
   const DisparityCloud classified{r.disparity, r.classes, r.sky, r.confidence, geometry};
   const DisparityCloud coloured{r.disparity, r.rgb8, r.sky, r.confidence, geometry};
+  // Callers that did not run the step (capture) get it with the default settings.
+  const TraversabilityMap trav =
+      r.traversability.computed
+          ? TraversabilityMap()
+          : computeTraversability(r.disparity, r.classes, r.sky, r.confidence, geometry, {});
+  const TraversabilityMap& tmap = r.traversability.computed ? r.traversability : trav;
+  const TraversabilityFiles tfiles = traversabilityFiles(tmap);
   std::vector<std::function<void(const std::string&)>> writers = {
       [&](const std::string& p) { writePfm(p, r.disparity); },
       [&](const std::string& p) {
@@ -62,7 +83,9 @@ void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoG
       [&](const std::string& p) { writeDisparity16(p, r.disparity); },
       [&](const std::string& p) { writeFloatTiff(p, r.ndvi); },
       [&](const std::string& p) { writeImageAtomic(p, renderClasses(r.classes)); },
-      [&](const std::string& p) { writeImageAtomic(p, renderOverlay(r.rgb8, r.classes)); },
+      [&](const std::string& p) {
+        writeImageAtomic(p, markObstacles(renderOverlay(r.rgb8, r.classes), tmap.obstacle_pixels));
+      },
       [&](const std::string& p) { writeCloudPcd(p, classified); },
       [&](const std::string& p) { writeCloudPly(p, classified); },
       [&](const std::string& p) { writeCloudPcd(p, coloured); },
@@ -70,6 +93,11 @@ void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoG
       [&](const std::string& p) { writePfm(p, confidenceOrNone(r)); },
       [&](const std::string& p) { writeImageAtomic(p, renderConfidence(confidenceOrNone(r))); },
       [&](const std::string& p) { writeTextAtomic(p, report_json); },
+      [&](const std::string& p) { writeImageAtomic(p, tfiles.picture); },
+      [&](const std::string& p) { writeTextAtomic(p, tfiles.pgm); },
+      [&](const std::string& p) { writeTextAtomic(p, tfiles.map_yaml); },
+      [&](const std::string& p) { writeImageAtomic(p, tfiles.classes); },
+      [&](const std::string& p) { writeTextAtomic(p, tfiles.obstacles_json); },
   };
   std::vector<std::string> names = outputFileNames();
   for (const ExtraOutput& e : extra) {
