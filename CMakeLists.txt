@@ -27,6 +27,12 @@ endif()
 if(MSSTEREO_MARCH)
   add_compile_options(-march=${MSSTEREO_MARCH})
 endif()
+# libFuzzer harnesses of the file readers (tests/fuzz, run by tools/fuzz.sh in its own build
+# folder; clang only): everything is built with the coverage instrumentation they need.
+option(MSSTEREO_BUILD_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang)" OFF)
+if(MSSTEREO_BUILD_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 if(MSSTEREO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -161,4 +167,37 @@ if(MSSTEREO_BUILD_COMPARE AND MSSTEREO_BUILD_TESTS)
   # tests/test_evaluate_compare.cpp runs the tool on a crafted case.
   target_compile_definitions(msstereo_tests PRIVATE MSSTEREO_COMPARE="$<TARGET_FILE:msstereo_compare>")
   add_dependencies(msstereo_tests msstereo_compare)
+endif()
+
+if(MSSTEREO_BUILD_FUZZ)
+  # The harnesses link only the readers and what they call (found with nm on the full library),
+  # so the instrumented build stays a few minutes on a small machine.
+  set(MSSTEREO_FUZZ_CORE
+    acquire/acquisition_config acquire/weighted_luminance backends/cpu/cpu_backend
+    backends/create_backend calib/load_stereo_calibration calib/rectifier calib/ros_camera_info
+    common/advise_huge_pages config/config_yaml config/validate_config eval/read_disparity_map
+    eval/score_disparity eval/score_point_matches io/atomic_write io/disparity16 io/pfm
+    io/read_image io/regular_file io/yaml_file matching/compute_descriptors
+    matching/prematch_costs matching/subpixel_disparity preprocess/enhance_image
+    preprocess/laplace_edges preprocess/robinson_edges synth/material_table
+    synth/scene_spec_yaml)
+  list(TRANSFORM MSSTEREO_FUZZ_CORE PREPEND ${CMAKE_SOURCE_DIR}/host/)
+  list(TRANSFORM MSSTEREO_FUZZ_CORE APPEND .cpp)
+  add_library(msstereo_fuzz_core STATIC ${MSSTEREO_FUZZ_CORE})
+  target_include_directories(msstereo_fuzz_core PUBLIC ${CMAKE_SOURCE_DIR}/include
+    PRIVATE ${CMAKE_SOURCE_DIR}/host)
+  target_include_directories(msstereo_fuzz_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS}
+    ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(msstereo_fuzz_core PUBLIC ${PCL_DEFINITIONS}
+    MSSTEREO_VERSION="${PROJECT_VERSION}")
+  target_link_libraries(msstereo_fuzz_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen ${PCL_LIBRARIES}
+    yaml-cpp nlohmann_json::nlohmann_json Threads::Threads PkgConfig::ARAVIS)
+  file(GLOB MSSTEREO_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
+  foreach(source IN LISTS MSSTEREO_FUZZ_SOURCES)
+    get_filename_component(name ${source} NAME_WE)
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE msstereo_fuzz_core)
+    target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/host)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  endforeach()
 endif()

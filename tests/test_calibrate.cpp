@@ -141,7 +141,7 @@ TEST(CalibrateRealData, EveryPairUsableAndUnderOnePixelPerCamera) {
   EXPECT_EQ(s.out.detections.pairs.size(), 11u);
   EXPECT_TRUE(s.out.detections.rejected.empty());
   EXPECT_EQ(s.out.detections.image_size, cv::Size(960, 1080));
-  EXPECT_EQ(s.out.fit.model, msstereo::calib::kDefaultModel);
+  EXPECT_NE(s.out.fit.model, msstereo::calib::DistortionModel::kAuto);  // a real model is written
   EXPECT_LT(s.out.fit.eval.left_rms, 1.0);
   EXPECT_LT(s.out.fit.eval.right_rms, 1.0);
   EXPECT_LT(s.out.fit.eval.pair_rms, 1.0);
@@ -233,7 +233,8 @@ TEST(CalibrateRealData, FisheyeBeatsThePlainPinholeModelAndTheAuthor) {
   }
   ASSERT_NE(pinhole, nullptr);
   ASSERT_NE(fisheye, nullptr);
-  EXPECT_EQ(msstereo::calib::kDefaultModel, DistortionModel::kFisheye);
+  // The default (auto) chooses fisheye on these wide-angle lenses by its held-out error.
+  EXPECT_EQ(s.out.fit.model, DistortionModel::kFisheye);
   // The rectified rows are what the matcher depends on.
   EXPECT_LT(fisheye->eval.epipolar_rms, pinhole->eval.epipolar_rms);
   EXPECT_EQ(fisheye->calib.D1.total(), 4u);

@@ -100,4 +100,53 @@ TEST_F(RobustCalibration, ValidShareOfRectifiedViewIsMeasured) {
   EXPECT_GT(ok.valid_share_right, 0.95);
 }
 
+// Item 1: OpenCV's own stereo sample (9x6 chessboard, ordinary pinhole lenses). The former default
+// (fisheye) wrote a calibration whose rectified views were entirely black and reported 0.000 px.
+// Now the default chooses a model by held-out pairs and the valid share of the rectified views,
+// and a calibration with mostly empty views is never written. 9 of the 13 pairs keep it short.
+TEST_F(RobustCalibration, DefaultModelWorksOnOpenCvsPinholeSample) {
+  const std::string data = "/usr/share/doc/opencv-doc/examples/data";
+  if (!std::filesystem::exists(data + "/left01.jpg"))
+    GTEST_SKIP() << data << " missing: tools/setup.sh installs opencv-doc";
+  const std::vector<std::string> base = {
+      "calibrate",          "--target", "chessboard:9x6:0.025", "--left",
+      data + "/left0*.jpg", "--right",  data + "/right0*.jpg"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = base;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const auto fisheye = run(with({"--out", path("f"), "--model", "fisheye", "--quiet"}), 300);
+  expectError(fisheye, {"rectified", "fisheye"});
+  EXPECT_FALSE(std::filesystem::exists(path("f/stereo.yaml")));
+
+  const auto r = run(with({"--out", path("c")}), 600);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("model fisheye"), std::string::npos) << r.out;
+  const msstereo::StereoCalibration calib = msstereo::loadStereoCalibration(path("c/stereo.yaml"));
+  const msstereo::Rectifier rect = msstereo::Rectifier::create(calib, true);
+  EXPECT_GT(std::min(rect.valid_share_left, rect.valid_share_right), 0.8);
+  // The epipolar error of the written calibration, printed as measured on the detected corners.
+  const auto at = r.out.find("rectified epipolar error");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const double epipolar = std::stod(r.out.substr(r.out.find(':', at) + 1));
+  EXPECT_GT(epipolar, 0.01);  // never the 0.000 of a view with no valid point
+  EXPECT_LT(epipolar, 0.5);
+
+  // Item 4: the same images as left and right: no baseline, nothing written.
+  const auto same =
+      run({"calibrate", "--target", "chessboard:9x6:0.025", "--left", data + "/left0*.jpg",
+           "--right", data + "/left0*.jpg", "--out", path("same"), "--model", "pinhole", "--quiet"},
+          300);
+  expectError(same, {"baseline"});
+  EXPECT_FALSE(std::filesystem::exists(path("same/stereo.yaml")));
+}
+
+// Item 21: a negative grid size was reported as "grid 0x11".
+TEST_F(RobustCalibration, TargetGridIsReportedAsGiven) {
+  expectError(run({"calibrate", "--target", "acircles:-4x11:0.02", "--left", path("l*.png"),
+                   "--right", path("r*.png"), "--out", path("c")}),
+              {"-4x11"});
+}
+
 }  // namespace

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "msstereo/calibration.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/outputs.hpp"
 #include "msstereo/scene.hpp"
@@ -296,6 +297,43 @@ TEST_F(RobustCli, DuplicateOptionsAndStrayArgumentsAreErrors) {
   EXPECT_EQ(s.code, 0) << s.err;
   expectError(run({"synth", "--scene", "post-hedge", "--out", path("s2"), "--seed", "4294967296"}),
               {"--seed"});
+}
+
+// Item 2 (the card part): synth's rig has a gray card over the top rows; synth, process --calib,
+// eval --classes found no sky at all with default settings, since the sky flood starts below
+// exclusion.gray_card_rows (default 0) and the card covered the top. The calibration now carries
+// the card band.
+TEST_F(RobustCli, GrayCardBandTravelsWithTheCalibration) {
+  ASSERT_EQ(run({"synth", "--scene", "post-hedge", "--out", path("s"), "--width", "320"}).code, 0);
+  const msstereo::StereoCalibration calib = msstereo::loadStereoCalibration(path("s/calib.yaml"));
+  ASSERT_GT(calib.gray_card_rows, 0);
+  const auto p =
+      run({"process", "--rgb", path("s/rgb.png"), "--nir", path("s/nir.png"), "--out", path("out"),
+           "--calib", path("s/calib.yaml"), "--max-disparity", "32", "--quiet"});
+  ASSERT_EQ(p.code, 0) << p.err;
+  const auto report = nlohmann::json::parse(msstereo::test::readText(path("out/report.json")));
+  EXPECT_EQ(report.at("parameters").at("exclusion").at("gray_card_rows").get<int>(),
+            calib.gray_card_rows);
+  const auto e = run({"eval", "--classes", path("out/classes.png"), "--labels",
+                      path("s/gt_classes.png"), "--json"});
+  ASSERT_EQ(e.code, 0) << e.err;
+  EXPECT_GT(nlohmann::json::parse(e.out).at("classes").at("sky").at("iou").get<double>(), 50.0)
+      << e.out;
+}
+
+// Item 1: --save-rectified writes the two views as matched; a later run without it removes them.
+TEST_F(RobustCli, SaveRectifiedWritesTheMatchedViews) {
+  writePair();
+  ASSERT_EQ(run(processArgs({"--save-rectified"})).code, 0);
+  const cv::Mat rgb = cv::imread(path("out/rectified_rgb.png"), cv::IMREAD_UNCHANGED);
+  const cv::Mat nir = cv::imread(path("out/rectified_nir.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(rgb.empty());
+  EXPECT_EQ(rgb.channels(), 3);
+  EXPECT_EQ(nir.channels(), 1);
+  // --rectified: the views are the inputs themselves.
+  EXPECT_EQ(cv::norm(rgb, cv::imread(path("rgb.png"), cv::IMREAD_UNCHANGED), cv::NORM_INF), 0);
+  ASSERT_EQ(run(processArgs()).code, 0);
+  EXPECT_FALSE(fs::exists(path("out/rectified_rgb.png")));
 }
 
 }  // namespace

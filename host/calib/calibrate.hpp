@@ -79,13 +79,16 @@ DetectionSet detectPairs(const std::vector<std::string>& left_files,
                          const std::vector<std::string>& right_files,
                          const std::vector<TargetSpec>& targets);
 
-enum class DistortionModel { kPinhole, kRational, kFisheye };
-std::string modelName(DistortionModel model);  ///< "pinhole", "rational", "fisheye"
+/// kAuto (the default) is no model of its own: each of the three is fitted and the one chosen
+/// whose rectified views are mostly valid and whose epipolar error on held-out pairs is lowest.
+enum class DistortionModel { kPinhole, kRational, kFisheye, kAuto };
+std::string modelName(DistortionModel model);  ///< "pinhole", "rational", "fisheye", "auto"
 DistortionModel parseModel(const std::string& name, const std::string& what);
 
-/// The default model, chosen by measurement on the wide-angle acircles set: lowest pair and
-/// rectified-row errors (see calibrate_solve.cpp and the README, "Calibration").
-constexpr DistortionModel kDefaultModel = DistortionModel::kFisheye;
+/// The default: choose by measurement on the user's own images (chooseModel). A fixed default
+/// (fisheye, best on the wide-angle acircles set) wrote a calibration with entirely black
+/// rectified views for ordinary pinhole cameras (OpenCV's own chessboard sample).
+constexpr DistortionModel kDefaultModel = DistortionModel::kAuto;
 
 /// Fewer usable pairs than this is an error: with 8 distortion coefficients plus intrinsics and a
 /// pose per view, fewer views leave the fit under-determined in practice.
@@ -113,7 +116,20 @@ struct StereoFit {
   double left_rms = 0, right_rms = 0;  ///< per-camera calibration RMS (px)
   double stereo_rms = 0;               ///< RMS of the pair optimisation (px)
   Evaluation eval;
+  /// Filled by chooseModel: the smaller share (0..1) of the two rectified views that shows the
+  /// camera image, and the epipolar RMS on pairs left out of the fit (2-fold; NaN with fewer
+  /// than 2 * kMinUsablePairs pairs, then the in-sample figure decides).
+  double valid_share = 0;
+  double held_out_epipolar_rms = 0;
 };
+
+/// Picks the model of `fits` to write: only fits whose rectified views both show the camera
+/// image in at least kMinRectifiedValidShare of their pixels (a broken model maps most of a view
+/// outside the image, and its epipolar error on the few valid points can read 0), then the
+/// lowest held-out epipolar error. Fills valid_share and held_out_epipolar_rms of every fit.
+/// InputError when no fit qualifies.
+StereoFit chooseModel(std::vector<StereoFit>& fits, const DetectionSet& set,
+                      const std::vector<TargetSpec>& targets);
 
 /// Calibrates each camera, then refines both and R, T jointly on the pairs; T in metres.
 StereoFit calibrateStereo(const DetectionSet& set, const std::vector<TargetSpec>& targets,

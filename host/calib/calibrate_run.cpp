@@ -408,6 +408,10 @@ CalibrateOutcome runCalibrate(const CalibrateRequest& req) {
     lap("calibrate_" + modelName(m));
   }
 
+  if (req.model == DistortionModel::kAuto) {
+    out.fit = chooseModel(out.all_models, set, req.targets);
+    lap("choose_model");
+  }
   const StereoFit& fit = out.fit;
   // The same left and right images give T of about 1e-16, which passes a zero test: refuse to
   // write a calibration whose baseline no rig has (process would make every point the camera).

@@ -13,7 +13,9 @@
 // default; it is also the model the data set's author chose.
 #include <opencv2/calib3d.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "calib/calibrate.hpp"
 
@@ -108,6 +110,8 @@ std::string modelName(DistortionModel model) {
       return "rational";
     case DistortionModel::kFisheye:
       return "fisheye";
+    case DistortionModel::kAuto:
+      return "auto";
   }
   return "?";
 }
@@ -116,7 +120,8 @@ DistortionModel parseModel(const std::string& name, const std::string& what) {
   if (name == "pinhole") return DistortionModel::kPinhole;
   if (name == "rational") return DistortionModel::kRational;
   if (name == "fisheye") return DistortionModel::kFisheye;
-  throw InputError(what + " must be pinhole, rational or fisheye, got '" + name + "'");
+  if (name == "auto") return DistortionModel::kAuto;
+  throw InputError(what + " must be auto, pinhole, rational or fisheye, got '" + name + "'");
 }
 
 Evaluation evaluateCalibration(const StereoCalibration& calib, const DetectionSet& set,
@@ -243,6 +248,68 @@ StereoFit calibrateStereo(const DetectionSet& set, const std::vector<TargetSpec>
   if (c.R.total() == 3) cv::Rodrigues(c.R.clone(), c.R);
   fit.eval = evaluateCalibration(c, set, targets);
   return fit;
+}
+
+namespace {
+
+DetectionSet subset(const DetectionSet& set, int parity) {
+  DetectionSet part;
+  part.image_size = set.image_size;
+  for (std::size_t i = 0; i < set.pairs.size(); ++i)
+    if (static_cast<int>(i % 2) == parity) part.pairs.push_back(set.pairs[i]);
+  return part;
+}
+
+// Epipolar RMS of `model` fitted on one half of the pairs and measured on the other, both ways.
+double heldOutEpipolar(const DetectionSet& set, const std::vector<TargetSpec>& targets,
+                       DistortionModel model) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (int parity = 0; parity < 2; ++parity) {
+    const DetectionSet train = subset(set, parity), test = subset(set, 1 - parity);
+    const StereoFit fit = calibrateStereo(train, targets, model);
+    const Evaluation e = evaluateCalibration(fit.calib, test, targets);
+    std::size_t points = 0;
+    for (const PairObservation& p : test.pairs)
+      points += targetObjectPoints(targets[static_cast<std::size_t>(p.target)]).size();
+    sum += e.epipolar_rms * e.epipolar_rms * points;
+    n += points;
+  }
+  return std::sqrt(sum / std::max<std::size_t>(1, n));
+}
+
+}  // namespace
+
+StereoFit chooseModel(std::vector<StereoFit>& fits, const DetectionSet& set,
+                      const std::vector<TargetSpec>& targets) {
+  const bool held_out = set.pairs.size() >= 2 * static_cast<std::size_t>(kMinUsablePairs);
+  const StereoFit* best = nullptr;
+  std::string refused;
+  for (StereoFit& f : fits) {
+    const Rectifier rect = Rectifier::create(f.calib, true);
+    f.valid_share = std::min(rect.valid_share_left, rect.valid_share_right);
+    f.held_out_epipolar_rms = std::numeric_limits<double>::quiet_NaN();
+    if (f.valid_share < kMinRectifiedValidShare) {
+      refused +=
+          " " + modelName(f.model) + " (" + std::to_string(int(100 * f.valid_share)) + " % valid)";
+      continue;
+    }
+    try {
+      if (held_out) f.held_out_epipolar_rms = heldOutEpipolar(set, targets, f.model);
+    } catch (const InputError&) {
+      continue;  // the model cannot be fitted on half the pairs: not a safe choice
+    }
+    const auto score = [&](const StereoFit& x) {
+      return held_out ? x.held_out_epipolar_rms : x.eval.epipolar_rms;
+    };
+    if (std::isfinite(score(f)) && (!best || score(f) < score(*best))) best = &f;
+  }
+  if (!best)
+    throw InputError(
+        "calibrate: no distortion model gives usable rectified views on these "
+        "images; refused:" +
+        refused);
+  return *best;
 }
 
 }  // namespace msstereo::calib

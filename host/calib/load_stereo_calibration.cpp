@@ -353,6 +353,13 @@ StereoCalibration load(const std::vector<std::string>& paths, std::optional<cv::
                      "missing: the file has no image size; pass the input image size as fallback");
   }
   checkPlausible(src, calib);
+  if (std::optional<CalibrationSource::Entry> card = src.find("gray_card_rows")) {
+    const double rows = card->node.isInt() || card->node.isReal() ? double(card->node) : -1;
+    if (!(rows >= 0 && rows < calib.image_size.height) || rows != std::floor(rows))
+      throw InputError(where(*card, "gray_card_rows") + " must be a row count 0 .. " +
+                       std::to_string(calib.image_size.height - 1));
+    calib.gray_card_rows = static_cast<int>(rows);
+  }
   return calib;
 }
 

@@ -77,9 +77,9 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
                    {"cx", out.geometry.principalX(r.disparity.cols)},
                    {"cy", out.geometry.principalY(r.disparity.rows)},
                    {"rgb_side", out.geometry.rgb_is_left ? "left" : "right"}};
-  j["backend"] = req.config.backend;
-  j["device"] = req.config.device;
-  j["parameters"] = yamlToJson(YAML::Load(configToYaml(req.config)));
+  j["backend"] = out.config.backend;
+  j["device"] = out.config.device;
+  j["parameters"] = yamlToJson(YAML::Load(configToYaml(out.config)));
   j["repeat"] = req.repeat;
   nlohmann::json t = nlohmann::json::object();
   for (const auto& s : out.median) t[s.stage] = s.milliseconds;
@@ -186,10 +186,11 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
     throw InputError("RGB image '" + req.rgb_path + "' is " + std::to_string(rgb.cols) + "x" +
                      std::to_string(rgb.rows) + " but NIR image '" + req.nir_path + "' is " +
                      std::to_string(nir.cols) + "x" + std::to_string(nir.rows));
-  checkMatchableArea(req.config, rgb.size(), req.quiet);
 
   ProcessOutcome out;
   out.geometry = req.geometry;
+  out.config = req.config;
+  Config& config = out.config;
   if (!req.calib_path.empty()) {
     const StereoCalibration calib = loadCalibrationPath(req.calib_path, rgb.size());
     if (calib.image_size != rgb.size())
@@ -197,6 +198,9 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
                        std::to_string(calib.image_size.width) + "x" +
                        std::to_string(calib.image_size.height) + " images, inputs are " +
                        std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows));
+    // The rig's gray card, carried in the calibration, unless the config says otherwise.
+    if (calib.gray_card_rows > 0 && config.exclusion.gray_card_rows == 0)
+      config.exclusion.gray_card_rows = calib.gray_card_rows;
     const Rectifier rect = Rectifier::create(calib, req.geometry.rgb_is_left);
     checkRectifiedShare(rect, "calibration '" + req.calib_path + "'");
     cv::Mat l, r;
@@ -210,6 +214,7 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
     out.geometry = rect.geometry;
     out.geometry.rgb_is_left = req.geometry.rgb_is_left;
   }
+  checkMatchableArea(config, rgb.size(), req.quiet);
   checkGeometry(out.geometry, rgb.size(),
                 req.calib_path.empty() ? "process" : "calibration '" + req.calib_path + "'");
   std::vector<ExtraOutput> extra;
@@ -221,7 +226,7 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   }
 
   std::vector<std::vector<StageTiming>> runs;
-  Pipeline pipeline(req.config);
+  Pipeline pipeline(config);
   for (int i = 0; i < req.repeat; ++i) {
     out.result = pipeline.run(rgb, nir, out.geometry.rgb_is_left);
     runs.push_back(out.result.timings);
@@ -246,8 +251,8 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
     for (const auto& run : runs) v.push_back(run[s].milliseconds);
     out.median.push_back({runs[0][s].stage, median(v)});
   }
-  writeOutputs(req.out_dir, out.result, out.geometry, req.config.max_disparity,
-               buildReport(req, out), extra);
+  writeOutputs(req.out_dir, out.result, out.geometry, config.max_disparity, buildReport(req, out),
+               extra);
   return out;
 }
 

@@ -28,6 +28,7 @@ struct ProcessOutcome {
   std::vector<StageTiming> median;  ///< per stage, median over the repeats
   double median_total_ms = 0;
   StereoGeometry geometry;  ///< the geometry used (rectified one with --calib)
+  Config config;  ///< the parameters used (the request's, with the calibration's gray card)
 };
 
 /// Reads, checks, rectifies, runs and writes. Throws InputError for bad input before anything is

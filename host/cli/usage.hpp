@@ -66,7 +66,7 @@ inline std::string calibrateUsage() {
   return R"(usage: msstereo calibrate (--pattern acircles|chessboard --rows R --cols C --spacing S
                            | --target KIND:COLSxROWS:S [--target ...])
                           --left 'GLOB' --right 'GLOB' --out CALIB_DIR
-                          [--rgb-side left|right] [--model fisheye|pinhole|rational]
+                          [--rgb-side left|right] [--model auto|fisheye|pinhole|rational]
                           [--reference-intrinsics FILE --reference-extrinsics FILE] [--quiet]
 
 Detects the target in every left/right pair (RGB or single-channel NIR, with CLAHE and inversion
@@ -84,8 +84,9 @@ report.json, report.md and rectified_pair.png. 'msstereo process --calib CALIB_D
   --right GLOB         right camera images; the i-th right image pairs with the i-th left one
   --out DIR            calibration folder (created if missing); nothing is written on error
   --rgb-side SIDE      which camera is the RGB one: left (default) or right
-  --model NAME         fisheye (default: equidistant, 4 coefficients; lowest rectified-row error
-                       on wide-angle lenses), pinhole (5 coefficients) or rational (8)
+  --model NAME         auto (default: of the models whose rectified views are mostly valid, the
+                       one with the lowest epipolar error on held-out pairs), fisheye
+                       (equidistant, 4 coefficients), pinhole (5) or rational (8)
   --reference-intrinsics FILE, --reference-extrinsics FILE
                        an existing OpenCV calibration (stereo_calib layout) to compare against
   --quiet              print nothing but errors

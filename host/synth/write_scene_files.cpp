@@ -7,7 +7,7 @@
 
 namespace msstereo {
 
-std::string calibrationYaml(const RenderedScene& scene) {
+std::string calibrationYaml(const RenderedScene& scene, int gray_card_rows) {
   const StereoCalibration& c = scene.calibration;
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fs.writeComment("msstereo synth: ideal rig calibration (camera 1 = left = RGB, 2 = right = NIR)");
@@ -17,6 +17,11 @@ std::string calibrationYaml(const RenderedScene& scene) {
   fs << "distortion_model"
      << "pinhole";
   fs << "width" << c.image_size.width << "height" << c.image_size.height;
+  if (gray_card_rows > 0) {
+    fs.writeComment(
+        "rows at the top covered by the rig's gray card (process --calib excludes them)");
+    fs << "gray_card_rows" << gray_card_rows;
+  }
   return fs.releaseAndGetString();
 }
 
@@ -34,7 +39,8 @@ void writeSceneFiles(const std::string& dir, const SceneSpec& spec, const Render
   const auto image = [](const cv::Mat& m) {
     return [&m](const std::string& p) { writeImageAtomic(p, m); };
   };
-  const std::string calib = calibrationYaml(scene), spec_yaml = sceneSpecYaml(spec);
+  const std::string calib = calibrationYaml(scene, spec.rig.gray_card_rows),
+                    spec_yaml = sceneSpecYaml(spec);
   const std::vector<std::string>& n = sceneFileNames();
   // All files or none, and nothing of an earlier scene in the same folder stays beside them
   // (occlusion.png is the name older versions wrote, with the opposite meaning).

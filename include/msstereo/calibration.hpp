@@ -14,6 +14,11 @@ struct StereoCalibration {
   cv::Mat R, T;            ///< rotation and translation from camera 1 to camera 2 (T in metres)
   cv::Size image_size;
   bool fisheye = false;  ///< D1/D2 are cv::fisheye (equidistant k1..k4) coefficients
+  /// Rows at the top of the (rectified) reference view covered by the rig's gray card, from the
+  /// optional entry `gray_card_rows` (synth's calib.yaml writes it); -1 = not given. process
+  /// --calib uses it when the config leaves exclusion.gray_card_rows at 0, so the rig's own
+  /// images get their card excluded and the sky found below it with default settings.
+  int gray_card_rows = -1;
 };
 
 /// Loads an OpenCV stereo YAML (M1 D1 M2 D2 R T and image size as `width`/`height`,

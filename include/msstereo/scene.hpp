@@ -155,8 +155,9 @@ void resizeSceneRig(SceneSpec& spec, int width, int height);
 /// Renders the scene; deterministic for a given spec (same spec, same bytes). Validates first.
 RenderedScene renderScene(const SceneSpec& spec);
 
-/// The rig calibration as OpenCV stereo YAML, readable by loadStereoCalibration.
-std::string calibrationYaml(const RenderedScene& scene);
+/// The rig calibration as OpenCV stereo YAML, readable by loadStereoCalibration; with
+/// `gray_card_rows` > 0 also the card band (entry gray_card_rows), so process --calib excludes it.
+std::string calibrationYaml(const RenderedScene& scene, int gray_card_rows = 0);
 
 /// The files writeSceneFiles writes: rgb.png, nir.png, gt.pfm, nonocc.png (255 = visible in both
 /// views), gt_classes.png, object_ids.png, materials.png, thin_mask.png, calib.yaml, scene.yaml.
