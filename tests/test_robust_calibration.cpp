@@ -76,6 +76,33 @@ TEST_F(RobustCalibration, ImplausibleEntriesAreRefusedAtLoadNamingTheEntry) {
   EXPECT_EQ(loadError([](Rig& r) { r.T = (cv::Mat_<double>(3, 1) << -0.002, 0, 0); }), "");
 }
 
+// Found by fuzz_calibration: a matrix header asking for millions of entries made OpenCV allocate
+// and clear them before it found the data short (a timeout of the harness).
+TEST_F(RobustCalibration, HugeMatrixHeaderIsRefusedBeforeAllocation) {
+  writeText("huge.yaml",
+            "%YAML:1.0\nimage_width: 96\nimage_height: 64\nM1: !!opencv-matrix\n  rows: 3\n"
+            "  cols: 3\n  dt: d\n  data: [100, 0, 47.5, 0, 100, 31.5, 0, 0, 1]\n"
+            "D1: !!opencv-matrix\n  rows: 100000\n  cols: 100000\n  dt: d\n  data: [0, 0]\n");
+  try {
+    msstereo::loadStereoCalibration(path("huge.yaml"));
+    FAIL() << "loaded";
+  } catch (const msstereo::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'D1'"), std::string::npos) << e.what();
+  }
+}
+
+// Found by fuzz_calibration: binary bytes in a calibration made OpenCV's parser end the process
+// (std::terminate inside the library); only text reaches it now.
+TEST_F(RobustCalibration, BinaryBytesAreRefusedBeforeOpenCvParsesThem) {
+  writeText("bin.yaml", std::string("%YAML:1.0\nM1: \xff\xff\x0e\n") + std::string(8, '\0'));
+  try {
+    msstereo::loadStereoCalibration(path("bin.yaml"));
+    FAIL() << "loaded";
+  } catch (const msstereo::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a text file"), std::string::npos) << e.what();
+  }
+}
+
 // Item 9 through the CLI: exit 2 before the pipeline, nothing written.
 TEST_F(RobustCalibration, ProcessRefusesImplausibleCalibration) {
   writePair();

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "msstereo/calibration.hpp"
+#include "msstereo/io.hpp"
 
 namespace msstereo {
 namespace {
@@ -74,6 +75,21 @@ class CalibrationSource {
       throw InputError(where + " does not exist or is not a regular file");
     }
     if (std::filesystem::file_size(path, ec) == 0) throw InputError(where + " is empty");
+    // OpenCV's parser ends the process (std::terminate from inside the library, found by
+    // fuzzing) on some binary bytes, so only plain text is handed to it: UTF-8 without control
+    // characters other than tab and line breaks.
+    const std::string text = readRegularFile(path, "calibration file", 16u << 20);
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      const auto c = static_cast<unsigned char>(text[i]);
+      int follow = c < 0x80 ? 0 : (c >> 5) == 6 ? 1 : (c >> 4) == 14 ? 2 : (c >> 3) == 30 ? 3 : -1;
+      bool ok = follow >= 0 && (c >= 0x20 || c == '\t' || c == '\n' || c == '\r') && c != 0x7f;
+      for (int k = 1; ok && k <= follow; ++k)
+        ok = i + k < text.size() && (static_cast<unsigned char>(text[i + k]) >> 6) == 2;
+      if (!ok)
+        throw InputError(where + " is not a text file (byte " + std::to_string(c) + " at offset " +
+                         std::to_string(i) + ")");
+      i += static_cast<std::size_t>(std::max(0, follow));
+    }
     auto fs = std::make_unique<cv::FileStorage>();
     try {
       if (!fs->open(path, cv::FileStorage::READ)) {
@@ -111,6 +127,14 @@ cv::Mat readMatrix(const CalibrationSource::Entry& e, const std::string& name) {
     }
     m = cv::Mat(values, true).reshape(1, 1);
   } else if (e.node.isMap()) {
+    // OpenCV allocates rows x cols before it reads the data: a header asking for millions of
+    // entries (found by fuzzing) would take seconds and gigabytes. Ours hold at most 14 numbers.
+    const cv::FileNode rows = e.node["rows"], cols = e.node["cols"], data = e.node["data"];
+    if (!rows.isInt() || !cols.isInt() || int(rows) < 1 || int(cols) < 1 || int(rows) > 16 ||
+        int(cols) > 16 || !data.isSeq() || data.size() != std::size_t(int(rows) * int(cols)))
+      throw InputError(where(e, name) +
+                       " is not a small !!opencv-matrix (rows and cols 1..16, as many data "
+                       "values as rows x cols)");
     try {
       e.node >> m;
     } catch (const cv::Exception& ex) {
