@@ -89,9 +89,9 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
                    {"cx", out.geometry.principalX(r.disparity.cols)},
                    {"cy", out.geometry.principalY(r.disparity.rows)},
                    {"rgb_side", out.geometry.rgb_is_left ? "left" : "right"}};
-  j["backend"] = req.config.backend;
-  j["device"] = req.config.device;
-  j["parameters"] = yamlToJson(YAML::Load(configToYaml(req.config)));
+  j["backend"] = out.config.backend;
+  j["device"] = out.config.device;
+  j["parameters"] = yamlToJson(YAML::Load(configToYaml(out.config)));
   j["repeat"] = req.repeat;
   nlohmann::json t = nlohmann::json::object();
   for (const auto& s : out.median) t[s.stage] = s.milliseconds;
@@ -210,7 +210,7 @@ InputPair readInputPair(const std::string& rgb_path, const std::string& nir_path
   return p;
 }
 
-std::optional<Rectifier> makeRectifier(const ProcessRequest& req, cv::Size size) {
+std::optional<Rectifier> makeRectifier(const ProcessRequest& req, cv::Size size, Config* config) {
   if (req.calib_path.empty()) return std::nullopt;
   const StereoCalibration calib = loadCalibrationPath(req.calib_path, size);
   if (calib.image_size != size)
@@ -218,6 +218,9 @@ std::optional<Rectifier> makeRectifier(const ProcessRequest& req, cv::Size size)
                      std::to_string(calib.image_size.width) + "x" +
                      std::to_string(calib.image_size.height) + " images, inputs are " +
                      std::to_string(size.width) + "x" + std::to_string(size.height));
+  // The rig's gray card, carried in the calibration, unless the config says otherwise.
+  if (config && calib.gray_card_rows > 0 && config->exclusion.gray_card_rows == 0)
+    config->exclusion.gray_card_rows = calib.gray_card_rows;
   Rectifier rect = Rectifier::create(calib, req.geometry.rgb_is_left);
   checkRectifiedShare(rect, "calibration '" + req.calib_path + "'");
   return rect;
@@ -250,7 +253,9 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   if (req.quiet) pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
   InputPair pair = readInputPair(req.rgb_path, req.nir_path, req);
   ProcessOutcome out;
-  out.geometry = rectifyPair(req, makeRectifier(req, pair.rgb.size()), pair);
+  out.config = req.config;
+  Config& config = out.config;
+  out.geometry = rectifyPair(req, makeRectifier(req, pair.rgb.size(), &config), pair);
   const cv::Mat& rgb = pair.rgb;
   const cv::Mat& nir = pair.nir;
   std::vector<ExtraOutput> extra;
@@ -262,7 +267,7 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   }
 
   std::vector<std::vector<StageTiming>> runs;
-  Pipeline pipeline(req.config);
+  Pipeline pipeline(config);
   for (int i = 0; i < req.repeat; ++i) {
     out.result = pipeline.run(rgb, nir, out.geometry.rgb_is_left);
     // The traversability step needs the geometry, which only `process` knows; timed as a stage.
@@ -296,8 +301,8 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
     for (const auto& run : runs) v.push_back(run[s].milliseconds);
     out.median.push_back({runs[0][s].stage, median(v)});
   }
-  writeOutputs(req.out_dir, out.result, out.geometry, req.config.max_disparity,
-               buildReport(req, out), extra);
+  writeOutputs(req.out_dir, out.result, out.geometry, config.max_disparity, buildReport(req, out),
+               extra);
   return out;
 }
 

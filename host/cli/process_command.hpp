@@ -31,6 +31,7 @@ struct ProcessOutcome {
   double median_total_ms = 0;
   double first_total_ms = 0;  ///< of the first run (buffers allocated, pages faulted)
   StereoGeometry geometry;    ///< the geometry used (rectified one with --calib)
+  Config config;  ///< the parameters used (the request's, with the calibration's gray card)
 };
 
 /// A pair as the pipeline wants it: RGB with 3 channels, NIR with one, 8 or 16 bit.
@@ -44,7 +45,10 @@ InputPair readInputPair(const std::string& rgb_path, const std::string& nir_path
                         const ProcessRequest& request);
 
 /// The rectifier for request.calib_path at this image size, or none for rectified inputs.
-std::optional<Rectifier> makeRectifier(const ProcessRequest& request, cv::Size size);
+/// When `config` is given and leaves exclusion.gray_card_rows at 0, it takes the card rows the
+/// calibration carries (the rig's gray card).
+std::optional<Rectifier> makeRectifier(const ProcessRequest& request, cv::Size size,
+                                       Config* config = nullptr);
 
 /// Rectifies the pair in place when there is a rectifier; returns the geometry to use.
 StereoGeometry rectifyPair(const ProcessRequest& request, const std::optional<Rectifier>& rect,

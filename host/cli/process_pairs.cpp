@@ -108,7 +108,9 @@ int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir)
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   const InterruptFlag interrupt;
-  Pipeline pipeline(request.config);
+  // Made with the first frame: the calibration may carry the gray card's rows (makeRectifier).
+  Config config = request.config;
+  std::optional<Pipeline> pipeline;
   std::optional<Rectifier> rect;
   OutputWriter writer;
   nlohmann::json frames = nlohmann::json::array();
@@ -125,10 +127,13 @@ int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir)
     frame_request.nir_path = pairs[i].nir;
     frame_request.repeat = 1;
     InputPair pair = readInputPair(pairs[i].rgb, pairs[i].nir, frame_request);
-    if (!rect && !request.calib_path.empty()) rect = makeRectifier(request, pair.rgb.size());
+    if (!rect && !request.calib_path.empty())
+      rect = makeRectifier(request, pair.rgb.size(), &config);
+    if (!pipeline) pipeline.emplace(config);
     ProcessOutcome out;
+    out.config = config;
     out.geometry = rectifyPair(request, rect, pair);
-    out.result = pipeline.run(pair.rgb, pair.nir, out.geometry.rgb_is_left);
+    out.result = pipeline->run(pair.rgb, pair.nir, out.geometry.rgb_is_left);
     out.median = out.result.timings;
     for (const auto& s : out.median) out.median_total_ms += s.milliseconds;
     out.first_total_ms = out.median_total_ms;
@@ -136,8 +141,8 @@ int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir)
     const std::string report = buildReport(frame_request, out);
     const fs::path frame_dir = root / "frames" / pairs[i].name;
     // Waits for the frame before (so at most one frame's result is held for writing).
-    writer.submit(frame_dir.string(), std::move(out.result), out.geometry,
-                  request.config.max_disparity, report);
+    writer.submit(frame_dir.string(), std::move(out.result), out.geometry, config.max_disparity,
+                  report);
     frames.push_back(
         {{"name", pairs[i].name},
          {"rgb", pairs[i].rgb},
