@@ -47,9 +47,14 @@ inline void store(std::uint16_t* p, v16u v) {
   std::memcpy(p, &v, sizeof v);
 }
 // 16 costs widened to 16 bit; the tail chunk reads only what is there (the rest becomes 0).
+// A full chunk is a fixed-size copy the compiler turns into one vector load; only the tail pays
+// for a variable-length copy (a memcpy call per chunk made the recursion several times slower).
 inline v16u loadCosts(const std::uint8_t* c, int count) {
   v16b b{};
-  std::memcpy(&b, c, static_cast<std::size_t>(std::min(count, kLanes)));
+  if (count >= kLanes)
+    std::memcpy(&b, c, sizeof b);
+  else
+    std::memcpy(&b, c, static_cast<std::size_t>(count));
   return __builtin_convertvector(b, v16u);
 }
 inline std::uint16_t hmin(v16u v) {
