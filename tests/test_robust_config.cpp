@@ -99,11 +99,14 @@ TEST_F(ConfigRangeTable, EveryNumericKeyRefusesNanInfAndOutOfRange) {
   for (const NumericKey& k : numericKeys()) {
     SCOPED_TRACE(k.full());
     // Both ends of the range load, except where a rule between two keys (sgm_p1 <= sgm_p2,
-    // blue_hue_min <= blue_hue_max) objects to one end against the other key's default.
+    // blue_hue_min <= blue_hue_max, the traversability grid's range_min < range_max and
+    // free_max_height <= grass_max_height) objects to one end against the other key's default.
     const std::string f = k.full();
-    if (f != "aggregation.sgm_p1" && f != "sky.blue_hue_min")
+    if (f != "aggregation.sgm_p1" && f != "sky.blue_hue_min" && f != "traversability.range_min" &&
+        f != "traversability.free_max_height")
       EXPECT_EQ(loadError(yamlFor(k, number(k.hi, k.integer))), "");
-    if (f != "aggregation.sgm_p2" && f != "sky.blue_hue_max")
+    if (f != "aggregation.sgm_p2" && f != "sky.blue_hue_max" && f != "traversability.range_max" &&
+        f != "traversability.grass_max_height")
       EXPECT_EQ(loadError(yamlFor(k, number(k.lo, k.integer))), "")
           << "lower end " << number(k.lo, k.integer);
     const double step = k.integer ? 1.0 : std::max(1e-6, 1e-3 * (k.hi - k.lo));
