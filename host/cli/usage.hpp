@@ -19,6 +19,7 @@ commands:
   synth      render a simulated RGB/NIR scene of the rig with ground truth
   capture    record synchronized RGB/NIR pairs from two cameras (Aravis; --fake: no hardware)
   cameras    list the cameras Aravis sees (USB3 Vision, GigE Vision)
+  bag        capture or synth folder -> rosbag of Image + CameraInfo (built with ROS, ros/)
   version    print the version
 
 'msstereo <command> --help' describes a command's options.
