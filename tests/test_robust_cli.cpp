@@ -3,6 +3,7 @@
 // defect it guards; the item number is in the comment above it.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <algorithm>
 
 #include <cmath>
 #include <filesystem>
@@ -144,8 +145,14 @@ TEST_F(RobustCli, GeometryOutsideSaneRangesIsRefused) {
 // Item 7: a max disparity or an image size that leaves nothing to match gave 0 valid pixels.
 TEST_F(RobustCli, NothingToMatchIsAnErrorAndLittleAWarning) {
   writePair();
-  auto args = processArgs();
-  args[args.size() - 2] = "95";  // --max-disparity on a 96-wide image
+  // The paper's superpixel path keeps its no-overlap band of max-disparity columns; matcher v2
+  // (the default) has none, its left-right check rejects what falls outside the NIR image.
+  {
+    std::ofstream f(path("paper.yaml"));
+    f << "pixel:\n  enabled: false\n";
+  }
+  auto args = processArgs({"--config", path("paper.yaml")});
+  args[args.size() - 4] = "95";  // --max-disparity on a 96-wide image
   expectError(run(args), {"96"});
   for (const cv::Size size : {cv::Size(2, 2), cv::Size(1, 40), cv::Size(8, 8)}) {
     writePair(size.width, size.height, 0);
@@ -157,9 +164,9 @@ TEST_F(RobustCli, NothingToMatchIsAnErrorAndLittleAWarning) {
     EXPECT_FALSE(fs::exists(path("out")));
   }
   writePair(96, 64, 4);
-  args = processArgs();
-  args[args.size() - 2] = "70";
-  args.pop_back();  // no --quiet: the warning is for the user
+  args = processArgs({"--config", path("paper.yaml")});
+  args[args.size() - 4] = "70";
+  args.erase(std::find(args.begin(), args.end(), "--quiet"));  // the warning is for the user
   const auto warned = run(args);
   EXPECT_EQ(warned.code, 0) << warned.err;
   EXPECT_NE(warned.err.find("warning"), std::string::npos) << warned.err;

@@ -111,14 +111,18 @@ void StereoNodelet::readParameters() {
 void StereoNodelet::onInit() {
   try {
     readParameters();
-    // Creates the backend now, so a bad backend or device stops the node at start.
-    pipeline_ = std::make_unique<msstereo::Pipeline>(config_);
     if (!calib_path_.empty()) {
       const msstereo::StereoCalibration calib =
           msstereo::loadCalibrationPath(calib_path_, cv::Size());
       rect_ = Rectification{msstereo::Rectifier::create(calib, rgb_is_left_), "calib parameter",
                             calib.image_size};
+      // The rig's gray card, carried in the calibration, unless the config says otherwise (as
+      // `msstereo process --calib` does).
+      if (calib.gray_card_rows > 0 && config_.exclusion.gray_card_rows == 0)
+        config_.exclusion.gray_card_rows = calib.gray_card_rows;
     }
+    // Creates the backend now, so a bad backend or device stops the node at start.
+    pipeline_ = std::make_unique<msstereo::Pipeline>(config_);
   } catch (const std::exception& e) {
     // The CLI's message, so a launch file and `msstereo process` report a bad input alike.
     NODELET_FATAL_STREAM("msstereo: error: " << e.what());
