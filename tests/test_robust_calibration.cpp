@@ -103,6 +103,20 @@ TEST_F(RobustCalibration, BinaryBytesAreRefusedBeforeOpenCvParsesThem) {
   }
 }
 
+// Found by the CI fuzz run: a line whose key is empty (":cols 1") made OpenCV's parser end the
+// process from inside FileStorage::open.
+TEST_F(RobustCalibration, EmptyKeyIsRefusedBeforeOpenCvParsesIt) {
+  writeText("key.yaml",
+            "%YAML:1.0\nT: !!opencv-matrix\n   rows: 3\n   :clso 1\n   dt: d\n"
+            "   data: [ -0.048, 0., 0. ]\n");
+  try {
+    msstereo::loadStereoCalibration(path("key.yaml"));
+    FAIL() << "loaded";
+  } catch (const msstereo::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("line 4: a key is empty"), std::string::npos) << e.what();
+  }
+}
+
 // Item 9 through the CLI: exit 2 before the pipeline, nothing written.
 TEST_F(RobustCalibration, ProcessRefusesImplausibleCalibration) {
   writePair();

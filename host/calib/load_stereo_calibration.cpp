@@ -90,6 +90,20 @@ class CalibrationSource {
                          std::to_string(i) + ")");
       i += static_cast<std::size_t>(std::max(0, follow));
     }
+    // OpenCV's YAML parser also ends the process on a line whose key is empty (its first
+    // non-blank character a ':'; found by fuzzing), which no valid file has.
+    std::size_t line = 1;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        continue;
+      }
+      if (i > 0 && text[i - 1] != '\n') continue;
+      std::size_t j = i;
+      while (j < text.size() && (text[j] == ' ' || text[j] == '\t')) ++j;
+      if (j < text.size() && text[j] == ':')
+        throw InputError(where + " line " + std::to_string(line) + ": a key is empty");
+    }
     auto fs = std::make_unique<cv::FileStorage>();
     try {
       if (!fs->open(path, cv::FileStorage::READ)) {
