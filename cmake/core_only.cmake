@@ -19,11 +19,12 @@ find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
 # The core folders, plus the scene renderer and the disparity score that test_pipeline needs, and
-# the PFM writer. Everything else (PCL clouds, Aravis cameras, JSON, calib3d, imgcodecs, the
+# the PFM writer with the regular-file and YAML-file checks it and the config loader call.
+# Everything else (PCL clouds, Aravis cameras, JSON, calib3d, imgcodecs, the
 # OpenCL and Vulkan backends, the CLI) is left out.
 file(GLOB_RECURSE MSSTEREO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
 list(FILTER MSSTEREO_SOURCES INCLUDE REGEX
-     ".*/host/(matching|preprocess|vegetation|backends/cpu|config|common)/.*|.*/host/backends/create_backend\\.cpp$|.*/host/pipeline/run_pipeline\\.cpp$|.*/host/io/(pfm|atomic_write)\\.cpp$|.*/host/synth/(render_scene|named_scenes|materials|material_table|scene_spec_yaml)\\.cpp$|.*/host/eval/score_disparity\\.cpp$")
+     ".*/host/(matching|preprocess|vegetation|backends/cpu|config|common)/.*|.*/host/backends/create_backend\\.cpp$|.*/host/pipeline/run_pipeline\\.cpp$|.*/host/io/(pfm|atomic_write|regular_file|yaml_file)\\.cpp$|.*/host/synth/(render_scene|named_scenes|materials|material_table|scene_spec_yaml)\\.cpp$|.*/host/eval/score_disparity\\.cpp$")
 add_library(msstereo STATIC ${MSSTEREO_SOURCES})
 target_include_directories(msstereo PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/host)
 target_include_directories(msstereo SYSTEM PUBLIC ${MSSTEREO_OPENCV_INCLUDE_DIR})
