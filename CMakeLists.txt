@@ -46,7 +46,7 @@ if(MSSTEREO_CORE_ONLY)
   return()
 endif()
 
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(PCL 1.10 REQUIRED COMPONENTS common io)
 find_package(yaml-cpp REQUIRED)
@@ -56,77 +56,127 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
 
-file(GLOB_RECURSE MSSTEREO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
-list(FILTER MSSTEREO_SOURCES EXCLUDE REGEX ".*/host/cli/main\\.cpp$")
-if(NOT MSSTEREO_WITH_OPENCL)
-  list(FILTER MSSTEREO_SOURCES EXCLUDE REGEX ".*/host/backends/opencl/.*")
-endif()
-if(NOT MSSTEREO_WITH_VULKAN)
-  list(FILTER MSSTEREO_SOURCES EXCLUDE REGEX ".*/host/backends/vulkan/.*")
-endif()
+# The library layers (README, "Library"): shared libraries by default, so a program linking one
+# layer loads only that layer's dependencies (msstereo::core: OpenCV core + imgproc, and the
+# OpenCL/Vulkan loaders when those backends are built).
+option(BUILD_SHARED_LIBS "Build the msstereo layers as shared libraries" ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
+# Installed programs find the installed layers beside them.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+include(${CMAKE_SOURCE_DIR}/cmake/layers.cmake)
 
-# Compute kernels are embedded into the library at build time.
-set(MSSTEREO_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+# Headers in host/ are each layer's own; tests, benchmarks and the CLI reach them through this
+# build-tree-only target (never installed or exported).
+add_library(msstereo_internal INTERFACE)
+target_include_directories(msstereo_internal INTERFACE $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/host>)
+
+set(MSSTEREO_LAYERS)
+# msstereo_add_layer(NAME SOURCES...): library msstereo_NAME, alias msstereo::NAME, public
+# headers in include/, its own and the other layers' internal headers from host/.
+function(msstereo_add_layer name)
+  add_library(msstereo_${name} ${ARGN})
+  add_library(msstereo::${name} ALIAS msstereo_${name})
+  set_target_properties(msstereo_${name} PROPERTIES EXPORT_NAME ${name}
+                        OUTPUT_NAME msstereo_${name} VERSION ${PROJECT_VERSION}
+                        SOVERSION ${PROJECT_VERSION_MAJOR})
+  target_include_directories(msstereo_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(msstereo_${name} PRIVATE $<BUILD_INTERFACE:msstereo_internal>)
+  # Calls inside a layer may be inlined as in a static build.
+  target_compile_options(msstereo_${name} PRIVATE -fno-semantic-interposition)
+  # Each layer names every library it needs: an undefined symbol fails its own link, not a
+  # consumer's (the sanitizers' runtimes come with the executable, so not there).
+  if(BUILD_SHARED_LIBS AND NOT MSSTEREO_SANITIZE AND NOT MSSTEREO_BUILD_FUZZ)
+    target_link_options(msstereo_${name} PRIVATE -Wl,--no-undefined)
+  endif()
+  set(MSSTEREO_LAYERS ${MSSTEREO_LAYERS} msstereo_${name} PARENT_SCOPE)
+endfunction()
+
+msstereo_add_layer(core ${MSSTEREO_CORE_SOURCES})
+target_link_libraries(msstereo_core PUBLIC opencv_core opencv_imgproc Threads::Threads)
+target_compile_definitions(msstereo_core PUBLIC MSSTEREO_VERSION="${PROJECT_VERSION}")
+# The core needs only system libraries: no RPATH (CMake cannot add one to a file built without).
+set_target_properties(msstereo_core PROPERTIES INSTALL_RPATH "")
 if(MSSTEREO_WITH_OPENCL)
-  find_package(OpenCL REQUIRED)
-  file(GLOB MSSTEREO_CL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cl/*.cl)
-  set(MSSTEREO_CL_EMBEDDED ${MSSTEREO_GENERATED_DIR}/opencl_source.cpp)
-  add_custom_command(OUTPUT ${MSSTEREO_CL_EMBEDDED}
-    COMMAND ${CMAKE_COMMAND} "-DSOURCES=${MSSTEREO_CL_SOURCES}" -DOUTPUT=${MSSTEREO_CL_EMBEDDED}
-            -P ${CMAKE_SOURCE_DIR}/cl/embed_opencl.cmake
-    DEPENDS ${MSSTEREO_CL_SOURCES} ${CMAKE_SOURCE_DIR}/cl/embed_opencl.cmake
-    COMMENT "Embedding OpenCL kernels" VERBATIM)
-  list(APPEND MSSTEREO_SOURCES ${MSSTEREO_CL_EMBEDDED})
+  include(${CMAKE_SOURCE_DIR}/host/backends/opencl/backend.cmake)
 endif()
 if(MSSTEREO_WITH_VULKAN)
-  find_package(Vulkan REQUIRED)
-  find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
-  find_program(SPIRV_VAL spirv-val REQUIRED)
-  file(GLOB MSSTEREO_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.comp)
-  file(GLOB MSSTEREO_SHADER_INCLUDES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.glsl)
-  file(MAKE_DIRECTORY ${MSSTEREO_GENERATED_DIR}/shaders)
-  foreach(shader IN LISTS MSSTEREO_SHADERS)
-    get_filename_component(stem ${shader} NAME_WE)
-    set(spv ${MSSTEREO_GENERATED_DIR}/shaders/${stem}.spv)
-    set(header ${MSSTEREO_GENERATED_DIR}/shaders/${stem}_spv.h)
-    # Compile, validate (a shader spirv-val rejects fails the build), then embed as uint32_t[].
-    add_custom_command(OUTPUT ${header}
-      COMMAND ${GLSLANG_VALIDATOR} -V --quiet ${shader} -o ${spv}
-      COMMAND ${SPIRV_VAL} --target-env vulkan1.0 ${spv}
-      COMMAND ${GLSLANG_VALIDATOR} -V --quiet --vn kSpirv_${stem} ${shader} -o ${header}
-      DEPENDS ${shader} ${MSSTEREO_SHADER_INCLUDES}
-      COMMENT "Compiling and validating shader ${stem}.comp" VERBATIM)
-    list(APPEND MSSTEREO_SHADER_HEADERS ${header})
-  endforeach()
-  list(APPEND MSSTEREO_SOURCES ${MSSTEREO_SHADER_HEADERS})
+  include(${CMAKE_SOURCE_DIR}/host/backends/vulkan/backend.cmake)
 endif()
 
-add_library(msstereo STATIC ${MSSTEREO_SOURCES})
-target_include_directories(msstereo PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/host)
-target_include_directories(msstereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
-target_compile_definitions(msstereo PUBLIC ${PCL_DEFINITIONS}
-  MSSTEREO_VERSION="${PROJECT_VERSION}")
-target_link_libraries(msstereo PUBLIC ${OpenCV_LIBS} Eigen3::Eigen ${PCL_LIBRARIES}
-  yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
-target_link_libraries(msstereo PRIVATE PkgConfig::ARAVIS)
-if(MSSTEREO_WITH_OPENCL)
-  # OpenCL 1.2 is what PoCL's and most GPU drivers' compilers accept; 300/120 does not compile
-  # with Debian's opencl.hpp.
-  target_compile_definitions(msstereo PUBLIC MSSTEREO_WITH_OPENCL=1
-    PRIVATE CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
-            CL_HPP_ENABLE_EXCEPTIONS=1)
-  target_link_libraries(msstereo PRIVATE OpenCL::OpenCL)
-endif()
-if(MSSTEREO_WITH_VULKAN)
-  target_compile_definitions(msstereo PUBLIC MSSTEREO_WITH_VULKAN=1)
-  target_include_directories(msstereo PRIVATE ${MSSTEREO_GENERATED_DIR})
-  target_link_libraries(msstereo PRIVATE Vulkan::Vulkan)
-endif()
+msstereo_add_layer(io ${MSSTEREO_IO_SOURCES})
+target_link_libraries(msstereo_io PUBLIC msstereo_core
+  PRIVATE opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json)
 
-add_executable(msstereo_cli host/cli/main.cpp)
+msstereo_add_layer(cloud ${MSSTEREO_CLOUD_SOURCES})
+# include/msstereo/cloud.hpp names PCL's types.
+target_include_directories(msstereo_cloud SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_compile_definitions(msstereo_cloud PUBLIC ${PCL_DEFINITIONS})
+target_link_libraries(msstereo_cloud PUBLIC msstereo_core ${PCL_LIBRARIES} PRIVATE msstereo_io)
+
+msstereo_add_layer(outputs ${MSSTEREO_OUTPUTS_SOURCES})
+target_link_libraries(msstereo_outputs PUBLIC msstereo_io msstereo_cloud)
+
+msstereo_add_layer(calib ${MSSTEREO_CALIB_SOURCES})
+target_link_libraries(msstereo_calib PUBLIC msstereo_core
+  PRIVATE msstereo_io opencv_calib3d opencv_features2d yaml-cpp nlohmann_json::nlohmann_json)
+
+msstereo_add_layer(synth ${MSSTEREO_SYNTH_SOURCES})
+target_link_libraries(msstereo_synth PUBLIC msstereo_core PRIVATE msstereo_io yaml-cpp)
+
+msstereo_add_layer(eval ${MSSTEREO_EVAL_SOURCES})
+target_link_libraries(msstereo_eval PUBLIC msstereo_io PRIVATE msstereo_synth
+  nlohmann_json::nlohmann_json)
+
+msstereo_add_layer(acquire ${MSSTEREO_ACQUIRE_SOURCES})
+target_link_libraries(msstereo_acquire PUBLIC msstereo_core
+  PRIVATE msstereo_outputs msstereo_calib PkgConfig::ARAVIS yaml-cpp nlohmann_json::nlohmann_json)
+
+# Every layer at once, for programs that use them all.
+add_library(msstereo_all INTERFACE)
+add_library(msstereo::all ALIAS msstereo_all)
+set_target_properties(msstereo_all PROPERTIES EXPORT_NAME all)
+target_link_libraries(msstereo_all INTERFACE ${MSSTEREO_LAYERS})
+
+# Install (README, "Library"): headers, the layers with exported targets (msstereoConfig.cmake,
+# find_package(msstereo)), msstereo.pc for pkg-config, and the CLI. The layers that need PCL
+# (cloud, outputs, acquire, all) are in their own export file, loaded only where PCL is found, so
+# a program using msstereo::core needs nothing but OpenCV.
+include(CMakePackageConfigHelpers)
+set(MSSTEREO_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/msstereo)
+install(TARGETS msstereo_core msstereo_io msstereo_calib msstereo_synth msstereo_eval
+        EXPORT msstereoTargets)
+install(TARGETS msstereo_cloud msstereo_outputs msstereo_acquire msstereo_all
+        EXPORT msstereoPclTargets)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/msstereo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT msstereoTargets NAMESPACE msstereo:: DESTINATION ${MSSTEREO_CMAKE_DIR})
+install(EXPORT msstereoPclTargets NAMESPACE msstereo:: DESTINATION ${MSSTEREO_CMAKE_DIR})
+configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/msstereoConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/msstereoConfig.cmake INSTALL_DESTINATION ${MSSTEREO_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/msstereoConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/msstereoConfig.cmake ${CMAKE_BINARY_DIR}/msstereoConfigVersion.cmake
+        DESTINATION ${MSSTEREO_CMAKE_DIR})
+configure_file(${CMAKE_SOURCE_DIR}/cmake/msstereo.pc.in ${CMAKE_BINARY_DIR}/msstereo.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/msstereo.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+# `cpack -G DEB` in the build folder: a Debian package of the installed tree.
+set(CPACK_PACKAGE_NAME msstereo)
+set(CPACK_PACKAGE_CONTACT "msstereo developers")
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Multispectral (RGB + NIR) stereo with vegetation labels")
+include(CPack)
+
+# The CLI's commands, a build-tree library the tests and ros/'s msstereo_bag call as well.
+set(MSSTEREO_CLI_MAIN ${CMAKE_SOURCE_DIR}/host/cli/main.cpp)
+list(REMOVE_ITEM MSSTEREO_CLI_SOURCES ${MSSTEREO_CLI_MAIN})
+add_library(msstereo_commands STATIC ${MSSTEREO_CLI_SOURCES})
+target_link_libraries(msstereo_commands PUBLIC msstereo_all msstereo_internal ${OpenCV_LIBS}
+                      yaml-cpp nlohmann_json::nlohmann_json)
+add_executable(msstereo_cli ${MSSTEREO_CLI_MAIN})
 set_target_properties(msstereo_cli PROPERTIES OUTPUT_NAME msstereo)
-target_link_libraries(msstereo_cli PRIVATE msstereo)
-target_include_directories(msstereo_cli PRIVATE ${CMAKE_SOURCE_DIR}/host)
+target_link_libraries(msstereo_cli PRIVATE msstereo_commands)
+install(TARGETS msstereo_cli)
 
 # Real data lives beside the repository (../shared/data); tests read it by path.
 set(MSSTEREO_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of the shared real data sets")
@@ -136,8 +186,7 @@ if(MSSTEREO_BUILD_TESTS)
   find_package(GTest REQUIRED)
   file(GLOB MSSTEREO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
   add_executable(msstereo_tests ${MSSTEREO_TEST_SOURCES})
-  target_link_libraries(msstereo_tests PRIVATE msstereo GTest::gtest GTest::gtest_main)
-  target_include_directories(msstereo_tests PRIVATE ${CMAKE_SOURCE_DIR}/host)
+  target_link_libraries(msstereo_tests PRIVATE msstereo_commands GTest::gtest GTest::gtest_main)
   target_compile_definitions(msstereo_tests PRIVATE
     MSSTEREO_DATA_DIR="${MSSTEREO_DATA_DIR}"
     MSSTEREO_CLI="$<TARGET_FILE:msstereo_cli>"
@@ -146,6 +195,13 @@ if(MSSTEREO_BUILD_TESTS)
   add_dependencies(msstereo_tests msstereo_cli)
   include(GoogleTest)
   gtest_discover_tests(msstereo_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if(NOT MSSTEREO_SANITIZE)
+    # An outside project on the installed tree (tests/consumer); the sanitizer build's libraries
+    # need the sanitizer runtime in every program, so not there.
+    add_test(NAME InstalledConsumer
+             COMMAND bash ${CMAKE_SOURCE_DIR}/tools/test_consumer.sh ${CMAKE_BINARY_DIR} ${MSSTEREO_DATA_DIR})
+    set_tests_properties(InstalledConsumer PROPERTIES TIMEOUT 300)
+  endif()
 endif()
 
 if(MSSTEREO_BUILD_BENCH)
@@ -153,8 +209,8 @@ if(MSSTEREO_BUILD_BENCH)
   file(GLOB MSSTEREO_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
   if(MSSTEREO_BENCH_SOURCES)
     add_executable(msstereo_bench ${MSSTEREO_BENCH_SOURCES})
-    target_link_libraries(msstereo_bench PRIVATE msstereo benchmark::benchmark)
-    target_include_directories(msstereo_bench PRIVATE ${CMAKE_SOURCE_DIR}/host)
+    target_link_libraries(msstereo_bench PRIVATE msstereo_all msstereo_internal ${OpenCV_LIBS}
+                          benchmark::benchmark)
     target_compile_definitions(msstereo_bench PRIVATE MSSTEREO_BENCH_DATA_DIR="${MSSTEREO_DATA_DIR}")
   endif()
 endif()
@@ -165,8 +221,8 @@ option(MSSTEREO_BUILD_COMPARE "Build msstereo_compare (needs OpenCV contrib's st
 if(MSSTEREO_BUILD_COMPARE)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d stereo)
   add_executable(msstereo_compare tools/compare/compare_matchers.cpp)
-  target_link_libraries(msstereo_compare PRIVATE msstereo opencv_stereo)
-  target_include_directories(msstereo_compare PRIVATE ${CMAKE_SOURCE_DIR}/host)
+  target_link_libraries(msstereo_compare PRIVATE msstereo_all msstereo_internal opencv_stereo
+                        opencv_calib3d)
   target_compile_definitions(msstereo_compare PRIVATE
     MSSTEREO_COMPARE_DATA_DIR="${MSSTEREO_DATA_DIR}"
     MSSTEREO_COMPARE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

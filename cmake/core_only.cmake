@@ -18,25 +18,33 @@ endif()
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
-# The core folders, plus the scene renderer and the disparity score that test_pipeline needs, and
-# the PFM writer with the regular-file and YAML-file checks it and the config loader call.
-# Everything else (PCL clouds, Aravis cameras, JSON, calib3d, imgcodecs, the
-# OpenCL and Vulkan backends, the CLI) is left out.
-file(GLOB_RECURSE MSSTEREO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
-list(FILTER MSSTEREO_SOURCES INCLUDE REGEX
-     ".*/host/(matching|preprocess|vegetation|backends/cpu|config|common)/.*|.*/host/backends/create_backend\\.cpp$|.*/host/pipeline/run_pipeline\\.cpp$|.*/host/io/(pfm|atomic_write|regular_file|yaml_file)\\.cpp$|.*/host/synth/(render_scene|named_scenes|materials|material_table|scene_spec_yaml)\\.cpp$|.*/host/eval/score_disparity\\.cpp$")
-add_library(msstereo STATIC ${MSSTEREO_SOURCES})
-target_include_directories(msstereo PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/host)
-target_include_directories(msstereo SYSTEM PUBLIC ${MSSTEREO_OPENCV_INCLUDE_DIR})
-target_compile_definitions(msstereo PUBLIC MSSTEREO_VERSION="${PROJECT_VERSION}")
-target_link_libraries(msstereo PUBLIC ${MSSTEREO_OPENCV_IMGPROC_LIB} ${MSSTEREO_OPENCV_CORE_LIB}
-                                      yaml-cpp Threads::Threads)
+# msstereo_core is the layer of the full build (cmake/layers.cmake, no device backends). Its tests
+# also need the scene renderer, the disparity score, the PFM writer and the config loader with the
+# regular-file and YAML-file checks: those files of the io, synth and eval layers form
+# msstereo_core_support here. Everything else (PCL clouds, Aravis cameras, JSON, calib3d,
+# imgcodecs, the OpenCL and Vulkan backends, the CLI) is left out.
+include(${CMAKE_SOURCE_DIR}/cmake/layers.cmake)
+add_library(msstereo_core STATIC ${MSSTEREO_CORE_SOURCES})
+target_include_directories(msstereo_core PUBLIC ${CMAKE_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_SOURCE_DIR}/host)
+target_include_directories(msstereo_core SYSTEM PUBLIC ${MSSTEREO_OPENCV_INCLUDE_DIR})
+target_compile_definitions(msstereo_core PUBLIC MSSTEREO_VERSION="${PROJECT_VERSION}")
+target_link_libraries(msstereo_core PUBLIC ${MSSTEREO_OPENCV_IMGPROC_LIB}
+                                           ${MSSTEREO_OPENCV_CORE_LIB} Threads::Threads)
+set(MSSTEREO_CORE_SUPPORT io/pfm io/atomic_write io/regular_file io/yaml_file config/config_yaml
+    synth/render_scene synth/named_scenes synth/materials synth/material_table
+    synth/scene_spec_yaml eval/score_disparity)
+list(TRANSFORM MSSTEREO_CORE_SUPPORT PREPEND ${CMAKE_SOURCE_DIR}/host/)
+list(TRANSFORM MSSTEREO_CORE_SUPPORT APPEND .cpp)
+add_library(msstereo_core_support STATIC ${MSSTEREO_CORE_SUPPORT})
+target_include_directories(msstereo_core_support PRIVATE ${CMAKE_SOURCE_DIR}/host)
+target_link_libraries(msstereo_core_support PUBLIC msstereo_core yaml-cpp)
 
 # The cross-target comparison on a real pair (tools/cross_test.sh).
 add_executable(msstereo_run_pair tools/cross/run_pair.cpp)
-target_link_libraries(msstereo_run_pair PRIVATE msstereo)
+target_link_libraries(msstereo_run_pair PRIVATE msstereo_core_support)
 add_executable(msstereo_compare_disparity tools/cross/compare_disparity.cpp)
-target_link_libraries(msstereo_compare_disparity PRIVATE msstereo)
+target_link_libraries(msstereo_compare_disparity PRIVATE msstereo_core_support)
 if(CMAKE_CROSSCOMPILING_EMULATOR)
   # The toolchain file's emulator command as a script, so tools/cross_test.sh runs the cross-built
   # programs exactly as ctest runs the tests.
@@ -57,7 +65,7 @@ if(MSSTEREO_BUILD_TESTS)
     list(APPEND MSSTEREO_CORE_TEST_FILES ${files})
   endforeach()
   add_executable(msstereo_core_tests ${MSSTEREO_CORE_TEST_FILES} tools/cross/sequential_test_main.cpp)
-  target_link_libraries(msstereo_core_tests PRIVATE msstereo GTest::gtest)
+  target_link_libraries(msstereo_core_tests PRIVATE msstereo_core_support GTest::gtest)
   target_include_directories(msstereo_core_tests PRIVATE ${CMAKE_SOURCE_DIR}/host)
   target_compile_definitions(msstereo_core_tests PRIVATE MSSTEREO_DATA_DIR="${MSSTEREO_DATA_DIR}")
   include(GoogleTest)

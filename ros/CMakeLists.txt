@@ -58,7 +58,8 @@ set_target_properties(msstereo_ros PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(msstereo_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                                ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(msstereo_ros SYSTEM PUBLIC ${MSSTEREO_ROS_INCLUDE_DIRS})
-target_link_libraries(msstereo_ros PUBLIC msstereo ${MSSTEREO_ROS_LIBRARIES})
+target_link_libraries(msstereo_ros PUBLIC msstereo_all msstereo_internal ${OpenCV_LIBS} yaml-cpp
+                      ${MSSTEREO_ROS_LIBRARIES})
 
 add_library(msstereo_nodelet SHARED src/nodelet_plugin.cpp)
 target_link_libraries(msstereo_nodelet PRIVATE msstereo_ros)
@@ -68,8 +69,7 @@ add_executable(msstereo_node src/stereo_node.cpp)
 target_link_libraries(msstereo_node PRIVATE msstereo_ros)
 
 add_executable(msstereo_bag src/bag_main.cpp src/pairs_folder.cpp)
-target_include_directories(msstereo_bag PRIVATE ${CMAKE_SOURCE_DIR}/host)
-target_link_libraries(msstereo_bag PRIVATE msstereo_ros ${rosbag_LIBRARIES})
+target_link_libraries(msstereo_bag PRIVATE msstereo_ros msstereo_commands ${rosbag_LIBRARIES})
 # Beside `msstereo`, whose `bag` command runs it (host/cli/main.cpp).
 set_target_properties(msstereo_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

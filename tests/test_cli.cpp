@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "msstereo/config.hpp"
+#include "msstereo/config_file.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/outputs.hpp"
 

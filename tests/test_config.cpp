@@ -9,6 +9,7 @@
 #include <string>
 
 #include "msstereo/config.hpp"
+#include "msstereo/config_file.hpp"
 #include "msstereo/types.hpp"
 
 namespace fs = std::filesystem;

@@ -12,6 +12,7 @@
 
 #include "config/config_table.hpp"
 #include "msstereo/config.hpp"
+#include "msstereo/config_file.hpp"
 #include "msstereo/types.hpp"
 #include "test_robust_support.hpp"
 

@@ -13,9 +13,12 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "msstereo/config.hpp"
+#include "msstereo/config_file.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/scene.hpp"
+#include "msstereo/scene_scores.hpp"
 #include "msstereo/traversability.hpp"
+#include "msstereo/traversability_files.hpp"
 #include "test_support.hpp"
 
 namespace {

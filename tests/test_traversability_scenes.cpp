@@ -14,7 +14,9 @@
 
 #include "msstereo/pipeline.hpp"
 #include "msstereo/scene.hpp"
+#include "msstereo/scene_scores.hpp"
 #include "msstereo/traversability.hpp"
+#include "msstereo/traversability_files.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;

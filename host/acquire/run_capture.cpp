@@ -14,6 +14,7 @@
 #include "msstereo/acquisition.hpp"
 #include "msstereo/calibration.hpp"
 #include "msstereo/config.hpp"
+#include "msstereo/config_file.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/outputs.hpp"
 #include "msstereo/pipeline.hpp"

@@ -14,7 +14,9 @@
 #include "eval/scores_json.hpp"
 #include "msstereo/evaluate.hpp"
 #include "msstereo/io.hpp"
+#include "msstereo/scene_scores.hpp"
 #include "msstereo/traversability.hpp"
+#include "msstereo/traversability_files.hpp"
 
 namespace msstereo::cli {
 namespace {

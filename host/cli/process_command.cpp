@@ -15,9 +15,11 @@
 #include "cli/commands.hpp"
 #include "cli/usage.hpp"
 #include "msstereo/calibration.hpp"
+#include "msstereo/config_file.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/outputs.hpp"
 #include "msstereo/traversability.hpp"
+#include "msstereo/traversability_files.hpp"
 
 #include <pcl/console/print.h>
 

@@ -9,6 +9,7 @@
 #include "config/config_table.hpp"
 #include "io/yaml_file.hpp"
 #include "msstereo/config.hpp"
+#include "msstereo/config_file.hpp"
 #include "msstereo/types.hpp"
 
 namespace msstereo {

@@ -9,7 +9,9 @@
 #include <limits>
 
 #include "eval/score_traversability.hpp"
+#include "msstereo/scene_scores.hpp"
 #include "msstereo/traversability.hpp"
+#include "msstereo/traversability_files.hpp"
 
 namespace msstereo {
 namespace {

@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "msstereo/scene_scores.hpp"
 #include "msstereo/traversability.hpp"
 
 namespace msstereo {

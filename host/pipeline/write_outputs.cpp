@@ -10,6 +10,7 @@
 #include "msstereo/io.hpp"
 #include "msstereo/outputs.hpp"
 #include "msstereo/traversability.hpp"
+#include "msstereo/traversability_files.hpp"
 #include "msstereo/visualize.hpp"
 
 namespace msstereo {

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "msstereo/traversability.hpp"
+#include "msstereo/traversability_files.hpp"
 
 namespace msstereo {
 

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "msstereo/traversability.hpp"
+#include "msstereo/traversability_files.hpp"
 #include "msstereo/visualize.hpp"
 
 namespace msstereo {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "msstereo/traversability.hpp"
+#include "msstereo/visualize.hpp"
 #include "vis/annotation.hpp"
 
 namespace msstereo {

@@ -183,12 +183,6 @@ struct Config {
   int threads = 0;              ///< worker threads for the CPU stages; 0 = all cores
 };
 
-/// Loads a YAML config on top of the defaults. Throws InputError naming the file and the key.
-Config loadConfig(const std::string& path);
-
-/// The config as YAML text (every key, with comments), loadable by loadConfig.
-std::string configToYaml(const Config& config);
-
 /// Checks ranges; throws InputError naming the parameter ("max_disparity",
 /// "descriptor.local_weight").
 void validateConfig(const Config& config);

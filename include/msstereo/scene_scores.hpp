@@ -5,6 +5,8 @@
 #include <opencv2/core.hpp>
 
 #include "msstereo/evaluate.hpp"
+#include "msstereo/scene.hpp"
+#include "msstereo/traversability_files.hpp"
 
 namespace msstereo {
 
@@ -25,5 +27,30 @@ struct SceneScores {
 SceneScores scoreScene(const cv::Mat& disparity, const cv::Mat& classes,
                        const cv::Mat& gt_disparity, const cv::Mat& gt_classes,
                        const cv::Mat& thin_mask, const cv::Mat& occlusion = cv::Mat());
+
+/// Scores against a simulated scene (scene.yaml of `msstereo synth`).
+struct SolidObjectScore {
+  std::string name;
+  double distance = 0;         ///< from the origin to the footprint centre, m
+  bool in_view = false;        ///< footprint centre projects into the image and the grid
+  bool detected = false;       ///< an obstacle centre within detect_radius of the footprint
+  double position_error = -1;  ///< nearest obstacle centre to the footprint centre, m (-1: none)
+};
+struct TraversabilityScores {
+  std::vector<SolidObjectScore> objects;  ///< every solid object of the scene, in scene order
+  /// Cells (known class) inside grass patches and > false_radius from every solid object.
+  long grass_cells = 0;
+  long false_solid_cells = 0;       ///< of those, kSolid
+  double false_obstacle_share = 0;  ///< percent
+  long false_obstacles = 0;  ///< obstacle entries inside grass patches, > false_radius from solids
+  /// Cells of truly free ground or grass (outside every object footprint + false_radius, in front
+  /// of hedges, in the view) with a known class, and of those the ones marked free or grass.
+  long free_cells = 0, free_correct = 0;
+  double free_space_accuracy = 0;  ///< percent
+  long free_in_view = 0;  ///< truly free cells in the view, known or not (for the coverage)
+};
+/// `detect_radius` 0.15 m and `false_radius` 0.20 m are the definitions.
+TraversabilityScores scoreTraversability(const SceneSpec& scene, const TraversabilityOutput& out,
+                                         double detect_radius = 0.15, double false_radius = 0.20);
 
 }  // namespace msstereo

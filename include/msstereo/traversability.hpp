@@ -2,7 +2,7 @@
 // pipeline's disparity, NDVI classes, sky mask and confidence. Stages, one file each in
 // host/traversability/: fitGroundPlane (RANSAC on the low points), gridStatistics (bird's-eye
 // cells), classifyCells, findObstacles (connected, supported solid structures); the files of
-// `process` come from traversabilityFiles.
+// `process` come from traversabilityFiles (traversability_files.hpp, msstereo::io).
 //
 // Ground frame (DESIGN.md): origin on the fitted ground plane below the RGB camera, x right,
 // y up (the plane's normal), z forward along the plane, metres. Cloud points stay in the camera
@@ -15,7 +15,6 @@
 #include <vector>
 
 #include "msstereo/config.hpp"
-#include "msstereo/scene.hpp"
 #include "msstereo/types.hpp"
 
 namespace msstereo {
@@ -137,60 +136,5 @@ TraversabilityMap computeTraversability(const cv::Mat& disparity, const cv::Mat&
                                         const cv::Mat& sky, const cv::Mat& confidence,
                                         const StereoGeometry& geometry,
                                         const TraversabilityConfig& config);
-
-/// Contents of the files `process` writes.
-struct TraversabilityFiles {
-  cv::Mat picture;             ///< traversability.png: classes in colour, distance rings, legend
-  cv::Mat classes;             ///< traversability_classes.png: CellClass per cell, far rows on top
-  std::string pgm;             ///< traversability.pgm (binary P5, ROS map_server trinary)
-  std::string map_yaml;        ///< traversability.yaml (map_server keys + the grid's geometry)
-  std::string obstacles_json;  ///< obstacles.json
-};
-TraversabilityFiles traversabilityFiles(const TraversabilityMap& map);
-
-/// The "traversability" object of report.json (JSON text): ground plane and fit quality, grid
-/// geometry, cells per class, number of obstacles.
-std::string traversabilityReportJson(const TraversabilityMap& map);
-
-/// Bird's-eye picture of the classes (far on top), 1 m distance rings, obstacle boxes, legend.
-cv::Mat renderTraversability(const TraversabilityMap& map);
-
-/// The overlay picture with the pixels of solid obstacles marked (yellow, outlined); `overlay`
-/// CV_8UC3 and `obstacle_pixels` CV_8UC1 (TraversabilityMap::obstacle_pixels) of one size.
-cv::Mat markObstacles(const cv::Mat& overlay, const cv::Mat& obstacle_pixels);
-
-/// A traversability output read back: the class grid and its geometry, and the obstacles.
-struct TraversabilityOutput {
-  TraversabilityGrid grid;  ///< classes and geometry only (no statistics)
-  std::vector<Obstacle> obstacles;
-};
-/// Reads traversability.yaml, traversability_classes.png and obstacles.json from `dir`. Throws
-/// InputError naming the file and what is wrong.
-TraversabilityOutput readTraversabilityOutput(const std::string& dir);
-
-/// Scores against a simulated scene (scene.yaml of `msstereo synth`).
-struct SolidObjectScore {
-  std::string name;
-  double distance = 0;         ///< from the origin to the footprint centre, m
-  bool in_view = false;        ///< footprint centre projects into the image and the grid
-  bool detected = false;       ///< an obstacle centre within detect_radius of the footprint
-  double position_error = -1;  ///< nearest obstacle centre to the footprint centre, m (-1: none)
-};
-struct TraversabilityScores {
-  std::vector<SolidObjectScore> objects;  ///< every solid object of the scene, in scene order
-  /// Cells (known class) inside grass patches and > false_radius from every solid object.
-  long grass_cells = 0;
-  long false_solid_cells = 0;       ///< of those, kSolid
-  double false_obstacle_share = 0;  ///< percent
-  long false_obstacles = 0;  ///< obstacle entries inside grass patches, > false_radius from solids
-  /// Cells of truly free ground or grass (outside every object footprint + false_radius, in front
-  /// of hedges, in the view) with a known class, and of those the ones marked free or grass.
-  long free_cells = 0, free_correct = 0;
-  double free_space_accuracy = 0;  ///< percent
-  long free_in_view = 0;  ///< truly free cells in the view, known or not (for the coverage)
-};
-/// `detect_radius` 0.15 m and `false_radius` 0.20 m are the definitions.
-TraversabilityScores scoreTraversability(const SceneSpec& scene, const TraversabilityOutput& out,
-                                         double detect_radius = 0.15, double false_radius = 0.20);
 
 }  // namespace msstereo

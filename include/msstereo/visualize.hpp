@@ -4,6 +4,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "msstereo/traversability.hpp"
+
 namespace msstereo {
 
 /// Colourises a CV_32FC1 disparity (NaN = invalid, drawn black) with a perceptual colour map over
@@ -20,5 +22,12 @@ cv::Mat renderClasses(const cv::Mat& classes);
 /// The paper's Fig. 5 picture: vegetation blue, non-vegetation red, blended over the RGB image
 /// (CV_8UC3 BGR, same size as classes); unknown and sky pixels keep the plain image.
 cv::Mat renderOverlay(const cv::Mat& rgb8, const cv::Mat& classes);
+
+/// Bird's-eye picture of the classes (far on top), 1 m distance rings, obstacle boxes, legend.
+cv::Mat renderTraversability(const TraversabilityMap& map);
+
+/// The overlay picture with the pixels of solid obstacles marked (yellow, outlined); `overlay`
+/// CV_8UC3 and `obstacle_pixels` CV_8UC1 (TraversabilityMap::obstacle_pixels) of one size.
+cv::Mat markObstacles(const cv::Mat& overlay, const cv::Mat& obstacle_pixels);
 
 }  // namespace msstereo

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "msstereo/config_file.hpp"
 #include "msstereo_ros/messages.hpp"
 
 namespace msstereo_ros {

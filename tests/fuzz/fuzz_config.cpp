@@ -2,6 +2,7 @@
 // printer on what it accepted (which must load back).
 #include "fuzz_support.hpp"
 #include "msstereo/config.hpp"
+#include "msstereo/config_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = msstereo::fuzz::inputFile(data, size, ".yaml");

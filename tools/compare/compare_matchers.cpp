@@ -28,6 +28,7 @@
 #include "eval/scores_json.hpp"
 #include "msstereo/backend.hpp"
 #include "msstereo/config.hpp"
+#include "msstereo/config_file.hpp"
 #include "msstereo/evaluate.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/pipeline.hpp"

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "msstereo/config.hpp"
+#include "msstereo/config_file.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/pipeline.hpp"
 #include "msstereo/types.hpp"

@@ -1,0 +1,17 @@
+// Config files (msstereo::io): YAML on top of the defaults, and back. The ranges and defaults
+// come from one table (host/config/config_table.hpp), shared with validateConfig in the core.
+#pragma once
+
+#include <string>
+
+#include "msstereo/config.hpp"
+
+namespace msstereo {
+
+/// Loads a YAML config on top of the defaults. Throws InputError naming the file and the key.
+Config loadConfig(const std::string& path);
+
+/// The config as YAML text (every key, with comments), loadable by loadConfig.
+std::string configToYaml(const Config& config);
+
+}  // namespace msstereo
