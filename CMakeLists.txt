@@ -210,6 +210,12 @@ if(MSSTEREO_BUILD_FUZZ)
   endforeach()
 endif()
 
+# Python module `msstereo` (python/, pybind11): Config, Pipeline, evaluate, devices, PFM files.
+option(MSSTEREO_WITH_PYTHON "Build the Python module (python/)" ON)
+if(MSSTEREO_WITH_PYTHON)
+  add_subdirectory(python)
+endif()
+
 # ROS 1 nodelet, node and msstereo_bag (ros/): built when Debian's ROS packages are found.
 option(MSSTEREO_WITH_ROS "Build ros/ when the ROS 1 packages are installed" ON)
 if(MSSTEREO_WITH_ROS)

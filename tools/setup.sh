@@ -41,6 +41,8 @@ PACKAGES=(
   libroscpp-dev libnodeletlib-dev libnodeletlib-tools pluginlib-dev libsensor-msgs-dev
   libstereo-msgs-dev libdiagnostic-msgs-dev libcv-bridge-dev libimage-geometry-dev librosbag-dev
   ros-core python3-rosbag python3-sensor-msgs python3-stereo-msgs python3-diagnostic-msgs
+  # Python bindings (python/: the msstereo module and its test)
+  pybind11-dev python3-pybind11 python3-numpy
 )
 if [ -n "$CROSS" ]; then
   # The cross compiler (glibc and libstdc++ for aarch64 come with it, in /usr/aarch64-linux-gnu),

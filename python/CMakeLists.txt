@@ -1,0 +1,27 @@
+# The Python module `msstereo` (pybind11): a thin layer over the library's public headers.
+# Debian's python3-numpy and pybind11 belong to Debian's Python; one found first on PATH (pyenv, a
+# virtual environment) may lack numpy or the headers (same default as ros/CMakeLists.txt).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for the module and its test")
+endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+
+file(GLOB MSSTEREO_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+pybind11_add_module(msstereo_python ${MSSTEREO_PYTHON_SOURCES})
+# The import name is `msstereo`; the CMake target keeps its own name beside the library's.
+set_target_properties(msstereo_python PROPERTIES OUTPUT_NAME msstereo
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+target_link_libraries(msstereo_python PRIVATE msstereo) # layers: core + io
+target_include_directories(msstereo_python PRIVATE ${CMAKE_SOURCE_DIR}/host)
+# A static library linked into a shared module must be position-independent code.
+set_target_properties(msstereo PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+if(MSSTEREO_BUILD_TESTS)
+  # The test compares the module with the CLI on real data, so both must be built.
+  add_test(NAME PythonBindings
+    COMMAND ${Python3_EXECUTABLE} -m unittest -v test_msstereo
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/python)
+  set_tests_properties(PythonBindings PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MSSTEREO_CLI=$<TARGET_FILE:msstereo_cli>;MSSTEREO_DATA_DIR=${MSSTEREO_DATA_DIR}")
+endif()
