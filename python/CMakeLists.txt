@@ -18,10 +18,10 @@ target_include_directories(msstereo_python PRIVATE ${CMAKE_SOURCE_DIR}/host)
 set_target_properties(msstereo PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(MSSTEREO_BUILD_TESTS)
-  # The test compares the module with the CLI on real data, so both must be built.
+  # The test compares the module with the CLI on real data: build msstereo_python and msstereo_cli.
   add_test(NAME PythonBindings
     COMMAND ${Python3_EXECUTABLE} -m unittest -v test_msstereo
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/python)
   set_tests_properties(PythonBindings PROPERTIES TIMEOUT 600 ENVIRONMENT
-    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MSSTEREO_CLI=$<TARGET_FILE:msstereo_cli>;MSSTEREO_DATA_DIR=${MSSTEREO_DATA_DIR}")
+    "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${CMAKE_BINARY_DIR}/python;MSSTEREO_CLI=$<TARGET_FILE:msstereo_cli>;MSSTEREO_DATA_DIR=${MSSTEREO_DATA_DIR}")
 endif()

@@ -171,7 +171,8 @@ PYBIND11_MODULE(msstereo, m) {
           "float32 HxW disparity after the first refinement, for inspection (view)")
       .def_property_readonly(
           "rgb8", [](const PipelineResult& r) { return arrayFromMat(r.rgb8); },
-          "uint8 HxWx3 BGR reference view as the pipeline used it (view; its own copy)")
+          "uint8 HxWx3 BGR reference view as the pipeline matched it (view of the result's own "
+          "copy, never of the input array)")
       .def_readonly("superpixels", &PipelineResult::superpixels, "number of superpixels")
       .def_property_readonly(
           "timings",

@@ -8,6 +8,8 @@ import json
 import os
 import subprocess
 import tempfile
+import threading
+import time
 import unittest
 
 import numpy as np
@@ -36,13 +38,15 @@ def write_yaml(folder, text):
     return path
 
 
-@unittest.skipUnless(os.path.isdir(TEDDY) and os.path.isfile(CLI),
+@unittest.skipUnless(os.path.isdir(TEDDY) and CLI,
                      "needs MSSTEREO_DATA_DIR with xspectral-middlebury/teddy and MSSTEREO_CLI")
 class SameAsCli(unittest.TestCase):
     """The module and `msstereo process` give the same outputs on the same real pair."""
 
     @classmethod
     def setUpClass(cls):
+        # A CLI that was named but not built is an error, not a reason to skip.
+        assert os.path.isfile(CLI), "MSSTEREO_CLI '%s' does not exist (build msstereo_cli)" % CLI
         cls.tmp = tempfile.TemporaryDirectory()
         rgb = msstereo.read_image(os.path.join(TEDDY, "rgb.png"))
         nir = msstereo.read_image(os.path.join(TEDDY, "nir.png"))
@@ -123,6 +127,37 @@ class SameAsCli(unittest.TestCase):
         p.run(np.ascontiguousarray(self.rgb[:, ::-1]), np.ascontiguousarray(self.nir[:, ::-1]))
         self.assertTrue(same_floats(view, kept))
         self.assertTrue(same_floats(view, self.result.disparity))
+
+    def test_run_releases_the_gil(self):
+        # While run() computes, this thread must keep running Python: its time stamps reach into
+        # the middle of the run (with the GIL held there would be none between start and end).
+        p = msstereo.Pipeline(msstereo.Config.load(self.yaml_with_64()))
+        span = []
+
+        def work():
+            t0 = time.monotonic()
+            p.run(self.rgb, self.nir)
+            span.extend([t0, time.monotonic()])
+
+        worker = threading.Thread(target=work)
+        stamps = []
+        worker.start()
+        while worker.is_alive():
+            stamps.append(time.monotonic())
+        worker.join()
+        t0, t1 = span
+        middle = [t for t in stamps if t0 + 0.25 * (t1 - t0) <= t <= t0 + 0.75 * (t1 - t0)]
+        self.assertGreater(len(middle), 0)
+
+    def test_unpacked_input_is_copied_and_gives_the_same_result(self):
+        # Every second column: pixels are not packed, so the module copies; the result must be
+        # the one of the same pixels in a contiguous array.
+        p = msstereo.Pipeline(msstereo.Config.load(self.yaml_with_64()))
+        rgb, nir = self.rgb[:, ::2], np.asfortranarray(self.nir[:, ::2])
+        strided = p.run(rgb, nir)
+        packed = p.run(np.ascontiguousarray(rgb), np.ascontiguousarray(nir))
+        self.assertGreater(np.count_nonzero(np.isfinite(packed.disparity)), 0)
+        self.assertTrue(same_floats(strided.disparity, packed.disparity))
 
     def test_16_bit_input_matches_like_its_8_bit_values(self):
         # The pipeline matches on 8-bit images: 16-bit input v * 257 scales back to v exactly,
