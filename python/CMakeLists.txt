@@ -17,7 +17,10 @@ target_include_directories(msstereo_python PRIVATE ${CMAKE_SOURCE_DIR}/host)
 # A static library linked into a shared module must be position-independent code.
 set_target_properties(msstereo PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-if(MSSTEREO_BUILD_TESTS)
+# A sanitized module only loads into a python with the ASan runtime preloaded (and Python's own
+# allocations at exit read as leaks), so the sanitizer build (tools/test.sh --sanitize) leaves the
+# test out; the regular build runs it.
+if(MSSTEREO_BUILD_TESTS AND NOT MSSTEREO_SANITIZE)
   # The test compares the module with the CLI on real data: build msstereo_python and msstereo_cli.
   add_test(NAME PythonBindings
     COMMAND ${Python3_EXECUTABLE} -m unittest -v test_msstereo
