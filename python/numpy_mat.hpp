@@ -9,7 +9,7 @@
 
 namespace msstereo::python {
 
-/// What an input array may be: its element types (a bit set of the two below) and channel count.
+/// Element types an input array may have (matFromArray's `depths` is a bit set of these).
 enum InputDepth : int { kUint8 = 1, kUint16 = 2, kFloat32 = 4 };
 
 /// A cv::Mat header over the memory of `array` (no copy) when each row's pixels are packed and

@@ -159,6 +159,14 @@ class SameAsCli(unittest.TestCase):
         self.assertGreater(np.count_nonzero(np.isfinite(packed.disparity)), 0)
         self.assertTrue(same_floats(strided.disparity, packed.disparity))
 
+    def test_bgra_rgb_and_three_channel_nir_are_reduced_as_the_cli_does(self):
+        # Alpha is dropped and a gray NIR stored with three equal channels reduces to itself.
+        alpha = np.full(self.rgb.shape[:2] + (1,), 255, np.uint8)
+        r = msstereo.Pipeline(msstereo.Config.load(self.yaml_with_64())).run(
+            np.concatenate([self.rgb, alpha], axis=2), np.repeat(self.nir[:, :, None], 3, axis=2))
+        self.assertTrue(same_floats(r.disparity, self.result.disparity))
+        self.assertTrue(same_floats(r.ndvi, self.result.ndvi))
+
     def test_16_bit_input_matches_like_its_8_bit_values(self):
         # The pipeline matches on 8-bit images: 16-bit input v * 257 scales back to v exactly,
         # so the disparity must be the 8-bit run's bit for bit.
