@@ -12,10 +12,13 @@ pybind11_add_module(msstereo_python ${MSSTEREO_PYTHON_SOURCES})
 # The import name is `msstereo`; the CMake target keeps its own name beside the library's.
 set_target_properties(msstereo_python PROPERTIES OUTPUT_NAME msstereo
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-target_link_libraries(msstereo_python PRIVATE msstereo) # layers: core + io
-target_include_directories(msstereo_python PRIVATE ${CMAKE_SOURCE_DIR}/host)
-# A static library linked into a shared module must be position-independent code.
-set_target_properties(msstereo PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The Pipeline and Config (core), files and pictures (io), scores (eval); the config table's
+# internal header for the attribute names.
+target_link_libraries(msstereo_python PRIVATE msstereo_core msstereo_io msstereo_eval
+                                              msstereo_internal)
+# Installed as lib/python3/dist-packages/msstereo*.so (Debian's layout), beside lib/'s layers.
+set_target_properties(msstereo_python PROPERTIES INSTALL_RPATH "$ORIGIN/../..")
+install(TARGETS msstereo_python LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
 
 # A sanitized module only loads into a python with the ASan runtime preloaded (and Python's own
 # allocations at exit read as leaks), so the sanitizer build (tools/test.sh --sanitize) leaves the

@@ -11,6 +11,7 @@
 
 #include "config/config_table.hpp"
 #include "msstereo/config.hpp"
+#include "msstereo/config_file.hpp"
 
 namespace py = pybind11;
 
