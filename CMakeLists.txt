@@ -195,6 +195,7 @@ if(MSSTEREO_BUILD_TESTS)
   add_dependencies(msstereo_tests msstereo_cli)
   include(GoogleTest)
   gtest_discover_tests(msstereo_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  add_test(NAME Formatting COMMAND bash ${CMAKE_SOURCE_DIR}/tools/check_format.sh)
   if(NOT MSSTEREO_SANITIZE)
     # An outside project on the installed tree (tests/consumer); the sanitizer build's libraries
     # need the sanitizer runtime in every program, so not there.

@@ -44,7 +44,8 @@ void prematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_
         const std::uint64_t* oax = oa + x;
         if (rgb_is_left) {
           for (int d = 0; d <= last; ++d)
-            c[d] = table[__builtin_popcountll(l ^ olx[-d]) * 65 + __builtin_popcountll(a ^ oax[-d])];
+            c[d] =
+                table[__builtin_popcountll(l ^ olx[-d]) * 65 + __builtin_popcountll(a ^ oax[-d])];
         } else {
           for (int d = 0; d <= last; ++d)
             c[d] = table[__builtin_popcountll(l ^ olx[d]) * 65 + __builtin_popcountll(a ^ oax[d])];

@@ -36,7 +36,8 @@ SuperpixelDisparity refineByVoting(const SuperpixelDisparity& input, const Super
       auto supportOf = [&](float value, double* mean) {
         double s = 0, m = 0;
         for (const auto& v : votes)
-          if (std::fabs(v.first - value) <= config.disparity_tolerance) s += v.second, m += v.second * v.first;
+          if (std::fabs(v.first - value) <= config.disparity_tolerance)
+            s += v.second, m += v.second * v.first;
         if (mean) *mean = s > 0 ? m / s : value;
         return s;
       };

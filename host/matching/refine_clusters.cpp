@@ -1,9 +1,9 @@
 // secondStageRefinement of Algorithm 2: cluster borders are large disparity gradients; flood fill
 // finds the clusters between them; small clusters are errors unless proven otherwise and take the
 // value of a similar neighbour outside the cluster (or none). The paper notes this discards thin
-// objects (its screw rod): with keep_confident_thin a small cluster whose pixels match well is kept.
-// Neighbouring pixels of different superpixels are exactly the superpixel adjacency, so the flood
-// fill runs on the superpixel graph, which is equivalent and much cheaper than on pixels.
+// objects (its screw rod): with keep_confident_thin a small cluster whose pixels match well is
+// kept. Neighbouring pixels of different superpixels are exactly the superpixel adjacency, so the
+// flood fill runs on the superpixel graph, which is equivalent and much cheaper than on pixels.
 #include <cmath>
 #include <limits>
 
@@ -35,7 +35,8 @@ SuperpixelDisparity refineClusters(const SuperpixelDisparity& input, const Super
       members[id].push_back(k);
       for (int j : stats.neighbours[k]) {
         if (cluster[j] >= 0 || std::isnan(input.disparity[j])) continue;
-        if (std::fabs(input.disparity[j] - input.disparity[k]) > config.gradient_threshold) continue;
+        if (std::fabs(input.disparity[j] - input.disparity[k]) > config.gradient_threshold)
+          continue;
         cluster[j] = id;
         stack.push_back(j);
       }
@@ -46,7 +47,8 @@ SuperpixelDisparity refineClusters(const SuperpixelDisparity& input, const Super
   const double confident = config.confident_cost * 255.0;
   for (const auto& m : members) {
     double pixels = 0, cost = 0;
-    for (int k : m) pixels += stats.pixel_count[k], cost += double(stats.pixel_count[k]) * input.best_cost[k];
+    for (int k : m)
+      pixels += stats.pixel_count[k], cost += double(stats.pixel_count[k]) * input.best_cost[k];
     if (pixels >= small_limit) continue;
     if (config.keep_confident_thin && cost / pixels < confident) continue;
     const int id = cluster[m.front()];
@@ -58,7 +60,8 @@ SuperpixelDisparity refineClusters(const SuperpixelDisparity& input, const Super
         const double dist = cv::norm(stats.mean_bgr[k] - stats.mean_bgr[j]);
         if (dist < best_dist) best_dist = dist, best = j;
       }
-      // The replacement must look like the superpixel; otherwise no value is better than a wrong one.
+      // The replacement must look like the superpixel; otherwise no value is better than a wrong
+      // one.
       if (best >= 0 && similarSuperpixels(stats, k, best, 40.0, 30.0, 6.0)) {
         out.disparity[k] = input.disparity[best];
         out.confidence[k] = 0.5f * input.confidence[best];

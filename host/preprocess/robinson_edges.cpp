@@ -27,7 +27,8 @@ cv::Mat robinsonEdges(const cv::Mat& gray8) {
       const int nw = (2 * a + b + d) - (f + hh + 2 * i);
       const int wv = (a + 2 * d + g) - (c + 2 * f + i);
       const int sw = (d + 2 * g + hh) - (b + 2 * c + f);
-      const int m = std::max(std::max(std::abs(n), std::abs(nw)), std::max(std::abs(wv), std::abs(sw)));
+      const int m =
+          std::max(std::max(std::abs(n), std::abs(nw)), std::max(std::abs(wv), std::abs(sw)));
       o[x] = static_cast<std::uint16_t>(m);
     }
   }
