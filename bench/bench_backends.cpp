@@ -79,7 +79,8 @@ void BM_BackendEdges(benchmark::State& state) {
   if (!b) return;
   cv::Mat lap, rob;
   for (auto _ : state) {
-    b->edges(gray(), lap, rob);
+    b->laplaceEdges(gray(), lap);
+    b->robinsonEdges(gray(), rob);
     benchmark::DoNotOptimize(lap.data);
   }
   state.counters["pixels/s"] =
@@ -90,7 +91,7 @@ void BM_BackendDescriptors(benchmark::State& state) {
   msstereo::ComputeBackend* b = backend(state);
   if (!b) return;
   const auto ap = msstereo::areaPattern(7, 3.5);
-  for (auto _ : state) benchmark::DoNotOptimize(b->descriptors(edges(), ap).bits.data());
+  for (auto _ : state) benchmark::DoNotOptimize(b->computeDescriptors(edges(), ap).bits.data());
   state.counters["pixels/s"] =
       benchmark::Counter(double(kW) * kH, benchmark::Counter::kIsIterationInvariantRate);
 }
@@ -100,9 +101,9 @@ void BM_BackendPrematch(benchmark::State& state) {
   if (!b) return;
   const Views& v = views();
   msstereo::CostVolume out;
-  b->prematch(v.rl, v.ra, v.ol, v.oa, kMaxD, 0.4, true, out);  // first call allocates
+  b->prematchCosts(v.rl, v.ra, v.ol, v.oa, kMaxD, 0.4, true, out);  // first call allocates
   for (auto _ : state) {
-    b->prematch(v.rl, v.ra, v.ol, v.oa, kMaxD, 0.4, true, out);
+    b->prematchCosts(v.rl, v.ra, v.ol, v.oa, kMaxD, 0.4, true, out);
     benchmark::DoNotOptimize(out.cost.data());
   }
   state.counters["pixel_disparities/s"] = benchmark::Counter(
@@ -119,9 +120,9 @@ void BM_BackendMedian(benchmark::State& state) {
     return m;
   }();
   cv::Mat out;
-  b->median(bgr, 3, out);  // first call allocates
+  b->medianFilter(bgr, 3, out);  // first call allocates
   for (auto _ : state) {
-    b->median(bgr, 3, out);
+    b->medianFilter(bgr, 3, out);
     benchmark::DoNotOptimize(out.data);
   }
   state.counters["pixels/s"] =
@@ -138,9 +139,9 @@ void BM_BackendParabolaInputs(benchmark::State& state) {
   cv::Mat coarse(kH, kW, CV_32FC1);
   cv::RNG(3).fill(coarse, cv::RNG::UNIFORM, 0.f, float(kMaxD));
   cv::Mat out;
-  b->parabolaInputs(costs, coarse, 2, out);  // first call allocates
+  b->parabolaInputs(coarse, costs, 2, out);  // first call allocates
   for (auto _ : state) {
-    b->parabolaInputs(costs, coarse, 2, out);
+    b->parabolaInputs(coarse, costs, 2, out);
     benchmark::DoNotOptimize(out.data);
   }
   state.counters["pixels/s"] =

@@ -235,7 +235,7 @@ TEST_P(BackendParityKernels, MedianOfRandomOddSizedImages) {
       for (const int max_value : {255, 2}) {  // 2: many ties
         const cv::Mat image = randomImage(s.width, s.height, type, max_value, seed++);
         for (const int k : {3, 5, 7}) {
-          backend->median(image, k, out);
+          backend->medianFilter(image, k, out);
           ASSERT_EQ(out.type(), image.type());
           ASSERT_EQ(cv::norm(medianFilter(image, k), out, cv::NORM_INF), 0.0)
               << s << " channels " << image.channels() << " ksize " << k;
@@ -243,14 +243,14 @@ TEST_P(BackendParityKernels, MedianOfRandomOddSizedImages) {
       }
   const cv::Mat wide = randomImage(640, 50, CV_8UC3, 255, 9);
   const cv::Mat roi = wide(cv::Rect(3, 2, 631, 45));
-  backend->median(roi, 5, out);
+  backend->medianFilter(roi, 5, out);
   EXPECT_EQ(cv::norm(medianFilter(roi, 5), out, cv::NORM_INF), 0.0) << "ROI";
-  backend->median(roi, 1, out);
+  backend->medianFilter(roi, 1, out);
   EXPECT_EQ(cv::norm(roi, out, cv::NORM_INF), 0.0) << "ksize 1 copies";
   const fs::path rgb = kDataDir / "xspectral-middlebury" / "teddy" / "rgb.png";
   if (fs::exists(rgb)) {
     const cv::Mat real = cv::imread(rgb.string(), cv::IMREAD_COLOR);
-    backend->median(real, 3, out);
+    backend->medianFilter(real, 3, out);
     EXPECT_EQ(cv::norm(medianFilter(real, 3), out, cv::NORM_INF), 0.0) << rgb;
   } else if (std::getenv("CI") != nullptr) {
     ADD_FAILURE() << rgb << " is missing";
@@ -263,7 +263,8 @@ TEST_P(BackendParityKernels, EdgesOfRandomOddSizedImages) {
   for (const cv::Size s : kOddSizes) {
     const cv::Mat gray = randomImage(s.width, s.height, CV_8UC1, 255, seed++);
     cv::Mat lap, rob;
-    backend->edges(gray, lap, rob);
+    backend->laplaceEdges(gray, lap);
+    backend->robinsonEdges(gray, rob);
     EXPECT_EQ(firstDifference(laplaceEdges(gray), lap), "") << "laplace " << s;
     EXPECT_EQ(firstDifference(robinsonEdges(gray), rob), "") << "robinson " << s;
   }
@@ -272,7 +273,8 @@ TEST_P(BackendParityKernels, EdgesOfRandomOddSizedImages) {
   for (int y = 0; y < board.rows; ++y)
     for (int x = 0; x < board.cols; ++x) board.at<std::uint8_t>(y, x) = (x + y) % 2 ? 255 : 0;
   cv::Mat lap, rob;
-  backend->edges(board, lap, rob);
+  backend->laplaceEdges(board, lap);
+  backend->robinsonEdges(board, rob);
   EXPECT_EQ(firstDifference(laplaceEdges(board), lap), "");
   EXPECT_EQ(firstDifference(robinsonEdges(board), rob), "");
 }
@@ -282,7 +284,8 @@ TEST_P(BackendParityKernels, EdgesOfNonContinuousRoi) {
   const cv::Mat big = randomImage(640, 480, CV_8UC1, 255, 99);
   const cv::Mat roi = big(cv::Rect(3, 5, 631, 461));  // pitch 640, width 631, as in libSGM's tests
   cv::Mat lap, rob;
-  backend->edges(roi, lap, rob);
+  backend->laplaceEdges(roi, lap);
+  backend->robinsonEdges(roi, rob);
   EXPECT_EQ(firstDifference(laplaceEdges(roi), lap), "");
   EXPECT_EQ(firstDifference(robinsonEdges(roi), rob), "");
 }
@@ -298,14 +301,16 @@ TEST_P(BackendParityKernels, DescriptorsOfRandomOddSizedImages) {
     for (const int max_value : {1020, 3}) {
       const cv::Mat edges = randomImage(s.width, s.height, CV_16UC1, max_value, seed++);
       for (const SamplingPattern& p : patterns)
-        EXPECT_EQ(firstDifference(computeDescriptors(edges, p), backend->descriptors(edges, p)), "")
+        EXPECT_EQ(
+            firstDifference(computeDescriptors(edges, p), backend->computeDescriptors(edges, p)),
+            "")
             << s << " values 0.." << max_value;
     }
   }
   // 16-bit values beyond the edge range: the kernels must compare all 16 bits.
   const cv::Mat wide = randomImage(45, 29, CV_16UC1, 65535, 77);
   EXPECT_EQ(firstDifference(computeDescriptors(wide, patterns[1]),
-                            backend->descriptors(wide, patterns[1])),
+                            backend->computeDescriptors(wide, patterns[1])),
             "");
 }
 
@@ -322,7 +327,7 @@ TEST_P(BackendParityKernels, PrematchOfRandomDescriptors) {
       for (const bool rgb_is_left : {true, false})
         for (const double weight : {0.4, 0.0, 1.0}) {
           const CostVolume expected = prematchCosts(rl, ra, ol, oa, max_d, weight, rgb_is_left);
-          backend->prematch(rl, ra, ol, oa, max_d, weight, rgb_is_left, reused);
+          backend->prematchCosts(rl, ra, ol, oa, max_d, weight, rgb_is_left, reused);
           ASSERT_EQ(firstDifference(expected, reused), "")
               << s << " max disparity " << max_d << (rgb_is_left ? " rgb left" : " rgb right")
               << " weight " << weight;
@@ -346,7 +351,7 @@ TEST_P(BackendParityKernels, ParabolaInputsOfRandomVolumes) {
       for (const int radius : {0, 2, 7}) {
         cv::Mat expected;
         parabolaInputs(coarse, v, radius, expected);
-        backend->parabolaInputs(v, coarse, radius, reused);
+        backend->parabolaInputs(coarse, v, radius, reused);
         ASSERT_EQ(firstParabolaDifference(expected, reused), "")
             << s << " max disparity " << max_d << " radius " << radius;
       }
@@ -360,7 +365,7 @@ TEST_P(BackendParityKernels, ParabolaInputsOfRandomVolumes) {
   ASSERT_FALSE(coarse.isContinuous());
   cv::Mat expected;
   parabolaInputs(coarse, v, 3, expected);
-  backend->parabolaInputs(v, coarse, 3, reused);
+  backend->parabolaInputs(coarse, v, 3, reused);
   EXPECT_EQ(firstParabolaDifference(expected, reused), "") << "non-continuous coarse map";
 }
 
@@ -373,13 +378,14 @@ TEST_P(BackendParityKernels, BuffersReusedAcrossFrameSizes) {
   for (const cv::Size s : {cv::Size(300, 200), cv::Size(17, 3), cv::Size(300, 200)}) {
     const cv::Mat gray = randomImage(s.width, s.height, CV_8UC1, 255, 5);
     cv::Mat lap, rob;
-    backend->edges(gray, lap, rob);
+    backend->laplaceEdges(gray, lap);
+    backend->robinsonEdges(gray, rob);
     ASSERT_EQ(firstDifference(laplaceEdges(gray), lap), "") << s;
     ASSERT_EQ(firstDifference(robinsonEdges(gray), rob), "") << s;
-    const DescriptorImage d = backend->descriptors(lap, p);
+    const DescriptorImage d = backend->computeDescriptors(lap, p);
     ASSERT_EQ(firstDifference(computeDescriptors(lap, p), d), "") << s;
     const int max_d = std::min(64, s.width - 1);
-    backend->prematch(d, d, d, d, max_d, 0.4, true, out);
+    backend->prematchCosts(d, d, d, d, max_d, 0.4, true, out);
     ASSERT_EQ(firstDifference(prematchCosts(d, d, d, d, max_d, 0.4, true), out), "") << s;
   }
 }
@@ -396,7 +402,7 @@ TEST_P(BackendParityKernels, OutputsReusedInPlaceFollowHostChanges) {
   d.bits.assign(40 * 30, ~std::uint64_t{0});  // stale content of another size
   for (const cv::Size s : {cv::Size(61, 37), cv::Size(61, 37), cv::Size(23, 41)}) {
     const cv::Mat edges = randomImage(s.width, s.height, CV_16UC1, 1020, s.area());
-    backend->descriptors(edges, p, d);
+    backend->computeDescriptors(edges, p, d);
     ASSERT_EQ(firstDifference(computeDescriptors(edges, p), d), "") << s;
   }
   DescriptorImage rl, ol, ra, oa;
@@ -404,7 +410,7 @@ TEST_P(BackendParityKernels, OutputsReusedInPlaceFollowHostChanges) {
   randomDescriptorPair(63, 21, 6, ra, oa);
   CostVolume out;
   for (int round = 0; round < 3; ++round) {
-    backend->prematch(rl, ra, ol, oa, 20, 0.4, true, out);
+    backend->prematchCosts(rl, ra, ol, oa, 20, 0.4, true, out);
     ASSERT_EQ(firstDifference(prematchCosts(rl, ra, ol, oa, 20, 0.4, true), out), "") << round;
     for (std::size_t i = round; i < ol.bits.size(); i += 3) ol.bits[i] ^= 0x00ff00ff00ff00ffull;
     ra.bits[round] = ~ra.bits[round];
@@ -438,12 +444,13 @@ TEST_P(BackendParityKernels, RealPairsEveryStage) {
     DescriptorImage local[2], area[2];
     for (int v = 0; v < 2; ++v) {
       cv::Mat lap, rob;
-      backend->edges(gray[v], lap, rob);
+      backend->laplaceEdges(gray[v], lap);
+      backend->robinsonEdges(gray[v], rob);
       const cv::Mat ref_lap = laplaceEdges(gray[v]), ref_rob = robinsonEdges(gray[v]);
       ASSERT_EQ(firstDifference(ref_lap, lap), "") << scene << " view " << v;
       ASSERT_EQ(firstDifference(ref_rob, rob), "") << scene << " view " << v;
-      local[v] = backend->descriptors(lap, lp);
-      area[v] = backend->descriptors(rob, ap);
+      local[v] = backend->computeDescriptors(lap, lp);
+      area[v] = backend->computeDescriptors(rob, ap);
       ASSERT_EQ(firstDifference(computeDescriptors(ref_lap, lp), local[v]), "") << scene;
       ASSERT_EQ(firstDifference(computeDescriptors(ref_rob, ap), area[v]), "") << scene;
     }
@@ -453,8 +460,8 @@ TEST_P(BackendParityKernels, RealPairsEveryStage) {
       for (const bool rgb_is_left : {true, false}) {
         const CostVolume expected = prematchCosts(local[0], area[0], local[1], area[1], max_d,
                                                   dc.local_weight, rgb_is_left);
-        backend->prematch(local[0], area[0], local[1], area[1], max_d, dc.local_weight, rgb_is_left,
-                          out);
+        backend->prematchCosts(local[0], area[0], local[1], area[1], max_d, dc.local_weight,
+                               rgb_is_left, out);
         ASSERT_EQ(firstDifference(expected, out), "")
             << scene << " max disparity " << max_d << (rgb_is_left ? " rgb left" : " rgb right");
       }
@@ -501,13 +508,13 @@ TEST_P(BackendParityKernels, FullSizeVolumeInTiles) {
   randomDescriptorPair(1280, 1024, 7, rl, ol);
   randomDescriptorPair(1280, 1024, 8, ra, oa);
   CostVolume out;
-  backend->prematch(rl, ra, ol, oa, 100, 0.4, true, out);
+  backend->prematchCosts(rl, ra, ol, oa, 100, 0.4, true, out);
   EXPECT_EQ(firstDifference(prematchCosts(rl, ra, ol, oa, 100, 0.4, true), out), "");
   // The subpixel search reads the same volume in the same tiles.
   const cv::Mat coarse = randomCoarse(1280, 1024, 101, 9);
   cv::Mat expected, actual;
   parabolaInputs(coarse, out, 2, expected);
-  backend->parabolaInputs(out, coarse, 2, actual);
+  backend->parabolaInputs(coarse, out, 2, actual);
   EXPECT_EQ(firstParabolaDifference(expected, actual), "");
 }
 

@@ -2,12 +2,15 @@
 // API is include/msstereo/backend.hpp.
 #pragma once
 
+#include <algorithm>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "msstereo/backend.hpp"
 #include "msstereo/matching.hpp"
+#include "msstereo/types.hpp"
 
 namespace msstereo::backends {
 
@@ -33,6 +36,33 @@ std::unique_ptr<ComputeBackend> makeVulkanBackend(const std::string& selector, b
 void listVulkanDevices(std::vector<DeviceInfo>& out, std::vector<std::string>* problems);
 #endif
 
+/// The kernels of the device backends, one per reference function (laplaceEdges, robinsonEdges,
+/// computeDescriptors, prematchCosts, parabolaInputs, medianFilter). Each device backend has a
+/// kernel table indexed by it: the kernel's name and code, its buffers and parameters; the table
+/// drives the kernels' creation and teardown.
+enum class KernelId : int {
+  kLaplace,
+  kRobinson,
+  kDescriptors,
+  kPrematch,
+  kParabolaInputs,
+  kMedian
+};
+constexpr int kKernelCount = 6;
+constexpr int kernelIndex(KernelId id) {
+  return static_cast<int>(id);
+}
+
+/// True when table[i].id is KernelId i for every kernel: a table indexed by KernelId must list the
+/// kernels in its order (checked by static_assert in each backend).
+template <class Spec, std::size_t N>
+constexpr bool inKernelOrder(const Spec (&table)[N]) {
+  if (N != static_cast<std::size_t>(kKernelCount)) return false;
+  for (std::size_t i = 0; i < N; ++i)
+    if (kernelIndex(table[i].id) != static_cast<int>(i)) return false;
+  return true;
+}
+
 /// Checks a median call's arguments as medianFilter does and gives `out` the input's size and type
 /// (continuous); returns the input as one continuous block. Returns an empty image when nothing
 /// is left to do: an empty input, or ksize 0 or 1 (then `out` is a copy of the input).
@@ -50,7 +80,7 @@ inline cv::Mat prepareMedian(const cv::Mat& image8, int ksize, cv::Mat& out) {
 
 /// Checks a parabolaInputs call's arguments and gives `out` its size (CV_16SC4, continuous, as the
 /// kernels write it in one piece); returns the coarse map as one continuous block.
-inline cv::Mat prepareParabolaInputs(const CostVolume& v, const cv::Mat& coarse_disparity,
+inline cv::Mat prepareParabolaInputs(const cv::Mat& coarse_disparity, const CostVolume& v,
                                      int radius, cv::Mat& out) {
   CV_Assert(coarse_disparity.type() == CV_32FC1 && coarse_disparity.cols == v.width &&
             coarse_disparity.rows == v.height && radius >= 0);
@@ -59,16 +89,58 @@ inline cv::Mat prepareParabolaInputs(const CostVolume& v, const cv::Mat& coarse_
   return coarse_disparity.isContinuous() ? coarse_disparity : coarse_disparity.clone();
 }
 
-/// Sizes `v` for a frame of ref_width x ref_height pixels and disparities 0..max_disparity, reusing
-/// its storage; returns the number of pixels. Shared by the device backends' prematch.
-inline std::size_t shapeCostVolume(CostVolume& v, int ref_width, int ref_height,
-                                   int max_disparity) {
-  v.width = ref_width;
-  v.height = ref_height;
+/// Sizes `v` for a prematchCosts call (the size of ref_local = inputs[0], disparities
+/// 0..max_disparity), reusing its storage, and checks that the four descriptor images have that
+/// size; returns the number of pixels.
+inline std::size_t preparePrematchCosts(const DescriptorImage* const (&inputs)[4],
+                                        int max_disparity, CostVolume& v) {
+  CV_Assert(max_disparity >= 0);
+  v.width = inputs[0]->width;
+  v.height = inputs[0]->height;
   v.disparities = max_disparity + 1;
   const std::size_t n = static_cast<std::size_t>(v.width) * v.height;
   v.cost.resize(n * v.disparities);
+  if (n > 0)
+    for (const DescriptorImage* d : inputs) CV_Assert(d->width == v.width && d->height == v.height);
   return n;
+}
+
+/// Largest cost-volume tile in device memory: under lavapipe's 128 MiB maxStorageBufferRange with
+/// room to spare, small enough that device memory use does not grow with the frame and that the
+/// tests reach the multi-tile path at sizes they can afford.
+constexpr std::uint64_t kCostTileBytes = std::uint64_t{64} << 20;
+
+/// Rows first_row..first_row + rows - 1 of a cost volume: bytes offset..offset + bytes - 1 of its
+/// `cost`.
+struct CostTile {
+  int first_row = 0;
+  int rows = 0;
+  std::size_t offset = 0;
+  std::size_t bytes = 0;
+};
+
+/// The tiles of whole rows in which the device backends write (prematchCosts) and read
+/// (parabolaInputs) a cost volume: as many rows per tile as fit in `tile_bytes`, at least one, so
+/// a device buffer of the first (largest) tile's size serves every tile. Throws InputError when
+/// one row exceeds `limit_bytes`, the most one device buffer may hold, named by `limit_name`.
+inline std::vector<CostTile> costVolumeTiles(const CostVolume& v, std::uint64_t tile_bytes,
+                                             std::uint64_t limit_bytes,
+                                             const std::string& limit_name) {
+  const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
+  std::vector<CostTile> tiles;
+  if (row_bytes == 0 || v.height <= 0) return tiles;
+  if (row_bytes > limit_bytes)
+    throw InputError("one row of the cost volume (" + std::to_string(row_bytes) +
+                     " bytes) exceeds " + limit_name + " (" + std::to_string(limit_bytes) +
+                     " bytes)");
+  const int tile_rows = static_cast<int>(std::min<std::uint64_t>(
+      v.height, std::max<std::uint64_t>(1, std::min(tile_bytes, limit_bytes) / row_bytes)));
+  for (int y0 = 0; y0 < v.height; y0 += tile_rows) {
+    const int rows = std::min(tile_rows, v.height - y0);
+    tiles.push_back({y0, rows, static_cast<std::size_t>(y0) * row_bytes,
+                     static_cast<std::size_t>(rows) * row_bytes});
+  }
+  return tiles;
 }
 
 }  // namespace msstereo::backends

@@ -102,31 +102,33 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   cv::Mat en_nir = enhanceContrast(nir8, config.enhance);
   if (config.enhance.median_kernel > 1) {
     cv::Mat filtered;
-    backend.median(en_rgb, config.enhance.median_kernel | 1, filtered);
+    backend.medianFilter(en_rgb, config.enhance.median_kernel | 1, filtered);
     en_rgb = filtered;
     filtered = cv::Mat();
-    backend.median(en_nir, config.enhance.median_kernel | 1, filtered);
+    backend.medianFilter(en_nir, config.enhance.median_kernel | 1, filtered);
     en_nir = filtered;
   }
   clock.lap("enhance");
 
   const cv::Mat gray_rgb = toGray(en_rgb);
   cv::Mat lap_rgb, rob_rgb, lap_nir, rob_nir;
-  backend.edges(gray_rgb, lap_rgb, rob_rgb);
-  backend.edges(en_nir, lap_nir, rob_nir);
+  backend.laplaceEdges(gray_rgb, lap_rgb);
+  backend.robinsonEdges(gray_rgb, rob_rgb);
+  backend.laplaceEdges(en_nir, lap_nir);
+  backend.robinsonEdges(en_nir, rob_nir);
   clock.lap("edges");
 
   const DescriptorConfig& dc = config.descriptor;
   const SamplingPattern lp = localPattern(dc.local_radius, dc.local_sigma);
   const SamplingPattern ap = areaPattern(dc.area_radius, dc.area_sigma);
-  backend.descriptors(lap_rgb, lp, ws.loc_rgb);
-  backend.descriptors(lap_nir, lp, ws.loc_nir);
-  backend.descriptors(rob_rgb, ap, ws.area_rgb);
-  backend.descriptors(rob_nir, ap, ws.area_nir);
+  backend.computeDescriptors(lap_rgb, lp, ws.loc_rgb);
+  backend.computeDescriptors(lap_nir, lp, ws.loc_nir);
+  backend.computeDescriptors(rob_rgb, ap, ws.area_rgb);
+  backend.computeDescriptors(rob_nir, ap, ws.area_nir);
   clock.lap("descriptors");
 
-  backend.prematch(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, config.max_disparity,
-                   dc.local_weight, rgb_is_left, ws.raw);
+  backend.prematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, config.max_disparity,
+                        dc.local_weight, rgb_is_left, ws.raw);
   clock.lap("prematch");
   const AggregationConfig& ag = config.aggregation;
   const CostVolume* current = &ws.raw;
@@ -195,7 +197,7 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   }
 
   // The integer search runs on the backend, the parabola on the host (subpixelDisparity's halves).
-  backend.parabolaInputs(costs, coarse, config.subpixel.search_radius, ws.parabola);
+  backend.parabolaInputs(coarse, costs, config.subpixel.search_radius, ws.parabola);
   r.disparity = subpixelFromParabola(ws.parabola, costs.disparities);
   dropUnconfident(r.disparity, r.confidence, static_cast<float>(config.pixel.min_confidence));
   clock.lap("subpixel");

@@ -38,34 +38,39 @@ class ComputeBackend {
   /// Human-readable device, e.g. "OpenCL: pthread-skylake (Portable Computing Language)".
   virtual std::string deviceDescription() const = 0;
 
-  /// medianFilter (preprocess.hpp), the filter half of enhanceImage, of an 8-bit 1- or 3-channel
-  /// image with an odd ksize of 3..7 (0 or 1: a copy).
-  virtual void median(const cv::Mat& image8, int ksize, cv::Mat& out) = 0;
+  // Each kernel has the name of its reference function (preprocess.hpp, matching.hpp) and takes
+  // the same arguments in the same order, with the output last.
 
-  /// laplaceEdges and robinsonEdges of an 8-bit gray image (CV_8UC1 -> two CV_16UC1).
-  virtual void edges(const cv::Mat& gray8, cv::Mat& laplace16, cv::Mat& robinson16) = 0;
+  /// medianFilter, the filter half of enhanceImage, of an 8-bit 1- or 3-channel image with an odd
+  /// ksize of 3..7 (0 or 1: a copy).
+  virtual void medianFilter(const cv::Mat& image8, int ksize, cv::Mat& out) = 0;
+
+  /// laplaceEdges of an 8-bit gray image (CV_8UC1 -> CV_16UC1), into a new matrix.
+  virtual void laplaceEdges(const cv::Mat& gray8, cv::Mat& out) = 0;
+  /// robinsonEdges of an 8-bit gray image (CV_8UC1 -> CV_16UC1), into a new matrix.
+  virtual void robinsonEdges(const cv::Mat& gray8, cv::Mat& out) = 0;
 
   /// computeDescriptors of a CV_16UC1 edge image into `out`, whose storage is reused when the
   /// size is unchanged (a fresh 10 MB image per call costs page faults on every frame).
-  virtual void descriptors(const cv::Mat& edges16, const SamplingPattern& pattern,
-                           DescriptorImage& out) = 0;
+  virtual void computeDescriptors(const cv::Mat& edges16, const SamplingPattern& pattern,
+                                  DescriptorImage& out) = 0;
   /// The same, into a new image.
-  DescriptorImage descriptors(const cv::Mat& edges16, const SamplingPattern& pattern) {
+  DescriptorImage computeDescriptors(const cv::Mat& edges16, const SamplingPattern& pattern) {
     DescriptorImage out;
-    descriptors(edges16, pattern, out);
+    computeDescriptors(edges16, pattern, out);
     return out;
   }
 
-  /// parabolaInputs (matching.hpp) of a cost volume around a CV_32FC1 coarse disparity map;
-  /// `out` (CV_16SC4) is reallocated only when its size changes.
-  virtual void parabolaInputs(const CostVolume& costs, const cv::Mat& coarse_disparity, int radius,
-                              cv::Mat& out) = 0;
-
   /// prematchCosts; `out` is resized only when its size changes.
-  virtual void prematch(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
-                        const DescriptorImage& other_local, const DescriptorImage& other_area,
-                        int max_disparity, double local_weight, bool rgb_is_left,
-                        CostVolume& out) = 0;
+  virtual void prematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
+                             const DescriptorImage& other_local, const DescriptorImage& other_area,
+                             int max_disparity, double local_weight, bool rgb_is_left,
+                             CostVolume& out) = 0;
+
+  /// parabolaInputs of a cost volume around a CV_32FC1 coarse disparity map; `out` (CV_16SC4) is
+  /// reallocated only when its size changes.
+  virtual void parabolaInputs(const cv::Mat& coarse_disparity, const CostVolume& costs, int radius,
+                              cv::Mat& out) = 0;
 };
 
 /// Creates a backend by name (cpu | opencl | vulkan | auto). `device` selects the device of the

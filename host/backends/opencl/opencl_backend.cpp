@@ -123,6 +123,24 @@ void syncToDevice(cl::CommandQueue& q, const cl::Buffer& b, const void* host, st
                            std::to_string(e.err()));
 }
 
+// The kernel table: one row per kernel of cl/*.cl, in KernelId order, with the number of
+// arguments it takes (checked against the built program, and by launch against each call). It
+// drives the kernels' creation and the work-group width; the cl::Kernel handles release them.
+struct KernelSpec {
+  KernelId id;
+  const char* name;
+  cl_uint args;
+};
+constexpr KernelSpec kKernels[] = {
+    {KernelId::kLaplace, "laplace", 4},
+    {KernelId::kRobinson, "robinson", 4},
+    {KernelId::kDescriptors, "descriptors", 6},
+    {KernelId::kPrematch, "prematch", 10},
+    {KernelId::kParabolaInputs, "parabola_inputs", 8},
+    {KernelId::kMedian, "median", 6},
+};
+static_assert(inKernelOrder(kKernels), "kKernels lists the kernels in KernelId order");
+
 class OpenclBackend final : public ComputeBackend {
  public:
   explicit OpenclBackend(const ClDevice& d) : device_(d.device) {
@@ -148,18 +166,20 @@ class OpenclBackend final : public ComputeBackend {
       }
       throw InputError("OpenCL kernels failed to build on " + description_ + ":\n" + log);
     }
-    laplace_ = cl::Kernel(program_, "laplace");
-    robinson_ = cl::Kernel(program_, "robinson");
-    descriptors_ = cl::Kernel(program_, "descriptors");
-    prematch_ = cl::Kernel(program_, "prematch");
-    parabola_ = cl::Kernel(program_, "parabola_inputs");
-    median_ = cl::Kernel(program_, "median");
     // Work-group width: 64 where the device allows it (PoCL vectorises across a work-group),
-    // otherwise the largest the kernels accept; never an assumption about a particular device.
+    // otherwise the largest every kernel accepts; never an assumption about a particular device.
     group_ = 64;
-    for (cl::Kernel* k : {&laplace_, &robinson_, &descriptors_, &prematch_, &parabola_, &median_})
+    for (const KernelSpec& spec : kKernels) {
+      cl::Kernel& k = kernels_[kernelIndex(spec.id)];
+      k = cl::Kernel(program_, spec.name);
+      const cl_uint args = k.getInfo<CL_KERNEL_NUM_ARGS>();
+      if (args != spec.args)
+        throw std::logic_error(std::string("OpenCL kernel ") + spec.name + " takes " +
+                               std::to_string(args) + " arguments, the kernel table says " +
+                               std::to_string(spec.args));
       group_ =
-          std::min<std::size_t>(group_, k->getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device_));
+          std::min<std::size_t>(group_, k.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device_));
+    }
     group_ = std::min<std::size_t>(group_, device_.getInfo<CL_DEVICE_MAX_WORK_ITEM_SIZES>()[0]);
     group_ = std::max<std::size_t>(group_, 1);
   }
@@ -167,36 +187,32 @@ class OpenclBackend final : public ComputeBackend {
   std::string name() const override { return "opencl"; }
   std::string deviceDescription() const override { return description_; }
 
-  void edges(const cv::Mat& gray8, cv::Mat& laplace16, cv::Mat& robinson16) override {
-    CV_Assert(gray8.type() == CV_8UC1);
-    const cv::Mat src = gray8.isContinuous() ? gray8 : gray8.clone();
-    const int w = src.cols, h = src.rows;
-    const std::size_t n = static_cast<std::size_t>(w) * h;
+  void medianFilter(const cv::Mat& image8, int ksize, cv::Mat& out) override {
+    const cv::Mat src = prepareMedian(image8, ksize, out);
+    if (src.empty()) return;
+    const std::size_t n = src.total() * src.channels();
     try {
-      gray_.reserve(context_, CL_MEM_READ_ONLY, n);
-      lap_.reserve(context_, CL_MEM_WRITE_ONLY, 2 * n);
-      rob_.reserve(context_, CL_MEM_WRITE_ONLY, 2 * n);
-      queue_.enqueueWriteBuffer(gray_.buffer, CL_FALSE, 0, n, src.data);
-      for (auto [kernel, dst] : {std::pair{&laplace_, &lap_}, std::pair{&robinson_, &rob_}}) {
-        kernel->setArg(0, gray_.buffer);
-        kernel->setArg(1, cl_int(w));
-        kernel->setArg(2, cl_int(h));
-        kernel->setArg(3, dst->buffer);
-        queue_.enqueueNDRangeKernel(*kernel, cl::NullRange, cl::NDRange(roundUp(w, group_), h),
-                                    cl::NDRange(group_, 1));
-      }
-      // Fresh matrices, as the reference returns: the caller may still hold the previous ones.
-      laplace16 = cv::Mat(h, w, CV_16UC1);
-      robinson16 = cv::Mat(h, w, CV_16UC1);
-      queue_.enqueueReadBuffer(lap_.buffer, CL_FALSE, 0, 2 * n, laplace16.data);
-      queue_.enqueueReadBuffer(rob_.buffer, CL_TRUE, 0, 2 * n, robinson16.data);
+      median_in_.reserve(context_, CL_MEM_READ_ONLY, n);
+      median_out_.reserve(context_, CL_MEM_WRITE_ONLY, n);
+      queue_.enqueueWriteBuffer(median_in_.buffer, CL_FALSE, 0, n, src.data);
+      launch<KernelId::kMedian>(src.cols * src.channels(), src.rows, median_in_.buffer,
+                                cl_int(src.cols), cl_int(src.rows), cl_int(src.channels()),
+                                cl_int(ksize), median_out_.buffer);
+      queue_.enqueueReadBuffer(median_out_.buffer, CL_TRUE, 0, n, out.data);
     } catch (const cl::Error& e) {
       rethrow(e);
     }
   }
 
-  void descriptors(const cv::Mat& edges16, const SamplingPattern& pattern,
-                   DescriptorImage& out) override {
+  void laplaceEdges(const cv::Mat& gray8, cv::Mat& out) override {
+    edgeImage<KernelId::kLaplace>(gray8, out);
+  }
+  void robinsonEdges(const cv::Mat& gray8, cv::Mat& out) override {
+    edgeImage<KernelId::kRobinson>(gray8, out);
+  }
+
+  void computeDescriptors(const cv::Mat& edges16, const SamplingPattern& pattern,
+                          DescriptorImage& out) override {
     CV_Assert(edges16.type() == CV_16UC1);
     out.width = edges16.cols;
     out.height = edges16.rows;
@@ -217,75 +233,39 @@ class OpenclBackend final : public ComputeBackend {
     try {
       edges_.reserve(context_, CL_MEM_READ_ONLY, padded_bytes);
       pattern_.reserve(context_, CL_MEM_READ_ONLY, sizeof(pairs));
-      if (!host_unified_) desc_.reserve(context_, CL_MEM_WRITE_ONLY, 8 * n);
-      const cl::Buffer dst =
-          host_unified_ ? wrapped_.get(context_, out.bits.data(), 8 * n) : desc_.buffer;
       queue_.enqueueWriteBuffer(edges_.buffer, CL_FALSE, 0, padded_bytes, padded_.data);
       queue_.enqueueWriteBuffer(pattern_.buffer, CL_FALSE, 0, sizeof(pairs), pairs.data());
-      descriptors_.setArg(0, edges_.buffer);
-      descriptors_.setArg(1, cl_int(out.width));
-      descriptors_.setArg(2, cl_int(out.height));
-      descriptors_.setArg(3, cl_int(reach));
-      descriptors_.setArg(4, pattern_.buffer);
-      descriptors_.setArg(5, dst);
-      queue_.enqueueNDRangeKernel(descriptors_, cl::NullRange,
-                                  cl::NDRange(roundUp((out.width + 7) / 8, group_), out.height),
-                                  cl::NDRange(group_, 1));
-      if (host_unified_)
-        syncToHost(queue_, dst, out.bits.data(), 8 * n);
-      else
-        queue_.enqueueReadBuffer(desc_.buffer, CL_TRUE, 0, 8 * n, out.bits.data());
+      const cl::Buffer dst = outputBuffer(desc_, CL_MEM_WRITE_ONLY, out.bits.data(), 8 * n);
+      launch<KernelId::kDescriptors>((out.width + 7) / 8, out.height, edges_.buffer,
+                                     cl_int(out.width), cl_int(out.height), cl_int(reach),
+                                     pattern_.buffer, dst);
+      output(dst, out.bits.data(), 8 * n);
     } catch (const cl::Error& e) {
       rethrow(e);
     }
   }
 
-  void prematch(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
-                const DescriptorImage& other_local, const DescriptorImage& other_area,
-                int max_disparity, double local_weight, bool rgb_is_left, CostVolume& v) override {
-    CV_Assert(max_disparity >= 0);
-    const std::size_t n = shapeCostVolume(v, ref_local.width, ref_local.height, max_disparity);
-    const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
+  void prematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
+                     const DescriptorImage& other_local, const DescriptorImage& other_area,
+                     int max_disparity, double local_weight, bool rgb_is_left,
+                     CostVolume& v) override {
+    const DescriptorImage* const inputs[4] = {&ref_local, &ref_area, &other_local, &other_area};
+    const std::size_t n = preparePrematchCosts(inputs, max_disparity, v);
     if (n == 0) return;
-    // Tiles of rows (tileRows); on host-unified devices windows onto the caller's volume.
-    const int tile_rows = tileRows(v.height, row_bytes);
+    const std::vector<CostTile> tiles = costTiles(v);
+    const cl_int weight = quantizedLocalWeight(local_weight), rgb_left = rgb_is_left ? 1 : 0;
     try {
-      const DescriptorImage* inputs[4] = {&ref_local, &ref_area, &other_local, &other_area};
-      cl::Buffer wrapped_inputs[4];  // held until the kernels have run
-      for (int i = 0; i < 4; ++i) {
-        CV_Assert(inputs[i]->width == v.width && inputs[i]->height == v.height);
-        if (host_unified_) {
-          // The host may have written the image since (the tests do): synchronise, no copy.
-          void* bits = const_cast<std::uint64_t*>(inputs[i]->bits.data());
-          wrapped_inputs[i] = wrapped_.get(context_, bits, 8 * n);
-          syncToDevice(queue_, wrapped_inputs[i], bits, 8 * n);
-          prematch_.setArg(i, wrapped_inputs[i]);
-        } else {
-          in_[i].reserve(context_, CL_MEM_READ_ONLY, 8 * n);
-          queue_.enqueueWriteBuffer(in_[i].buffer, CL_FALSE, 0, 8 * n, inputs[i]->bits.data());
-          prematch_.setArg(i, in_[i].buffer);
-        }
-      }
-      prematch_.setArg(4, cl_int(v.width));
-      prematch_.setArg(5, cl_int(v.disparities));
-      prematch_.setArg(6, cl_int(quantizedLocalWeight(local_weight)));
-      prematch_.setArg(7, cl_int(rgb_is_left ? 1 : 0));
-      if (!host_unified_) cost_.reserve(context_, CL_MEM_READ_WRITE, tile_rows * row_bytes);
-      for (int y0 = 0; y0 < v.height; y0 += tile_rows) {
-        const int rows = std::min(tile_rows, v.height - y0);
-        std::uint8_t* dst = v.cost.data() + static_cast<std::size_t>(y0) * row_bytes;
-        const std::size_t bytes = rows * row_bytes;
-        prematch_.setArg(8, cl_int(y0));
-        const cl::Buffer tile = host_unified_ ? wrapped_.get(context_, dst, bytes) : cost_.buffer;
-        prematch_.setArg(9, tile);
-        queue_.enqueueNDRangeKernel(prematch_, cl::NullRange,
-                                    cl::NDRange(roundUp(v.width, group_), rows),
-                                    cl::NDRange(group_, 1));
-        if (host_unified_) {
-          syncToHost(queue_, tile, dst, bytes);
-        } else {
-          queue_.enqueueReadBuffer(cost_.buffer, CL_TRUE, 0, bytes, dst);
-        }
+      cl::Buffer in[4];  // held until the kernels have run
+      for (int i = 0; i < 4; ++i)
+        in[i] = input(in_[i], CL_MEM_READ_ONLY, inputs[i]->bits.data(), 8 * n);
+      for (const CostTile& t : tiles) {
+        std::uint8_t* dst = v.cost.data() + t.offset;
+        // The first tile is the largest: the device buffer is sized once.
+        const cl::Buffer tile = outputBuffer(cost_, CL_MEM_READ_WRITE, dst, t.bytes);
+        launch<KernelId::kPrematch>(v.width, t.rows, in[0], in[1], in[2], in[3], cl_int(v.width),
+                                    cl_int(v.disparities), weight, rgb_left, cl_int(t.first_row),
+                                    tile);
+        output(tile, dst, t.bytes);
       }
       queue_.finish();
     } catch (const cl::Error& e) {
@@ -293,106 +273,110 @@ class OpenclBackend final : public ComputeBackend {
     }
   }
 
-  void median(const cv::Mat& image8, int ksize, cv::Mat& out) override {
-    const cv::Mat src = prepareMedian(image8, ksize, out);
-    if (src.empty()) return;
-    const std::size_t n = src.total() * src.channels();
-    try {
-      median_in_.reserve(context_, CL_MEM_READ_ONLY, n);
-      median_out_.reserve(context_, CL_MEM_WRITE_ONLY, n);
-      queue_.enqueueWriteBuffer(median_in_.buffer, CL_FALSE, 0, n, src.data);
-      median_.setArg(0, median_in_.buffer);
-      median_.setArg(1, cl_int(src.cols));
-      median_.setArg(2, cl_int(src.rows));
-      median_.setArg(3, cl_int(src.channels()));
-      median_.setArg(4, cl_int(ksize));
-      median_.setArg(5, median_out_.buffer);
-      queue_.enqueueNDRangeKernel(median_, cl::NullRange,
-                                  cl::NDRange(roundUp(src.cols * src.channels(), group_), src.rows),
-                                  cl::NDRange(group_, 1));
-      queue_.enqueueReadBuffer(median_out_.buffer, CL_TRUE, 0, n, out.data);
-    } catch (const cl::Error& e) {
-      rethrow(e);
-    }
-  }
-
-  void parabolaInputs(const CostVolume& v, const cv::Mat& coarse_disparity, int radius,
+  void parabolaInputs(const cv::Mat& coarse_disparity, const CostVolume& v, int radius,
                       cv::Mat& out) override {
-    const cv::Mat src = prepareParabolaInputs(v, coarse_disparity, radius, out);
+    const cv::Mat src = prepareParabolaInputs(coarse_disparity, v, radius, out);
     const std::size_t n = src.total();
     if (n == 0) return;
-    const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
-    const int tile_rows = tileRows(v.height, row_bytes);
+    const std::vector<CostTile> tiles = costTiles(v);
     try {
-      cl::Buffer coarse_buffer, out_buffer;
-      if (host_unified_) {
-        coarse_buffer = wrapped_.get(context_, src.data, 4 * n);
-        syncToDevice(queue_, coarse_buffer, src.data, 4 * n);
-        out_buffer = wrapped_.get(context_, out.data, 8 * n);
-      } else {
-        coarse_.reserve(context_, CL_MEM_READ_ONLY, 4 * n);
-        parabola_out_.reserve(context_, CL_MEM_WRITE_ONLY, 8 * n);
-        cost_.reserve(context_, CL_MEM_READ_WRITE, tile_rows * row_bytes);
-        queue_.enqueueWriteBuffer(coarse_.buffer, CL_FALSE, 0, 4 * n, src.data);
-        coarse_buffer = coarse_.buffer;
-        out_buffer = parabola_out_.buffer;
+      const cl::Buffer coarse = input(coarse_, CL_MEM_READ_ONLY, src.data, 4 * n);
+      const cl::Buffer dst = outputBuffer(parabola_out_, CL_MEM_WRITE_ONLY, out.data, 8 * n);
+      for (const CostTile& t : tiles) {
+        const cl::Buffer tile = input(cost_, CL_MEM_READ_WRITE, v.cost.data() + t.offset, t.bytes);
+        launch<KernelId::kParabolaInputs>(v.width, t.rows, tile, coarse, cl_int(v.width),
+                                          cl_int(v.disparities), cl_int(radius),
+                                          cl_int(t.first_row), cl_int(t.rows), dst);
       }
-      parabola_.setArg(1, coarse_buffer);
-      parabola_.setArg(2, cl_int(v.width));
-      parabola_.setArg(3, cl_int(v.disparities));
-      parabola_.setArg(4, cl_int(radius));
-      parabola_.setArg(7, out_buffer);
-      for (int y0 = 0; y0 < v.height; y0 += tile_rows) {
-        const int rows = std::min(tile_rows, v.height - y0);
-        auto* tile_data =
-            const_cast<std::uint8_t*>(v.cost.data()) + static_cast<std::size_t>(y0) * row_bytes;
-        const std::size_t bytes = rows * row_bytes;
-        cl::Buffer tile = cost_.buffer;
-        if (host_unified_) {
-          tile = wrapped_.get(context_, tile_data, bytes);
-          syncToDevice(queue_, tile, tile_data, bytes);
-        } else {
-          queue_.enqueueWriteBuffer(cost_.buffer, CL_FALSE, 0, bytes, tile_data);
-        }
-        parabola_.setArg(0, tile);
-        parabola_.setArg(5, cl_int(y0));
-        parabola_.setArg(6, cl_int(rows));
-        queue_.enqueueNDRangeKernel(parabola_, cl::NullRange,
-                                    cl::NDRange(roundUp(v.width, group_), rows),
-                                    cl::NDRange(group_, 1));
-      }
-      if (host_unified_)
-        syncToHost(queue_, out_buffer, out.data, 8 * n);
-      else
-        queue_.enqueueReadBuffer(parabola_out_.buffer, CL_TRUE, 0, 8 * n, out.data);
+      output(dst, out.data, 8 * n);
     } catch (const cl::Error& e) {
       rethrow(e);
     }
   }
 
  private:
-  // Rows per tile of a cost volume: all of it where the device can allocate it (host memory on
-  // host-unified devices), otherwise tiles of at most 64 MiB, so device memory stays bounded
-  // whatever the frame and the tests reach the multi-tile path at sizes they can afford.
-  int tileRows(int height, std::size_t row_bytes) const {
-    const std::uint64_t limit =
-        host_unified_ ? max_alloc_ : std::min<std::uint64_t>(max_alloc_, std::uint64_t{64} << 20);
-    return static_cast<int>(
-        std::min<std::uint64_t>(height, std::max<std::uint64_t>(1, limit / row_bytes)));
+  // Sets kernel `id`'s arguments in order, as many as its table row says, and enqueues it over
+  // `columns` x `rows` work items in work groups of group_ x 1.
+  template <KernelId id, class... Args>
+  void launch(std::size_t columns, std::size_t rows, const Args&... args) {
+    static_assert(sizeof...(Args) == kKernels[kernelIndex(id)].args,
+                  "the arguments of a kernel launch match its kernel table row");
+    cl::Kernel& k = kernels_[kernelIndex(id)];
+    cl_uint i = 0;
+    (k.setArg(i++, args), ...);
+    queue_.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(roundUp(columns, group_), rows),
+                                cl::NDRange(group_, 1));
+  }
+
+  // laplaceEdges and robinsonEdges: one kernel each, the same arguments.
+  template <KernelId id>
+  void edgeImage(const cv::Mat& gray8, cv::Mat& out) {
+    CV_Assert(gray8.type() == CV_8UC1);
+    const cv::Mat src = gray8.isContinuous() ? gray8 : gray8.clone();
+    const int w = src.cols, h = src.rows;
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    try {
+      gray_.reserve(context_, CL_MEM_READ_ONLY, n);
+      edge_.reserve(context_, CL_MEM_WRITE_ONLY, 2 * n);
+      queue_.enqueueWriteBuffer(gray_.buffer, CL_FALSE, 0, n, src.data);
+      launch<id>(w, h, gray_.buffer, cl_int(w), cl_int(h), edge_.buffer);
+      out =
+          cv::Mat(h, w, CV_16UC1);  // fresh, as the reference returns: the caller may hold the old
+      queue_.enqueueReadBuffer(edge_.buffer, CL_TRUE, 0, 2 * n, out.data);
+    } catch (const cl::Error& e) {
+      rethrow(e);
+    }
+  }
+
+  // The buffer a kernel reads `bytes` of the caller's `host` memory from: on host-unified devices
+  // that memory itself, synchronised (the host may have written it since: the tests do), no copy;
+  // otherwise `staging`, filled by a copy.
+  cl::Buffer input(Buffer& staging, cl_mem_flags flags, const void* host, std::size_t bytes) {
+    if (host_unified_) {
+      void* p = const_cast<void*>(host);
+      cl::Buffer b = wrapped_.get(context_, p, bytes);
+      syncToDevice(queue_, b, p, bytes);
+      return b;
+    }
+    staging.reserve(context_, flags, bytes);
+    queue_.enqueueWriteBuffer(staging.buffer, CL_FALSE, 0, bytes, host);
+    return staging.buffer;
+  }
+  // The buffer a kernel writes `bytes` of the caller's `host` memory into: that memory itself on
+  // host-unified devices, otherwise `staging`; output() then brings the result to `host`.
+  cl::Buffer outputBuffer(Buffer& staging, cl_mem_flags flags, void* host, std::size_t bytes) {
+    if (host_unified_) return wrapped_.get(context_, host, bytes);
+    staging.reserve(context_, flags, bytes);
+    return staging.buffer;
+  }
+  // Waits for the kernel that wrote `b` (an outputBuffer) and makes its result visible in `host`.
+  void output(const cl::Buffer& b, void* host, std::size_t bytes) {
+    if (host_unified_)
+      syncToHost(queue_, b, host, bytes);
+    else
+      queue_.enqueueReadBuffer(b, CL_TRUE, 0, bytes, host);
+  }
+
+  // The tiles of a cost volume: on host-unified devices all of it where the device can allocate
+  // it (host memory), otherwise tiles of at most kCostTileBytes, so device memory stays bounded
+  // whatever the frame.
+  std::vector<CostTile> costTiles(const CostVolume& v) const {
+    return costVolumeTiles(v, host_unified_ ? max_alloc_ : kCostTileBytes, max_alloc_,
+                           "the OpenCL device's CL_DEVICE_MAX_MEM_ALLOC_SIZE");
   }
 
   cl::Device device_;
   cl::Context context_;
   cl::CommandQueue queue_;
   cl::Program program_;
-  cl::Kernel laplace_, robinson_, descriptors_, prematch_, parabola_, median_;
+  std::array<cl::Kernel, kKernelCount> kernels_;  // indexed by KernelId, made from kKernels
   std::string description_;
   std::uint64_t max_alloc_ = 0;
   bool host_unified_ = false;  ///< device memory is host memory: wrap instead of copying
   std::size_t group_ = 1;
   cv::Mat padded_;  // host-side padded edge image, reused
-  Buffer gray_, lap_, rob_, edges_, pattern_, desc_, in_[4], cost_, coarse_, parabola_out_,
-      median_in_, median_out_;
+  Buffer gray_, edge_, edges_, pattern_, desc_, in_[4], cost_, coarse_, parabola_out_, median_in_,
+      median_out_;
   HostBufferCache wrapped_;  // host-unified devices: descriptor images and cost tiles
 };
 

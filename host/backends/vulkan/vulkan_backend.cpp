@@ -8,6 +8,7 @@
 #include <vulkan/vulkan.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -26,10 +27,6 @@ namespace msstereo::backends {
 namespace {
 
 constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
-// Largest cost-volume tile: under lavapipe's 128 MiB maxStorageBufferRange with room to spare,
-// and small enough that device memory use does not grow with the frame and that the tests reach
-// the multi-tile path at sizes they can afford.
-constexpr VkDeviceSize kMaxTileBytes = VkDeviceSize{64} << 20;
 
 // A zero-initialised Vulkan info structure with its type tag.
 template <class T>
@@ -173,13 +170,36 @@ struct Buffer {
   VkDeviceSize bytes = 0;
 };
 
+// The kernel table: one row per shader of shaders/*.comp, in KernelId order, with its SPIR-V, the
+// storage buffers it binds (bindings 0..bindings - 1) and the size of its push-constant block. It
+// drives the pipelines' creation, the descriptor pool's size and the teardown.
+struct KernelSpec {
+  KernelId id;
+  const char* name;
+  const std::uint32_t* spirv;
+  std::size_t spirv_bytes;
+  std::uint32_t bindings;
+  std::uint32_t push_bytes;
+};
+constexpr KernelSpec kKernels[] = {
+    {KernelId::kLaplace, "laplace", kSpirv_laplace, sizeof(kSpirv_laplace), 2, sizeof(Params)},
+    {KernelId::kRobinson, "robinson", kSpirv_robinson, sizeof(kSpirv_robinson), 2, sizeof(Params)},
+    {KernelId::kDescriptors, "descriptors", kSpirv_descriptors, sizeof(kSpirv_descriptors), 3,
+     sizeof(Params)},
+    {KernelId::kPrematch, "prematch", kSpirv_prematch, sizeof(kSpirv_prematch), 5, sizeof(Params)},
+    {KernelId::kParabolaInputs, "parabola_inputs", kSpirv_parabola_inputs,
+     sizeof(kSpirv_parabola_inputs), 3, sizeof(Params)},
+    {KernelId::kMedian, "median", kSpirv_median, sizeof(kSpirv_median), 2, sizeof(Params)},
+};
+static_assert(inKernelOrder(kKernels), "kKernels lists the kernels in KernelId order");
+
+// The Vulkan objects of one kernel, made from its kKernels row.
 struct Kernel {
   VkShaderModule module = VK_NULL_HANDLE;
   VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkPipeline pipeline = VK_NULL_HANDLE;
   VkDescriptorSet set = VK_NULL_HANDLE;
-  std::uint32_t bindings = 0;
 };
 
 VkDeviceSize roundUp4(VkDeviceSize n) {
@@ -202,29 +222,34 @@ class VulkanBackend final : public ComputeBackend {
   std::string name() const override { return "vulkan"; }
   std::string deviceDescription() const override { return description_; }
 
-  void edges(const cv::Mat& gray8, cv::Mat& laplace16, cv::Mat& robinson16) override {
-    CV_Assert(gray8.type() == CV_8UC1);
-    const cv::Mat src = gray8.isContinuous() ? gray8 : gray8.clone();
-    const std::size_t n = src.total();
-    fitsOneBuffer(2 * n, "edge image");
-    reserve(gray_, roundUp4(n));
-    reserve(lap_, roundUp4(2 * n));
-    reserve(rob_, roundUp4(2 * n));
-    std::memcpy(gray_.mapped, src.data, n);
+  void medianFilter(const cv::Mat& image8, int ksize, cv::Mat& out) override {
+    const cv::Mat src = prepareMedian(image8, ksize, out);
+    if (src.empty()) return;
+    const std::size_t n = src.total() * src.channels();
+    fitsOneBuffer(n, "image");
+    reserve(median_in_, roundUp4(n));
+    reserve(median_out_, roundUp4(n));
+    std::memcpy(median_in_.mapped, src.data, n);
     Params p;
     p.width = src.cols;
     p.height = src.rows;
-    p.count = static_cast<std::uint32_t>((n + 1) / 2);  // two pixels per invocation
-    run(laplace_, {&gray_, &lap_}, p, p.count);
-    run(robinson_, {&gray_, &rob_}, p, p.count);
-    laplace16 = cv::Mat(src.rows, src.cols, CV_16UC1);
-    robinson16 = cv::Mat(src.rows, src.cols, CV_16UC1);
-    std::memcpy(laplace16.data, lap_.mapped, 2 * n);
-    std::memcpy(robinson16.data, rob_.mapped, 2 * n);
+    p.channels = src.channels();
+    p.ksize = ksize;
+    p.bytes = static_cast<std::uint32_t>(n);
+    p.count = static_cast<std::uint32_t>((n + 3) / 4);  // four bytes per invocation
+    run(KernelId::kMedian, {&median_in_, &median_out_}, p, p.count);
+    std::memcpy(out.data, median_out_.mapped, n);
   }
 
-  void descriptors(const cv::Mat& edges16, const SamplingPattern& pattern,
-                   DescriptorImage& out) override {
+  void laplaceEdges(const cv::Mat& gray8, cv::Mat& out) override {
+    edgeImage(KernelId::kLaplace, gray8, out);
+  }
+  void robinsonEdges(const cv::Mat& gray8, cv::Mat& out) override {
+    edgeImage(KernelId::kRobinson, gray8, out);
+  }
+
+  void computeDescriptors(const cv::Mat& edges16, const SamplingPattern& pattern,
+                          DescriptorImage& out) override {
     CV_Assert(edges16.type() == CV_16UC1);
     const cv::Mat src = edges16.isContinuous() ? edges16 : edges16.clone();
     const std::size_t n = src.total();
@@ -244,7 +269,7 @@ class VulkanBackend final : public ComputeBackend {
     p.width = src.cols;
     p.height = src.rows;
     p.count = static_cast<std::uint32_t>(n);
-    run(descriptors_, {&edges_, &pattern_, &desc_}, p, p.count);
+    run(KernelId::kDescriptors, {&edges_, &pattern_, &desc_}, p, p.count);
     out.width = src.cols;
     out.height = src.rows;
     out.bits.resize(n);
@@ -252,96 +277,85 @@ class VulkanBackend final : public ComputeBackend {
     std::memcpy(out.bits.data(), desc_.mapped, 8 * n);
   }
 
-  void prematch(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
-                const DescriptorImage& other_local, const DescriptorImage& other_area,
-                int max_disparity, double local_weight, bool rgb_is_left, CostVolume& v) override {
-    CV_Assert(max_disparity >= 0);
-    const std::size_t n = shapeCostVolume(v, ref_local.width, ref_local.height, max_disparity);
-    const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
+  void prematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
+                     const DescriptorImage& other_local, const DescriptorImage& other_area,
+                     int max_disparity, double local_weight, bool rgb_is_left,
+                     CostVolume& v) override {
+    const DescriptorImage* const inputs[4] = {&ref_local, &ref_area, &other_local, &other_area};
+    const std::size_t n = preparePrematchCosts(inputs, max_disparity, v);
     if (n == 0) return;
     fitsOneBuffer(8 * n, "descriptor image");
-    const int tile_rows = tileRows(v.height, row_bytes);
-    const DescriptorImage* inputs[4] = {&ref_local, &ref_area, &other_local, &other_area};
+    const std::vector<CostTile> tiles = costTiles(v);
     for (int i = 0; i < 4; ++i) {
-      CV_Assert(inputs[i]->width == v.width && inputs[i]->height == v.height);
       reserve(in_[i], 8 * n);
       std::memcpy(in_[i].mapped, inputs[i]->bits.data(), 8 * n);
     }
-    reserve(cost_, (static_cast<VkDeviceSize>(tile_rows) * row_bytes + 15) / 16 * 16);
+    reserve(cost_, (tiles.front().bytes + 15) / 16 * 16);  // the first tile is the largest
     Params p;
     p.width = v.width;
     p.height = v.height;
     p.disparities = v.disparities;
     p.weight = quantizedLocalWeight(local_weight);
     p.rgb_is_left = rgb_is_left ? 1 : 0;
-    for (int y0 = 0; y0 < v.height; y0 += tile_rows) {
-      const int rows = std::min(tile_rows, v.height - y0);
-      const std::size_t bytes = static_cast<std::size_t>(rows) * row_bytes;
-      p.first_row = y0;
-      p.bytes = static_cast<std::uint32_t>(bytes);
-      p.count = static_cast<std::uint32_t>((bytes + 15) / 16);  // 16 cost bytes per invocation
-      run(prematch_, {&in_[0], &in_[1], &in_[2], &in_[3], &cost_}, p, p.count);
-      std::memcpy(v.cost.data() + static_cast<std::size_t>(y0) * row_bytes, cost_.mapped, bytes);
+    for (const CostTile& t : tiles) {
+      p.first_row = t.first_row;
+      p.bytes = static_cast<std::uint32_t>(t.bytes);
+      p.count = static_cast<std::uint32_t>((t.bytes + 15) / 16);  // 16 cost bytes per invocation
+      run(KernelId::kPrematch, {&in_[0], &in_[1], &in_[2], &in_[3], &cost_}, p, p.count);
+      std::memcpy(v.cost.data() + t.offset, cost_.mapped, t.bytes);
     }
   }
 
-  void median(const cv::Mat& image8, int ksize, cv::Mat& out) override {
-    const cv::Mat src = prepareMedian(image8, ksize, out);
-    if (src.empty()) return;
-    const std::size_t n = src.total() * src.channels();
-    fitsOneBuffer(n, "image");
-    reserve(median_in_, roundUp4(n));
-    reserve(median_out_, roundUp4(n));
-    std::memcpy(median_in_.mapped, src.data, n);
-    Params p;
-    p.width = src.cols;
-    p.height = src.rows;
-    p.channels = src.channels();
-    p.ksize = ksize;
-    p.bytes = static_cast<std::uint32_t>(n);
-    p.count = static_cast<std::uint32_t>((n + 3) / 4);  // four bytes per invocation
-    run(median_, {&median_in_, &median_out_}, p, p.count);
-    std::memcpy(out.data, median_out_.mapped, n);
-  }
-
-  void parabolaInputs(const CostVolume& v, const cv::Mat& coarse_disparity, int radius,
+  void parabolaInputs(const cv::Mat& coarse_disparity, const CostVolume& v, int radius,
                       cv::Mat& out) override {
-    const cv::Mat src = prepareParabolaInputs(v, coarse_disparity, radius, out);
+    const cv::Mat src = prepareParabolaInputs(coarse_disparity, v, radius, out);
     const std::size_t n = src.total();
     if (n == 0) return;
     fitsOneBuffer(8 * n, "parabola input image");
-    const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.disparities;
-    const int tile_rows = tileRows(v.height, row_bytes);
+    const std::vector<CostTile> tiles = costTiles(v);
     reserve(coarse_, 4 * n);
     reserve(parabola_out_, 8 * n);
-    reserve(cost_, (static_cast<VkDeviceSize>(tile_rows) * row_bytes + 15) / 16 * 16);
+    reserve(cost_, (tiles.front().bytes + 15) / 16 * 16);  // the first tile is the largest
     std::memcpy(coarse_.mapped, src.data, 4 * n);
     Params p;
     p.width = v.width;
     p.height = v.height;
     p.disparities = v.disparities;
     p.radius = radius;
-    for (int y0 = 0; y0 < v.height; y0 += tile_rows) {
-      const int rows = std::min(tile_rows, v.height - y0);
-      std::memcpy(cost_.mapped, v.cost.data() + static_cast<std::size_t>(y0) * row_bytes,
-                  static_cast<std::size_t>(rows) * row_bytes);
-      p.first_row = y0;
-      p.count = static_cast<std::uint32_t>(rows) * static_cast<std::uint32_t>(v.width);
-      run(parabola_, {&cost_, &coarse_, &parabola_out_}, p, p.count);
+    for (const CostTile& t : tiles) {
+      std::memcpy(cost_.mapped, v.cost.data() + t.offset, t.bytes);
+      p.first_row = t.first_row;
+      p.count = static_cast<std::uint32_t>(t.rows) * static_cast<std::uint32_t>(v.width);
+      run(KernelId::kParabolaInputs, {&cost_, &coarse_, &parabola_out_}, p, p.count);
     }
     std::memcpy(out.data, parabola_out_.mapped, 8 * n);  // uvec2 per pixel = CV_16SC4's bytes
   }
 
  private:
-  // Rows per tile of a cost volume, shared by the pre-matching and the parabola inputs: at most
-  // kMaxTileBytes and the device's storage-buffer range, minus one group of 16 bytes because the
+  // laplaceEdges and robinsonEdges: one shader each, the same buffers.
+  void edgeImage(KernelId id, const cv::Mat& gray8, cv::Mat& out) {
+    CV_Assert(gray8.type() == CV_8UC1);
+    const cv::Mat src = gray8.isContinuous() ? gray8 : gray8.clone();
+    const std::size_t n = src.total();
+    fitsOneBuffer(2 * n, "edge image");
+    reserve(gray_, roundUp4(n));
+    reserve(edge_, roundUp4(2 * n));
+    std::memcpy(gray_.mapped, src.data, n);
+    Params p;
+    p.width = src.cols;
+    p.height = src.rows;
+    p.count = static_cast<std::uint32_t>((n + 1) / 2);  // two pixels per invocation
+    run(id, {&gray_, &edge_}, p, p.count);
+    out = cv::Mat(src.rows, src.cols, CV_16UC1);  // fresh, as the reference returns
+    std::memcpy(out.data, edge_.mapped, 2 * n);
+  }
+
+  // The tiles of a cost volume, shared by the pre-matching and the parabola inputs: at most
+  // kCostTileBytes and the device's storage-buffer range, minus one group of 16 bytes because the
   // pre-matching shader writes whole groups (padding after the tile).
-  int tileRows(int height, std::size_t row_bytes) const {
-    const VkDeviceSize tile_limit = std::min<VkDeviceSize>(kMaxTileBytes, max_range_) - 16;
-    if (row_bytes > tile_limit)
-      throw InputError("one row of the cost volume (" + std::to_string(row_bytes) +
-                       " bytes) exceeds the Vulkan device's storage buffer range");
-    return static_cast<int>(std::min<VkDeviceSize>(height, tile_limit / row_bytes));
+  std::vector<CostTile> costTiles(const CostVolume& v) const {
+    const VkDeviceSize limit = std::min<VkDeviceSize>(kCostTileBytes, max_range_) - 16;
+    return costVolumeTiles(v, limit, limit, "the Vulkan device's storage buffer range");
   }
 
   void setUp() {
@@ -409,10 +423,12 @@ class VulkanBackend final : public ComputeBackend {
     auto fence_info = vkStruct<VkFenceCreateInfo>(VK_STRUCTURE_TYPE_FENCE_CREATE_INFO);
     check(vkCreateFence(device_, &fence_info, nullptr, &fence_), "vkCreateFence");
 
-    VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 + 2 + 3 + 5 + 3 + 2};
+    // One descriptor set per kernel, with one storage-buffer descriptor per binding.
+    VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 0};
+    for (const KernelSpec& spec : kKernels) pool_size.descriptorCount += spec.bindings;
     auto dp_info =
         vkStruct<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
-    dp_info.maxSets = 6;
+    dp_info.maxSets = kKernelCount;
     dp_info.poolSizeCount = 1;
     dp_info.pPoolSizes = &pool_size;
     check(vkCreateDescriptorPool(device_, &dp_info, nullptr, &descriptor_pool_),
@@ -421,31 +437,25 @@ class VulkanBackend final : public ComputeBackend {
     // Work-group width from the device limits: 64 where allowed.
     group_ = std::min<std::uint32_t>(
         {64u, limits_.maxComputeWorkGroupSize[0], limits_.maxComputeWorkGroupInvocations});
-    makeKernel(laplace_, kSpirv_laplace, sizeof(kSpirv_laplace), 2);
-    makeKernel(robinson_, kSpirv_robinson, sizeof(kSpirv_robinson), 2);
-    makeKernel(descriptors_, kSpirv_descriptors, sizeof(kSpirv_descriptors), 3);
-    makeKernel(prematch_, kSpirv_prematch, sizeof(kSpirv_prematch), 5);
-    makeKernel(parabola_, kSpirv_parabola_inputs, sizeof(kSpirv_parabola_inputs), 3);
-    makeKernel(median_, kSpirv_median, sizeof(kSpirv_median), 2);
+    for (const KernelSpec& spec : kKernels) makeKernel(spec, kernels_[kernelIndex(spec.id)]);
     throwOnValidationErrors();
   }
 
-  void makeKernel(Kernel& k, const std::uint32_t* code, std::size_t bytes, std::uint32_t bindings) {
-    k.bindings = bindings;
+  void makeKernel(const KernelSpec& spec, Kernel& k) {
     auto sm = vkStruct<VkShaderModuleCreateInfo>(VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO);
-    sm.codeSize = bytes;
-    sm.pCode = code;
+    sm.codeSize = spec.spirv_bytes;
+    sm.pCode = spec.spirv;
     check(vkCreateShaderModule(device_, &sm, nullptr, &k.module), "vkCreateShaderModule");
-    std::vector<VkDescriptorSetLayoutBinding> b(bindings);
-    for (std::uint32_t i = 0; i < bindings; ++i)
+    std::vector<VkDescriptorSetLayoutBinding> b(spec.bindings);
+    for (std::uint32_t i = 0; i < spec.bindings; ++i)
       b[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
     auto sl = vkStruct<VkDescriptorSetLayoutCreateInfo>(
         VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO);
-    sl.bindingCount = bindings;
+    sl.bindingCount = spec.bindings;
     sl.pBindings = b.data();
     check(vkCreateDescriptorSetLayout(device_, &sl, nullptr, &k.set_layout),
           "vkCreateDescriptorSetLayout");
-    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Params)};
+    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, spec.push_bytes};
     auto pl = vkStruct<VkPipelineLayoutCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO);
     pl.setLayoutCount = 1;
     pl.pSetLayouts = &k.set_layout;
@@ -453,14 +463,14 @@ class VulkanBackend final : public ComputeBackend {
     pl.pPushConstantRanges = &range;
     check(vkCreatePipelineLayout(device_, &pl, nullptr, &k.layout), "vkCreatePipelineLayout");
     VkSpecializationMapEntry entry{0, 0, sizeof(std::uint32_t)};
-    VkSpecializationInfo spec{1, &entry, sizeof(group_), &group_};
+    VkSpecializationInfo group_size{1, &entry, sizeof(group_), &group_};
     auto cp = vkStruct<VkComputePipelineCreateInfo>(VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO);
     cp.stage = vkStruct<VkPipelineShaderStageCreateInfo>(
         VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO);
     cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
     cp.stage.module = k.module;
     cp.stage.pName = "main";
-    cp.stage.pSpecializationInfo = &spec;
+    cp.stage.pSpecializationInfo = &group_size;
     cp.layout = k.layout;
     check(vkCreateComputePipelines(device_, VK_NULL_HANDLE, 1, &cp, nullptr, &k.pipeline),
           "vkCreateComputePipelines");
@@ -507,14 +517,16 @@ class VulkanBackend final : public ComputeBackend {
     b = Buffer{};
   }
 
-  // Binds `buffers` to the kernel's bindings 0.., dispatches `invocations` and waits.
-  void run(Kernel& k, std::initializer_list<Buffer*> buffers, const Params& params,
+  // Binds `buffers` to kernel `id`'s bindings 0.., dispatches `invocations` and waits.
+  void run(KernelId id, std::initializer_list<Buffer*> buffers, const Params& params,
            std::uint32_t invocations) {
-    CV_Assert(buffers.size() == k.bindings);
+    const KernelSpec& spec = kKernels[kernelIndex(id)];
+    const Kernel& k = kernels_[kernelIndex(id)];
+    CV_Assert(buffers.size() == spec.bindings && spec.push_bytes <= sizeof(Params));
     std::vector<VkDescriptorBufferInfo> infos;
     for (Buffer* b : buffers) infos.push_back({b->buffer, 0, b->bytes});
-    std::vector<VkWriteDescriptorSet> writes(k.bindings);
-    for (std::uint32_t i = 0; i < k.bindings; ++i) {
+    std::vector<VkWriteDescriptorSet> writes(spec.bindings);
+    for (std::uint32_t i = 0; i < spec.bindings; ++i) {
       writes[i] = vkStruct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
       writes[i].dstSet = k.set;
       writes[i].dstBinding = i;
@@ -522,7 +534,7 @@ class VulkanBackend final : public ComputeBackend {
       writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
       writes[i].pBufferInfo = &infos[i];
     }
-    vkUpdateDescriptorSets(device_, k.bindings, writes.data(), 0, nullptr);
+    vkUpdateDescriptorSets(device_, spec.bindings, writes.data(), 0, nullptr);
 
     // More groups than maxComputeWorkGroupCount[0] spill into y; flatIndex() undoes it.
     const std::uint32_t groups = std::max<std::uint32_t>(1, (invocations + group_ - 1) / group_);
@@ -537,7 +549,7 @@ class VulkanBackend final : public ComputeBackend {
     vkCmdBindPipeline(command_buffer_, VK_PIPELINE_BIND_POINT_COMPUTE, k.pipeline);
     vkCmdBindDescriptorSets(command_buffer_, VK_PIPELINE_BIND_POINT_COMPUTE, k.layout, 0, 1, &k.set,
                             0, nullptr);
-    vkCmdPushConstants(command_buffer_, k.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Params),
+    vkCmdPushConstants(command_buffer_, k.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, spec.push_bytes,
                        &params);
     vkCmdDispatch(command_buffer_, gx, gy, 1);
     // The shader's writes must be made visible to the host's reads of the mapped memory.
@@ -568,15 +580,15 @@ class VulkanBackend final : public ComputeBackend {
   void tearDown() {
     if (device_) {
       vkDeviceWaitIdle(device_);
-      for (Buffer* b : {&gray_, &lap_, &rob_, &edges_, &pattern_, &desc_, &in_[0], &in_[1], &in_[2],
+      for (Buffer* b : {&gray_, &edge_, &edges_, &pattern_, &desc_, &in_[0], &in_[1], &in_[2],
                         &in_[3], &cost_, &coarse_, &parabola_out_, &median_in_, &median_out_})
         release(*b);
-      for (Kernel* k : {&laplace_, &robinson_, &descriptors_, &prematch_, &parabola_, &median_}) {
-        if (k->pipeline) vkDestroyPipeline(device_, k->pipeline, nullptr);
-        if (k->layout) vkDestroyPipelineLayout(device_, k->layout, nullptr);
-        if (k->set_layout) vkDestroyDescriptorSetLayout(device_, k->set_layout, nullptr);
-        if (k->module) vkDestroyShaderModule(device_, k->module, nullptr);
-        *k = Kernel{};
+      for (Kernel& k : kernels_) {  // the sets go with the pool
+        if (k.pipeline) vkDestroyPipeline(device_, k.pipeline, nullptr);
+        if (k.layout) vkDestroyPipelineLayout(device_, k.layout, nullptr);
+        if (k.set_layout) vkDestroyDescriptorSetLayout(device_, k.set_layout, nullptr);
+        if (k.module) vkDestroyShaderModule(device_, k.module, nullptr);
+        k = Kernel{};
       }
       if (descriptor_pool_) vkDestroyDescriptorPool(device_, descriptor_pool_, nullptr);
       if (fence_) vkDestroyFence(device_, fence_, nullptr);
@@ -602,9 +614,9 @@ class VulkanBackend final : public ComputeBackend {
   VkCommandBuffer command_buffer_ = VK_NULL_HANDLE;
   VkFence fence_ = VK_NULL_HANDLE;
   VkDescriptorPool descriptor_pool_ = VK_NULL_HANDLE;
-  Kernel laplace_, robinson_, descriptors_, prematch_, parabola_, median_;
-  Buffer gray_, lap_, rob_, edges_, pattern_, desc_, in_[4], cost_, coarse_, parabola_out_,
-      median_in_, median_out_;
+  std::array<Kernel, kKernelCount> kernels_;  // indexed by KernelId, made from kKernels
+  Buffer gray_, edge_, edges_, pattern_, desc_, in_[4], cost_, coarse_, parabola_out_, median_in_,
+      median_out_;
 };
 
 }  // namespace
