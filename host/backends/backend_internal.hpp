@@ -143,4 +143,41 @@ inline std::vector<CostTile> costVolumeTiles(const CostVolume& v, std::uint64_t 
   return tiles;
 }
 
+/// The skeleton both device backends are built on: prematchCosts and parabolaInputs check their
+/// arguments and split the cost volume into tiles here, once; each backend supplies its tile
+/// limits and the transfers and launches over the tiles.
+class DeviceBackend : public ComputeBackend {
+ public:
+  void prematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
+                     const DescriptorImage& other_local, const DescriptorImage& other_area,
+                     int max_disparity, double local_weight, bool rgb_is_left,
+                     CostVolume& out) final {
+    const DescriptorImage* const inputs[4] = {&ref_local, &ref_area, &other_local, &other_area};
+    const std::size_t n = preparePrematchCosts(inputs, max_disparity, out);
+    if (n == 0) return;
+    prematchTiles(inputs, n, quantizedLocalWeight(local_weight), rgb_is_left ? 1 : 0,
+                  costTiles(out), out);
+  }
+
+  void parabolaInputs(const cv::Mat& coarse_disparity, const CostVolume& costs, int radius,
+                      cv::Mat& out) final {
+    const cv::Mat coarse = prepareParabolaInputs(coarse_disparity, costs, radius, out);
+    if (coarse.total() == 0) return;
+    parabolaTiles(coarse, costs, radius, costTiles(costs), out);
+  }
+
+ protected:
+  /// costVolumeTiles of `v` with the device's tile size and buffer limit.
+  virtual std::vector<CostTile> costTiles(const CostVolume& v) const = 0;
+  /// The pre-matching of `n` pixels (inputs: ref_local, ref_area, other_local, other_area;
+  /// weight: quantizedLocalWeight) into `v`, already sized, tile by tile.
+  virtual void prematchTiles(const DescriptorImage* const (&inputs)[4], std::size_t n, int weight,
+                             int rgb_is_left, const std::vector<CostTile>& tiles,
+                             CostVolume& v) = 0;
+  /// The parabola inputs around `coarse` (continuous, non-empty) into `out`, already sized, reading
+  /// `v` tile by tile.
+  virtual void parabolaTiles(const cv::Mat& coarse, const CostVolume& v, int radius,
+                             const std::vector<CostTile>& tiles, cv::Mat& out) = 0;
+};
+
 }  // namespace msstereo::backends

@@ -141,7 +141,7 @@ constexpr KernelSpec kKernels[] = {
 };
 static_assert(inKernelOrder(kKernels), "kKernels lists the kernels in KernelId order");
 
-class OpenclBackend final : public ComputeBackend {
+class OpenclBackend final : public DeviceBackend {
  public:
   explicit OpenclBackend(const ClDevice& d) : device_(d.device) {
     description_ = "OpenCL: " + device_.getInfo<CL_DEVICE_NAME>() + " (" +
@@ -245,15 +245,9 @@ class OpenclBackend final : public ComputeBackend {
     }
   }
 
-  void prematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
-                     const DescriptorImage& other_local, const DescriptorImage& other_area,
-                     int max_disparity, double local_weight, bool rgb_is_left,
-                     CostVolume& v) override {
-    const DescriptorImage* const inputs[4] = {&ref_local, &ref_area, &other_local, &other_area};
-    const std::size_t n = preparePrematchCosts(inputs, max_disparity, v);
-    if (n == 0) return;
-    const std::vector<CostTile> tiles = costTiles(v);
-    const cl_int weight = quantizedLocalWeight(local_weight), rgb_left = rgb_is_left ? 1 : 0;
+ protected:
+  void prematchTiles(const DescriptorImage* const (&inputs)[4], std::size_t n, int weight,
+                     int rgb_is_left, const std::vector<CostTile>& tiles, CostVolume& v) override {
     try {
       cl::Buffer in[4];  // held until the kernels have run
       for (int i = 0; i < 4; ++i)
@@ -263,8 +257,8 @@ class OpenclBackend final : public ComputeBackend {
         // The first tile is the largest: the device buffer is sized once.
         const cl::Buffer tile = outputBuffer(cost_, CL_MEM_READ_WRITE, dst, t.bytes);
         launch<KernelId::kPrematch>(v.width, t.rows, in[0], in[1], in[2], in[3], cl_int(v.width),
-                                    cl_int(v.disparities), weight, rgb_left, cl_int(t.first_row),
-                                    tile);
+                                    cl_int(v.disparities), cl_int(weight), cl_int(rgb_is_left),
+                                    cl_int(t.first_row), tile);
         output(tile, dst, t.bytes);
       }
       queue_.finish();
@@ -273,12 +267,9 @@ class OpenclBackend final : public ComputeBackend {
     }
   }
 
-  void parabolaInputs(const cv::Mat& coarse_disparity, const CostVolume& v, int radius,
-                      cv::Mat& out) override {
-    const cv::Mat src = prepareParabolaInputs(coarse_disparity, v, radius, out);
+  void parabolaTiles(const cv::Mat& src, const CostVolume& v, int radius,
+                     const std::vector<CostTile>& tiles, cv::Mat& out) override {
     const std::size_t n = src.total();
-    if (n == 0) return;
-    const std::vector<CostTile> tiles = costTiles(v);
     try {
       const cl::Buffer coarse = input(coarse_, CL_MEM_READ_ONLY, src.data, 4 * n);
       const cl::Buffer dst = outputBuffer(parabola_out_, CL_MEM_WRITE_ONLY, out.data, 8 * n);
@@ -360,7 +351,7 @@ class OpenclBackend final : public ComputeBackend {
   // The tiles of a cost volume: on host-unified devices all of it where the device can allocate
   // it (host memory), otherwise tiles of at most kCostTileBytes, so device memory stays bounded
   // whatever the frame.
-  std::vector<CostTile> costTiles(const CostVolume& v) const {
+  std::vector<CostTile> costTiles(const CostVolume& v) const override {
     return costVolumeTiles(v, host_unified_ ? max_alloc_ : kCostTileBytes, max_alloc_,
                            "the OpenCL device's CL_DEVICE_MAX_MEM_ALLOC_SIZE");
   }

@@ -206,7 +206,7 @@ VkDeviceSize roundUp4(VkDeviceSize n) {
   return (n + 3) / 4 * 4;
 }
 
-class VulkanBackend final : public ComputeBackend {
+class VulkanBackend final : public DeviceBackend {
  public:
   VulkanBackend(std::unique_ptr<Instance> instance, VkPhysicalDevice physical)
       : instance_(std::move(instance)), physical_(physical) {
@@ -277,15 +277,10 @@ class VulkanBackend final : public ComputeBackend {
     std::memcpy(out.bits.data(), desc_.mapped, 8 * n);
   }
 
-  void prematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
-                     const DescriptorImage& other_local, const DescriptorImage& other_area,
-                     int max_disparity, double local_weight, bool rgb_is_left,
-                     CostVolume& v) override {
-    const DescriptorImage* const inputs[4] = {&ref_local, &ref_area, &other_local, &other_area};
-    const std::size_t n = preparePrematchCosts(inputs, max_disparity, v);
-    if (n == 0) return;
+ protected:
+  void prematchTiles(const DescriptorImage* const (&inputs)[4], std::size_t n, int weight,
+                     int rgb_is_left, const std::vector<CostTile>& tiles, CostVolume& v) override {
     fitsOneBuffer(8 * n, "descriptor image");
-    const std::vector<CostTile> tiles = costTiles(v);
     for (int i = 0; i < 4; ++i) {
       reserve(in_[i], 8 * n);
       std::memcpy(in_[i].mapped, inputs[i]->bits.data(), 8 * n);
@@ -295,8 +290,8 @@ class VulkanBackend final : public ComputeBackend {
     p.width = v.width;
     p.height = v.height;
     p.disparities = v.disparities;
-    p.weight = quantizedLocalWeight(local_weight);
-    p.rgb_is_left = rgb_is_left ? 1 : 0;
+    p.weight = weight;
+    p.rgb_is_left = rgb_is_left;
     for (const CostTile& t : tiles) {
       p.first_row = t.first_row;
       p.bytes = static_cast<std::uint32_t>(t.bytes);
@@ -306,13 +301,10 @@ class VulkanBackend final : public ComputeBackend {
     }
   }
 
-  void parabolaInputs(const cv::Mat& coarse_disparity, const CostVolume& v, int radius,
-                      cv::Mat& out) override {
-    const cv::Mat src = prepareParabolaInputs(coarse_disparity, v, radius, out);
+  void parabolaTiles(const cv::Mat& src, const CostVolume& v, int radius,
+                     const std::vector<CostTile>& tiles, cv::Mat& out) override {
     const std::size_t n = src.total();
-    if (n == 0) return;
     fitsOneBuffer(8 * n, "parabola input image");
-    const std::vector<CostTile> tiles = costTiles(v);
     reserve(coarse_, 4 * n);
     reserve(parabola_out_, 8 * n);
     reserve(cost_, (tiles.front().bytes + 15) / 16 * 16);  // the first tile is the largest
@@ -353,7 +345,7 @@ class VulkanBackend final : public ComputeBackend {
   // The tiles of a cost volume, shared by the pre-matching and the parabola inputs: at most
   // kCostTileBytes and the device's storage-buffer range, minus one group of 16 bytes because the
   // pre-matching shader writes whole groups (padding after the tile).
-  std::vector<CostTile> costTiles(const CostVolume& v) const {
+  std::vector<CostTile> costTiles(const CostVolume& v) const override {
     const VkDeviceSize limit = std::min<VkDeviceSize>(kCostTileBytes, max_range_) - 16;
     return costVolumeTiles(v, limit, limit, "the Vulkan device's storage buffer range");
   }
