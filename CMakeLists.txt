@@ -190,6 +190,7 @@ if(MSSTEREO_BUILD_TESTS)
   target_compile_definitions(msstereo_tests PRIVATE
     MSSTEREO_DATA_DIR="${MSSTEREO_DATA_DIR}"
     MSSTEREO_CLI="$<TARGET_FILE:msstereo_cli>"
+    MSSTEREO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     # Driver caches of the backend tests (PoCL kernels, Mesa shaders) stay inside the build.
     MSSTEREO_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/driver-cache")
   add_dependencies(msstereo_tests msstereo_cli)
@@ -240,8 +241,8 @@ if(MSSTEREO_BUILD_FUZZ)
   set(MSSTEREO_FUZZ_CORE
     acquire/acquisition_config acquire/weighted_luminance backends/cpu/cpu_backend
     backends/create_backend calib/load_stereo_calibration calib/rectifier calib/ros_camera_info
-    common/advise_huge_pages config/config_yaml config/validate_config eval/read_disparity_map
-    eval/score_disparity eval/score_point_matches io/atomic_write io/disparity16 io/pfm
+    common/advise_huge_pages config/config_choices config/config_yaml config/validate_config
+    eval/read_disparity_map eval/score_disparity eval/score_point_matches io/atomic_write io/disparity16 io/pfm
     io/read_image io/regular_file io/yaml_file matching/compute_descriptors
     matching/prematch_costs matching/subpixel_disparity preprocess/enhance_image
     preprocess/laplace_edges preprocess/robinson_edges synth/material_table

@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "config/config_table.hpp"
@@ -101,8 +102,14 @@ std::string fullName(const std::string& section, const std::string& key) {
 
 py::object getField(Config& c, const std::string& section, const std::string& key) {
   py::object out;
-  if (!withField(c, section, key, [&](auto& ref) { out = py::cast(ref); }))
-    throw py::attribute_error("Config has no key '" + fullName(section, key) + "'");
+  const bool found = withField(c, section, key, [&](auto& ref) {
+    // A choice (an enum in C++) is seen as its YAML string.
+    if constexpr (std::is_enum_v<std::decay_t<decltype(ref)>>)
+      out = py::str(toString(ref));
+    else
+      out = py::cast(ref);
+  });
+  if (!found) throw py::attribute_error("Config has no key '" + fullName(section, key) + "'");
   return out;
 }
 
@@ -119,8 +126,9 @@ void setField(Config& c, const std::string& section, const std::string& key, py:
                     : std::is_same_v<T, double>
                         ? (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)) &&
                               !py::isinstance<py::bool_>(value)
-                    : std::is_same_v<T, std::string> ? py::isinstance<py::str>(value)
-                                                     : false;
+                    : std::is_same_v<T, std::string> || std::is_enum_v<T>
+                        ? py::isinstance<py::str>(value)
+                        : false;
     if (!ok)
       throw py::type_error("Config key '" + full + "' must be " +
                            (std::is_same_v<T, bool>     ? "a bool"
@@ -130,7 +138,10 @@ void setField(Config& c, const std::string& section, const std::string& key, py:
                            ", got " +
                            std::string(py::str(py::type::handle_of(value).attr("__name__"))));
     try {
-      ref = value.cast<T>();
+      if constexpr (std::is_enum_v<T>)
+        parseChoice(value.cast<std::string>(), ref);  // InputError (ValueError) lists the choices
+      else
+        ref = value.cast<T>();
     } catch (const py::cast_error&) {
       // e.g. an int too large for the C++ int
       throw py::value_error("Config key '" + full + "': value out of range for its type");
@@ -178,17 +189,16 @@ void bindConfig(py::module_& m) {
       m, "Config",
       "Every tunable of the pipeline, defaults as `msstereo process --print-config` prints them. "
       "Attributes are the YAML keys: top-level keys (cfg.max_disparity, cfg.backend) and sections "
-      "(cfg.sky.enabled, cfg.pixel.min_confidence). Enum-like values are strings. Ranges are "
+      "(cfg.sky.enabled, cfg.pixel.min_confidence). Choices (backend, aggregation.method) are "
+      "strings; an unknown one raises InputError at once. Ranges are "
       "checked by validate() and by Pipeline(cfg), not on assignment.")
       .def(py::init<>())
       .def_static(
           "load",
           [](const std::string& path) {
-            // Checked on loading like `msstereo process --config`: a file never gives a Config
-            // that the pipeline refuses later.
-            auto c = std::make_shared<Config>(loadConfig(path));
-            validateConfig(*c);
-            return c;
+            // Checked on loading (loadConfig validates): a file never gives a Config that the
+            // pipeline refuses later.
+            return std::make_shared<Config>(loadConfig(path));
           },
           py::arg("path"),
           "Loads a YAML file on top of the defaults (any subset of keys) and validates it; "
@@ -226,7 +236,7 @@ void bindConfig(py::module_& m) {
            })
       .def("__repr__", [](const Config& c) {
         return "<msstereo.Config max_disparity=" + std::to_string(c.max_disparity) + " backend='" +
-               c.backend + "'>";
+               toString(c.backend) + "'>";
       });
 }
 

@@ -288,7 +288,27 @@ TEST_F(AcquireRecord, ProcessRunsThePipelinePerPairWithRectification) {
     const auto report = nlohmann::json::parse(test::readText(dir + "/report.json"));
     EXPECT_NEAR(report["baseline_m"].get<double>(), 0.1, 1e-6);
     EXPECT_GT(report["focal_px"].get<double>(), 250.0);
+    EXPECT_EQ(report["gray_card_rows"], 0);
   }
+  // The rig's gray card in the calibration and the traversability settings of the pipeline
+  // config reach the frames, as in `process --calib --config`.
+  cv::FileStorage fs3(path("card.yaml"), cv::FileStorage::WRITE);
+  fs3 << "M1" << M << "D1" << cv::Mat::zeros(1, 5, CV_64F) << "M2" << M << "D2"
+      << cv::Mat::zeros(1, 5, CV_64F) << "R" << cv::Mat::eye(3, 3, CV_64F) << "T"
+      << (cv::Mat_<double>(3, 1) << -0.1, 0, 0) << "width" << 320 << "height" << 240
+      << "gray_card_rows" << 24;
+  fs3.release();
+  std::ofstream(path("pipeline.yaml")) << "traversability:\n  cell_size: 0.125\n";
+  const std::string out3 = path("cap3");
+  const std::string cmd3 = test::shellQuote(cli()) + " capture --fake --out " +
+                           test::shellQuote(out3) + " --frames 1 --quiet --process --calib " +
+                           test::shellQuote(path("card.yaml")) + " --pipeline-config " +
+                           test::shellQuote(path("pipeline.yaml")) + " --max-disparity 16";
+  ASSERT_EQ(std::system(cmd3.c_str()), 0) << cmd3;
+  const std::string frame3 = out3 + "/frames/000000";
+  EXPECT_EQ(nlohmann::json::parse(test::readText(frame3 + "/report.json"))["gray_card_rows"], 24);
+  EXPECT_NE(test::readText(frame3 + "/traversability.yaml").find("resolution: 0.125\n"),
+            std::string::npos);
   // A calibration for another image size is refused before anything is recorded.
   cv::FileStorage fs2(path("other.yaml"), cv::FileStorage::WRITE);
   fs2 << "M1" << M << "D1" << cv::Mat::zeros(1, 5, CV_64F) << "M2" << M << "D2"

@@ -481,7 +481,7 @@ TEST_P(BackendParityKernels, PipelineWithMedianEqualsCpu) {
   config.enhance.median_kernel = 3;
   const cv::Mat expected = Pipeline(config).run(rgb, nir, true).disparity;
   if (GetParam() == "opencl-copy") setenv("MSSTEREO_OPENCL_ZERO_COPY", "0", 1);
-  config.backend = GetParam() == "opencl-copy" ? "opencl" : GetParam();
+  msstereo::parseChoice(GetParam() == "opencl-copy" ? "opencl" : GetParam(), config.backend);
   Pipeline pipeline(config);
   unsetenv("MSSTEREO_OPENCL_ZERO_COPY");
   for (int frame = 0; frame < 2; ++frame) {

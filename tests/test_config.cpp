@@ -150,7 +150,7 @@ TEST_F(ConfigYaml, NonDefaultValuesRoundTrip) {
   c.descriptor.area_radius = 9;
   c.descriptor.area_sigma = 4.125;
   c.descriptor.local_weight = 0.7;
-  c.aggregation.method = "box";
+  c.aggregation.method = msstereo::AggregationMethod::kBox;
   c.aggregation.box_radius = 3;
   c.aggregation.sgm_p1 = 12;
   c.aggregation.sgm_p2 = 120;
@@ -271,7 +271,7 @@ TEST_F(ConfigYaml, EveryDocumentedKeyLoadsByItsName) {
   e.descriptor.area_radius = 8;
   e.descriptor.area_sigma = 4.0;
   e.descriptor.local_weight = 0.6;
-  e.aggregation.method = "none";
+  e.aggregation.method = msstereo::AggregationMethod::kNone;
   e.aggregation.box_radius = 1;
   e.aggregation.sgm_p1 = 20;
   e.aggregation.sgm_p2 = 200;
@@ -316,7 +316,7 @@ TEST_F(ConfigYaml, PartialFileChangesOnlyItsKeys) {
   Config expected;
   expected.max_disparity = 64;
   expected.descriptor.local_weight = 0.7;
-  expected.aggregation.method = "box";
+  expected.aggregation.method = msstereo::AggregationMethod::kBox;
   expected.sky.enabled = false;
   expectSameConfig(loaded, expected);
 }
@@ -396,6 +396,53 @@ TEST_F(ConfigErrors, InvalidYaml) {
   EXPECT_TRUE(contains(msg, path)) << msg;
 }
 
+TEST_F(ConfigErrors, UnknownChoiceNamesFileKeyAndChoices) {
+  std::string path;
+  std::string msg = loadError("aggregation:\n  method: median\n", &path);
+  EXPECT_TRUE(contains(msg, path)) << msg;
+  EXPECT_TRUE(contains(msg, "aggregation.method")) << msg;
+  EXPECT_TRUE(contains(msg, "none, box, sgm")) << msg;
+  EXPECT_TRUE(contains(msg, "'median'")) << msg;
+  msg = loadError("backend: cuda\n", &path);
+  EXPECT_TRUE(contains(msg, path)) << msg;
+  EXPECT_TRUE(contains(msg, "'backend'")) << msg;
+  EXPECT_TRUE(contains(msg, "cpu, opencl, vulkan, auto")) << msg;
+  // Spellings are exact: the YAML file format is lower case.
+  EXPECT_TRUE(contains(loadError("backend: CPU\n"), "backend"));
+  EXPECT_TRUE(contains(loadError("aggregation:\n  method: [sgm]\n"), "aggregation.method"));
+}
+
+TEST_F(ConfigYaml, EveryChoiceRoundTripsThroughItsString) {
+  using msstereo::AggregationMethod;
+  using msstereo::BackendKind;
+  const std::pair<AggregationMethod, const char*> methods[] = {{AggregationMethod::kNone, "none"},
+                                                               {AggregationMethod::kBox, "box"},
+                                                               {AggregationMethod::kSgm, "sgm"}};
+  for (const auto& [value, text] : methods) {
+    EXPECT_STREQ(msstereo::toString(value), text);
+    AggregationMethod parsed =
+        value == AggregationMethod::kNone ? AggregationMethod::kSgm : AggregationMethod::kNone;
+    msstereo::parseChoice(text, parsed);
+    EXPECT_EQ(parsed, value) << text;
+    const Config c = loadConfig(write("m.yaml", std::string("aggregation:\n  method: ") + text));
+    EXPECT_EQ(c.aggregation.method, value) << text;
+    EXPECT_TRUE(contains(msstereo::configToYaml(c), std::string("  method: ") + text + "  #"));
+  }
+  const std::pair<BackendKind, const char*> backends[] = {{BackendKind::kCpu, "cpu"},
+                                                          {BackendKind::kOpenCl, "opencl"},
+                                                          {BackendKind::kVulkan, "vulkan"},
+                                                          {BackendKind::kAuto, "auto"}};
+  for (const auto& [value, text] : backends) {
+    EXPECT_STREQ(msstereo::toString(value), text);
+    BackendKind parsed = value == BackendKind::kCpu ? BackendKind::kAuto : BackendKind::kCpu;
+    msstereo::parseChoice(text, parsed);
+    EXPECT_EQ(parsed, value) << text;
+    Config c;
+    c.backend = value;
+    EXPECT_TRUE(contains(msstereo::configToYaml(c), std::string("\nbackend: ") + text + "  #"));
+  }
+}
+
 TEST(ConfigValidate, DefaultsAreValid) {
   EXPECT_NO_THROW(validateConfig(Config{}));
 }
@@ -410,10 +457,8 @@ TEST(ConfigValidate, RejectsOutOfRangeNamingTheParameter) {
       {"descriptor.local_weight", [](Config& c) { c.descriptor.local_weight = -0.1; }},
       {"max_disparity", [](Config& c) { c.max_disparity = 0; }},
       {"max_disparity", [](Config& c) { c.max_disparity = 5000; }},
-      {"aggregation.method", [](Config& c) { c.aggregation.method = "foo"; }},
       {"aggregation.sgm_p1", [](Config& c) { c.aggregation.sgm_p1 = 400; }},  // > sgm_p2
       {"aggregation.box_radius", [](Config& c) { c.aggregation.box_radius = -1; }},
-      {"backend", [](Config& c) { c.backend = "cuda-of-the-future"; }},
       {"threads", [](Config& c) { c.threads = -2; }},
       {"sky.never_sky_below", [](Config& c) { c.sky.never_sky_below = 1.5; }},
       {"sky.downscale", [](Config& c) { c.sky.downscale = 0; }},
@@ -455,13 +500,13 @@ TEST(ConfigValidate, AcceptsRangeLimits) {
   Config c;
   c.max_disparity = 1;
   c.descriptor.local_weight = 0.0;
-  c.aggregation.method = "none";
+  c.aggregation.method = msstereo::AggregationMethod::kNone;
   c.exclusion.no_overlap_columns = -1;
   c.ndvi.threshold = -1.0;
   EXPECT_NO_THROW(validateConfig(c));
   c.max_disparity = 4096;
   c.descriptor.local_weight = 1.0;
-  c.aggregation.method = "box";
+  c.aggregation.method = msstereo::AggregationMethod::kBox;
   c.aggregation.sgm_p1 = c.aggregation.sgm_p2 = 4096;
   c.ndvi.threshold = 1.0;
   EXPECT_NO_THROW(validateConfig(c));

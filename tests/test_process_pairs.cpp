@@ -112,6 +112,38 @@ TEST_F(ProcessPairs, OutGoesElsewhereAndIncompletePairsAreLeftOut) {
   EXPECT_EQ(summary["frames_processed"], 1);
 }
 
+TEST_F(ProcessPairs, TraversabilityUsesTheRunsConfig) {
+  // The step ran with the default settings in --pairs; the grid must be the one the config asks
+  // for, as in a single `process` call.
+  const fs::path in = dir_ / "pairs";
+  writePair(in, 0, cv::Size(161, 97));
+  auto req = request();
+  req.config.traversability.cell_size = 0.125;
+  req.config.traversability.range_max = 4.0;
+  ASSERT_EQ(msstereo::cli::runProcessPairs(req, in.string()), 0);
+  const std::string map =
+      msstereo::test::readText(in / "frames" / "000000" / "traversability.yaml");
+  EXPECT_NE(map.find("resolution: 0.125\n"), std::string::npos) << map;
+  const auto report =
+      nlohmann::json::parse(msstereo::test::readText(in / "frames" / "000000" / "report.json"));
+  EXPECT_TRUE(report["timings_ms_median"].contains("traversability")) << report.dump();
+}
+
+TEST_F(ProcessPairs, BadConfigLeavesNoOutputFolder) {
+  // The config is checked once, by the Pipeline at the first frame; nothing is created before.
+  const fs::path in = dir_ / "pairs";
+  writePair(in, 0, cv::Size(161, 97));
+  auto req = request();
+  req.config.descriptor.local_weight = 2.0;
+  try {
+    msstereo::cli::runProcessPairs(req, in.string());
+    ADD_FAILURE() << "no error";
+  } catch (const msstereo::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("descriptor.local_weight"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(in / "frames"));
+}
+
 TEST_F(ProcessPairs, EmptyOrMissingFolderIsAnInputError) {
   fs::create_directories(dir_ / "empty");
   EXPECT_THROW(msstereo::cli::runProcessPairs(request(), (dir_ / "empty").string()),

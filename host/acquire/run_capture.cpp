@@ -69,8 +69,9 @@ struct Processor {
   StereoGeometry geometry;
 
   explicit Processor(const CaptureRequest& r) : request(r) {
-    if (!r.pipeline_config.empty()) config = loadConfig(r.pipeline_config);
+    if (!r.pipeline_config.empty()) config = readConfigFile(r.pipeline_config);
     if (r.max_disparity > 0) config.max_disparity = r.max_disparity;
+    // Checked before the cameras start (the Pipeline, made with the first pair, checks again).
     validateConfig(config);
     if (!r.process && !r.calib_path.empty())
       throw InputError(
@@ -89,6 +90,7 @@ struct Processor {
                          std::to_string(calib.image_size.width) + "x" +
                          std::to_string(calib.image_size.height) + " images, the cameras give " +
                          std::to_string(size.width) + "x" + std::to_string(size.height));
+      applyCalibrationGrayCard(calib, config);  // as `process --calib`
       rectifier = Rectifier::create(calib, request.rgb_is_left);
       geometry = rectifier->geometry;
       geometry.rgb_is_left = request.rgb_is_left;
@@ -115,13 +117,15 @@ struct Processor {
       else
         rectifier->rectify(nir, rgb, nir, rgb);
     }
-    const PipelineResult result = pipeline->run(rgb, nir, request.rgb_is_left);
+    PipelineResult result = pipeline->run(rgb, nir, request.rgb_is_left);
+    addTraversability(result, geometry, config.traversability);
     nlohmann::json report = {{"pair", index},
                              {"image", {{"width", rgb.cols}, {"height", rgb.rows}}},
                              {"rectified_with", request.calib_path},
                              {"focal_px", geometry.focal_px},
                              {"baseline_m", geometry.baseline_m},
-                             {"max_disparity", config.max_disparity}};
+                             {"max_disparity", config.max_disparity},
+                             {"gray_card_rows", config.exclusion.gray_card_rows}};
     for (const auto& t : result.timings) report["timings_ms"][t.stage] = t.milliseconds;
     writeOutputs(dir, result, geometry, config.max_disparity, report.dump(2) + "\n");
   }

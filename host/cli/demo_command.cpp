@@ -23,7 +23,8 @@ int demoCommand(const std::vector<std::string>& args) {
   const std::string out = a.get("--out", "msstereo-demo");
   SceneSpec spec = namedScene(a.get("--scene", "post-hedge"));
   spec.seed = a.getUint32("--seed", 1);
-  // Every option is checked before anything is rendered or written.
+  // Every option is checked before anything is rendered or written (the scene files come before
+  // runProcess, whose Pipeline checks the config again).
   ProcessRequest req;
   req.config.max_disparity = 64;
   req.config.threads = a.getInt("--threads", 0);

@@ -91,7 +91,7 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
                    {"cx", out.geometry.principalX(r.disparity.cols)},
                    {"cy", out.geometry.principalY(r.disparity.rows)},
                    {"rgb_side", out.geometry.rgb_is_left ? "left" : "right"}};
-  j["backend"] = out.config.backend;
+  j["backend"] = toString(out.config.backend);
   j["device"] = out.config.device;
   j["parameters"] = yamlToJson(YAML::Load(configToYaml(out.config)));
   j["repeat"] = req.repeat;
@@ -118,8 +118,6 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   j["traversability"] = nlohmann::json::parse(traversabilityReportJson(r.traversability));
   return j.dump(2) + "\n";
 }
-
-namespace {
 
 // The exclusion zones (descriptor border, no-overlap band, gray card) leave this many columns and
 // rows where a disparity can be found; none is an error, a thin strip a warning, so that an
@@ -153,6 +151,8 @@ void checkMatchableArea(const Config& c, cv::Size size, bool quiet) {
               << " image can be matched (the rest is border, no-overlap band and gray card); "
                  "a smaller --max-disparity leaves more\n";
 }
+
+namespace {
 
 // Ranges no real camera has: f or B so large or small that every point is inf or 0, a principal
 // point outside the image.
@@ -208,8 +208,31 @@ InputPair readInputPair(const std::string& rgb_path, const std::string& nir_path
     throw InputError("RGB image '" + rgb_path + "' is " + std::to_string(rgb.cols) + "x" +
                      std::to_string(rgb.rows) + " but NIR image '" + nir_path + "' is " +
                      std::to_string(nir.cols) + "x" + std::to_string(nir.rows));
-  checkMatchableArea(req.config, rgb.size(), req.quiet);
   return p;
+}
+
+namespace {
+
+// Runs `check`; an InputError it throws also names the --config file, if any.
+template <class F>
+auto namingConfigFile(const ProcessRequest& req, F check) {
+  try {
+    return check();
+  } catch (const InputError& e) {
+    if (req.config_path.empty()) throw;
+    throw InputError(std::string(e.what()) + " (config '" + req.config_path +
+                     "' with the command-line options)");
+  }
+}
+
+}  // namespace
+
+Pipeline makePipeline(const ProcessRequest& req, const Config& config) {
+  return namingConfigFile(req, [&] { return Pipeline(config); });
+}
+
+void checkConfig(const ProcessRequest& req, const Config& config) {
+  namingConfigFile(req, [&] { validateConfig(config); });
 }
 
 std::optional<Rectifier> makeRectifier(const ProcessRequest& req, cv::Size size, Config* config) {
@@ -220,9 +243,7 @@ std::optional<Rectifier> makeRectifier(const ProcessRequest& req, cv::Size size,
                      std::to_string(calib.image_size.width) + "x" +
                      std::to_string(calib.image_size.height) + " images, inputs are " +
                      std::to_string(size.width) + "x" + std::to_string(size.height));
-  // The rig's gray card, carried in the calibration, unless the config says otherwise.
-  if (config && calib.gray_card_rows > 0 && config->exclusion.gray_card_rows == 0)
-    config->exclusion.gray_card_rows = calib.gray_card_rows;
+  if (config) applyCalibrationGrayCard(calib, *config);
   Rectifier rect = Rectifier::create(calib, req.geometry.rgb_is_left);
   checkRectifiedShare(rect, "calibration '" + req.calib_path + "'");
   return rect;
@@ -249,7 +270,6 @@ StereoGeometry rectifyPair(const ProcessRequest& req, const std::optional<Rectif
 }
 
 ProcessOutcome runProcess(const ProcessRequest& req) {
-  validateConfig(req.config);
   if (req.repeat < 1 || req.repeat > kMaxRepeat)
     throw InputError("process: --repeat must be 1 .. " + std::to_string(kMaxRepeat));
   if (req.quiet) pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
@@ -257,7 +277,12 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   ProcessOutcome out;
   out.config = req.config;
   Config& config = out.config;
-  out.geometry = rectifyPair(req, makeRectifier(req, pair.rgb.size(), &config), pair);
+  const std::optional<Rectifier> rect = makeRectifier(req, pair.rgb.size(), &config);
+  // The config's one check (with the calibration's gray card), before the image-size checks that
+  // use its values and before anything is written.
+  Pipeline pipeline = makePipeline(req, config);
+  checkMatchableArea(config, pair.rgb.size(), req.quiet);
+  out.geometry = rectifyPair(req, rect, pair);
   const cv::Mat& rgb = pair.rgb;
   const cv::Mat& nir = pair.nir;
   std::vector<ExtraOutput> extra;
@@ -269,17 +294,9 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   }
 
   std::vector<std::vector<StageTiming>> runs;
-  Pipeline pipeline(config);
   for (int i = 0; i < req.repeat; ++i) {
     out.result = pipeline.run(rgb, nir, out.geometry.rgb_is_left);
-    // The traversability step needs the geometry, which only `process` knows; timed as a stage.
-    const auto t0 = std::chrono::steady_clock::now();
-    PipelineResult& pr = out.result;
-    pr.traversability = computeTraversability(pr.disparity, pr.classes, pr.sky, pr.confidence,
-                                              out.geometry, req.config.traversability);
-    pr.timings.push_back(
-        {"traversability",
-         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()});
+    addTraversability(out.result, out.geometry, config.traversability);
     runs.push_back(out.result.timings);
     if (!req.quiet && req.repeat > 1)
       std::cerr << "\rrun " << (i + 1) << "/" << req.repeat << std::flush;
@@ -319,16 +336,19 @@ int processCommand(const std::vector<std::string>& args) {
                "--threads", "--pairs", "--min-confidence"},
               {"--rectified", "--print-config", "--quiet", "--save-rectified"});
   ProcessRequest req;
-  req.config = a.has("--config") ? loadConfig(a.get("--config")) : Config{};
+  // Not checked yet: the options below and the calibration's gray card change it, and the
+  // Pipeline checks the result once (runProcess, runProcessPairs).
+  req.config_path = a.get("--config");
+  req.config = a.has("--config") ? readConfigFile(req.config_path) : Config{};
   if (a.has("--max-disparity")) req.config.max_disparity = a.getInt("--max-disparity", 100);
-  if (a.has("--backend")) req.config.backend = a.get("--backend");
+  if (a.has("--backend")) parseChoice(a.get("--backend"), req.config.backend);
   if (a.has("--device")) req.config.device = a.get("--device");
   if (a.has("--threads")) req.config.threads = a.getInt("--threads", 0);
   if (a.has("--min-confidence"))
     req.config.pixel.min_confidence = a.getDouble("--min-confidence", 0.0, 0.0, 1.0);
-  // Checked before printing too: --print-config must never print a value --config refuses.
-  validateConfig(req.config);
   if (a.has("--print-config")) {
+    // Checked here, as no Pipeline is made: --print-config never prints a value --config refuses.
+    checkConfig(req, req.config);
     std::cout << configToYaml(req.config);
     return 0;
   }
@@ -376,7 +396,8 @@ int processCommand(const std::vector<std::string>& args) {
   if (!req.quiet) {
     std::cout << "msstereo process: " << out.result.disparity.cols << "x"
               << out.result.disparity.rows << ", max disparity " << req.config.max_disparity << ", "
-              << out.result.superpixels << " superpixels, backend " << req.config.backend << "\n";
+              << out.result.superpixels << " superpixels, backend " << toString(req.config.backend)
+              << "\n";
     std::cout << "stage timings (median of " << req.repeat << "):\n";
     for (const auto& s : out.median)
       std::printf("  %-20s %9.1f ms\n", s.stage.c_str(), s.milliseconds);

@@ -17,6 +17,7 @@ struct ProcessRequest {
   std::string calib_path;  ///< empty: inputs are rectified and `geometry` is used as given
   StereoGeometry geometry;
   Config config;
+  std::string config_path;  ///< the --config file `config` was read from, named in its errors
   int repeat = 1;
   bool quiet = false;
   bool save_rectified = false;  ///< also write rectified_rgb.png and rectified_nir.png
@@ -39,10 +40,22 @@ struct InputPair {
   cv::Mat rgb, nir;
 };
 
-/// Reads and checks one pair (sizes agree, max disparity below the width); InputError naming
-/// the file otherwise.
+/// Reads and checks one pair (readable, both the same size); InputError naming the file
+/// otherwise.
 InputPair readInputPair(const std::string& rgb_path, const std::string& nir_path,
                         const ProcessRequest& request);
+
+/// The Pipeline of a run: the one check of its config (the Pipeline constructor's). An error names
+/// request.config_path too, when there is one.
+Pipeline makePipeline(const ProcessRequest& request, const Config& config);
+
+/// validateConfig with the same message (for --print-config, which makes no Pipeline).
+void checkConfig(const ProcessRequest& request, const Config& config);
+
+/// InputError when the exclusion zones of `config` (border, no-overlap band, gray card) or its
+/// max disparity leave no pixel of an image of `size` to match; a warning (unless quiet) when
+/// they leave a thin strip. Called after the config's check (the Pipeline constructor).
+void checkMatchableArea(const Config& config, cv::Size size, bool quiet);
 
 /// The rectifier for request.calib_path at this image size, or none for rectified inputs.
 /// When `config` is given and leaves exclusion.gray_card_rows at 0, it takes the card rows the
@@ -69,7 +82,8 @@ double peakRssMb();
 int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir);
 
 /// Reads, checks, rectifies, runs and writes. Throws InputError for bad input before anything is
-/// written.
+/// written. request.config is checked once, by the Pipeline constructor, after the calibration's
+/// gray card is applied.
 ProcessOutcome runProcess(const ProcessRequest& request);
 
 /// Entry point of `msstereo process ARGS...`; returns the exit code.

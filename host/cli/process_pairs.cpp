@@ -96,14 +96,17 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir) {
-  validateConfig(request.config);
   const std::vector<PairFiles> pairs = listPairs(pairs_dir, request.quiet);
   const fs::path root = request.out_dir.empty() ? fs::path(pairs_dir) : fs::path(request.out_dir);
-  std::error_code ec;
-  fs::create_directories(root / "frames", ec);
-  if (ec)
-    throw InputError("output folder '" + (root / "frames").string() + "': cannot create (" +
-                     ec.message() + ")");
+  // Made once the config is checked (the Pipeline, at the first frame), so a bad value leaves
+  // no output folder behind.
+  const auto makeFolders = [&] {
+    std::error_code ec;
+    fs::create_directories(root / "frames", ec);
+    if (ec)
+      throw InputError("output folder '" + (root / "frames").string() + "': cannot create (" +
+                       ec.message() + ")");
+  };
 
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
@@ -129,11 +132,16 @@ int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir)
     InputPair pair = readInputPair(pairs[i].rgb, pairs[i].nir, frame_request);
     if (!rect && !request.calib_path.empty())
       rect = makeRectifier(request, pair.rgb.size(), &config);
-    if (!pipeline) pipeline.emplace(config);
+    if (!pipeline) {
+      pipeline.emplace(makePipeline(request, config));  // the config's one check
+      makeFolders();
+    }
+    checkMatchableArea(config, pair.rgb.size(), request.quiet);
     ProcessOutcome out;
     out.config = config;
     out.geometry = rectifyPair(request, rect, pair);
     out.result = pipeline->run(pair.rgb, pair.nir, out.geometry.rgb_is_left);
+    addTraversability(out.result, out.geometry, config.traversability);
     out.median = out.result.timings;
     for (const auto& s : out.median) out.median_total_ms += s.milliseconds;
     out.first_total_ms = out.median_total_ms;
@@ -156,13 +164,14 @@ int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir)
                    std::chrono::duration<double>(Clock::now() - start).count());
   }
   writer.wait();
+  makeFolders();  // interrupted before the first frame: the summary still goes to ROOT
   const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   if (!request.quiet) std::cerr << "\n";
 
   nlohmann::json summary;
   summary["msstereo_version"] = MSSTEREO_VERSION;
   summary["pairs_dir"] = pairs_dir;
-  summary["backend"] = request.config.backend;
+  summary["backend"] = toString(request.config.backend);
   summary["pairs_found"] = pairs.size();
   summary["frames_processed"] = frames.size();
   summary["interrupted"] = interrupted;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include "config/config_table.hpp"
 #include "io/yaml_file.hpp"
@@ -25,6 +26,10 @@ std::string typeName(const double&) {
   return "a number";
 }
 std::string typeName(const std::string&) {
+  return "a string";
+}
+template <class E, class = std::enable_if_t<std::is_enum_v<E>>>
+std::string typeName(const E&) {
   return "a string";
 }
 
@@ -61,9 +66,16 @@ struct Loader {
     const YAML::Node n = lookup(key);
     if (!n.IsDefined()) return;
     try {
-      ref = n.as<T>();
+      if constexpr (std::is_enum_v<T>) {
+        // A choice: parsed here, once; an unknown spelling names the key and the choices.
+        parseChoice(n.as<std::string>(), ref);
+      } else {
+        ref = n.as<T>();
+      }
     } catch (const YAML::Exception&) {
       throw InputError("config '" + path + "': '" + full + "' must be " + typeName(ref));
+    } catch (const InputError& e) {
+      throw InputError("config '" + path + "': " + e.what());
     }
   }
   void end() {}
@@ -101,12 +113,16 @@ struct Printer {
     return t;
   }
   static std::string format(const std::string& s) { return s; }
+  template <class E, class = std::enable_if_t<std::is_enum_v<E>>>
+  static std::string format(E choice) {
+    return toString(choice);
+  }
   void end() {}
 };
 
 }  // namespace
 
-Config loadConfig(const std::string& path) {
+Config readConfigFile(const std::string& path) {
   Config config;
   Loader loader{path, detail::loadYamlFile(path, "config"), "", {}};
   if (loader.root.IsNull()) return config;  // an empty file means "all defaults"
@@ -123,6 +139,11 @@ Config loadConfig(const std::string& path) {
           throw InputError("config '" + path + "': unknown key '" + full + "'");
       }
   }
+  return config;
+}
+
+Config loadConfig(const std::string& path) {
+  const Config config = readConfigFile(path);
   try {
     validateConfig(config);
   } catch (const InputError& e) {

@@ -43,12 +43,10 @@ void validateConfig(const Config& c) {
     const std::vector<std::string> built = builtBackends();
     std::string list;
     for (const std::string& b : built) list += (list.empty() ? "" : ", ") + b;
-    require(std::find(built.begin(), built.end(), c.backend) != built.end(), "backend",
-            "must be one of the backends built: " + list + " (got '" + c.backend + "')");
+    const std::string name = toString(c.backend);
+    require(std::find(built.begin(), built.end(), name) != built.end(), "backend",
+            "must be one of the backends built: " + list + " (got '" + name + "')");
   }
-  require(c.aggregation.method == "none" || c.aggregation.method == "box" ||
-              c.aggregation.method == "sgm",
-          "aggregation.method", "must be none, box or sgm");
   require(c.aggregation.sgm_p1 <= c.aggregation.sgm_p2, "aggregation.sgm_p1/sgm_p2",
           "need sgm_p1 <= sgm_p2");
   require(c.sky.blue_hue_min <= c.sky.blue_hue_max, "sky.blue_hue_min/blue_hue_max",

@@ -61,8 +61,9 @@ struct Pipeline::Workspace {
 };
 
 Pipeline::Pipeline(Config config) : config_(std::move(config)), workspace_(new Workspace) {
+  // Every caller's check (the CLI's, Python's, the ROS node's): see pipeline.hpp.
   validateConfig(config_);
-  workspace_->backend = createBackend(config_.backend, config_.device);
+  workspace_->backend = createBackend(toString(config_.backend), config_.device);
 }
 Pipeline::~Pipeline() = default;
 Pipeline::Pipeline(Pipeline&&) noexcept = default;
@@ -130,11 +131,11 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   clock.lap("prematch");
   const AggregationConfig& ag = config.aggregation;
   const CostVolume* current = &ws.raw;
-  if (ag.method != "none" && ag.box_radius > 0) {
+  if (ag.method != AggregationMethod::kNone && ag.box_radius > 0) {
     aggregateCosts(ws.raw, ag.box_radius, ws.boxed);
     current = &ws.boxed;
   }
-  if (ag.method == "sgm") {
+  if (ag.method == AggregationMethod::kSgm) {
     SemiGlobalParams sg;
     sg.p1 = ag.sgm_p1;
     sg.p2 = ag.sgm_p2;

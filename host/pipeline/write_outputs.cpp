@@ -5,6 +5,7 @@
 #include <limits>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 #include "msstereo/cloud.hpp"
 #include "msstereo/io.hpp"
@@ -69,12 +70,11 @@ void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoG
   // Straight from the disparity into the files: no PCL cloud is built.
   const DisparityCloud classified{r.disparity, r.classes, r.sky, r.confidence, geometry};
   const DisparityCloud coloured{r.disparity, r.rgb8, r.sky, r.confidence, geometry};
-  // Callers that did not run the step (capture) get it with the default settings.
-  const TraversabilityMap trav =
-      r.traversability.computed
-          ? TraversabilityMap()
-          : computeTraversability(r.disparity, r.classes, r.sky, r.confidence, geometry, {});
-  const TraversabilityMap& tmap = r.traversability.computed ? r.traversability : trav;
+  // The step runs with the run's own config (addTraversability); no default-settings fallback
+  // here, which gave `process --pairs` and `capture --process` another grid than `process`.
+  if (!r.traversability.computed)
+    throw std::logic_error("writeOutputs: the result has no traversability (addTraversability)");
+  const TraversabilityMap& tmap = r.traversability;
   const TraversabilityFiles tfiles = traversabilityFiles(tmap);
   std::vector<std::function<void(const std::string&)>> writers = {
       [&](const std::string& p) { writePfm(p, r.disparity); },

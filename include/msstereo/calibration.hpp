@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "msstereo/config.hpp"
 #include "msstereo/types.hpp"
 
 namespace msstereo {
@@ -64,6 +65,11 @@ StereoCalibration loadRosCameraInfoPair(const std::string& left_path,
 /// with `fallback_size`), or a folder written by `msstereo calibrate`: its stereo.yaml, or, when
 /// that is absent, its ROS pair left.yaml + right.yaml. Throws InputError naming the path.
 StereoCalibration loadCalibrationPath(const std::string& path, cv::Size fallback_size);
+
+/// The rig's gray card carried in a calibration: sets config.exclusion.gray_card_rows to
+/// calibration.gray_card_rows when the calibration gives rows and the config leaves them at 0.
+/// The one rule of `process --calib`, `capture --process --calib` and the ROS node.
+void applyCalibrationGrayCard(const StereoCalibration& calibration, Config& config);
 
 /// Least share of either rectified view that must see the scene (see Rectifier).
 constexpr double kMinRectifiedValidShare = 0.5;

@@ -7,6 +7,30 @@
 
 namespace msstereo {
 
+/// aggregation.method: how the pre-match costs are aggregated before the winners are taken.
+enum class AggregationMethod {
+  kNone,  ///< "none": the paper's single-pixel costs
+  kBox,   ///< "box": a box window of aggregation.box_radius
+  kSgm,   ///< "sgm": the box window, then semi-global aggregation
+};
+
+/// backend: the compute backend for edges, descriptors and pre-matching (backend.hpp).
+enum class BackendKind {
+  kCpu,     ///< "cpu": the reference functions
+  kOpenCl,  ///< "opencl"
+  kVulkan,  ///< "vulkan"
+  kAuto,    ///< "auto": the first GPU found, else the CPU (see createBackend)
+};
+
+/// The spelling of a choice in YAML, --print-config, report.json, the CLI options and Python.
+const char* toString(AggregationMethod method);
+const char* toString(BackendKind backend);
+/// Parses a spelling (the config loader, the CLI's --backend, Python, the ROS node: the one place
+/// each string becomes a value); throws InputError naming the key and listing the choices, e.g.
+/// "parameter 'backend' must be one of cpu, opencl, vulkan, auto (got 'cuda')".
+void parseChoice(const std::string& text, AggregationMethod& out);
+void parseChoice(const std::string& text, BackendKind& out);
+
 /// Sky mask (paper, Algorithm 1): downscale, Gaussian blur, HSV, bluish-grey colours, never in the
 /// lower part of the image.
 struct SkyConfig {
@@ -48,14 +72,14 @@ struct DescriptorConfig {
 /// stage. Not in the paper (it matches single pixels); a small box keeps single-pixel Hamming noise
 /// out of the histograms.
 struct AggregationConfig {
-  std::string method = "sgm";  ///< "none" (the paper), "box" or "sgm" (box, then semi-global)
-  int box_radius = 2;          ///< box window radius for "box" and before "sgm"; 0 = off
-  int sgm_p1 = 40;             ///< semi-global penalty for a disparity change of 1 (0..255 scale)
-  int sgm_p2 = 300;            ///< semi-global penalty for larger changes
-  int sgm_paths = 8;           ///< semi-global scan lines: 4 or 8 (with the diagonals)
-  int sgm_p2_edge = 48;        ///< > 0: P2 shrinks to max(P1, P2 * e / (e + g)) across an edge of
-                               ///< the enhanced RGB image (g = largest channel step), so depth
-                               ///< steps follow object edges; 0 = constant P2
+  AggregationMethod method = AggregationMethod::kSgm;  ///< none (the paper) | box | sgm
+  int box_radius = 2;    ///< box window radius for "box" and before "sgm"; 0 = off
+  int sgm_p1 = 40;       ///< semi-global penalty for a disparity change of 1 (0..255 scale)
+  int sgm_p2 = 300;      ///< semi-global penalty for larger changes
+  int sgm_paths = 8;     ///< semi-global scan lines: 4 or 8 (with the diagonals)
+  int sgm_p2_edge = 48;  ///< > 0: P2 shrinks to max(P1, P2 * e / (e + g)) across an edge of
+                         ///< the enhanced RGB image (g = largest channel step), so depth
+                         ///< steps follow object edges; 0 = constant P2
 };
 
 /// Mean-shift superpixels on the downsampled enhanced RGB image.
@@ -176,11 +200,11 @@ struct Config {
   SubpixelConfig subpixel;
   NdviConfig ndvi;
   TraversabilityConfig traversability;
-  std::string backend = "cpu";  ///< compute backend for edges, descriptors, pre-matching:
-                                ///< cpu | opencl | vulkan | auto (backend.hpp)
-  std::string device = "0";     ///< device of the backend: index (0 = the first) or part of
-                                ///< its name (a non-empty default: YAML reads "" back as null)
-  int threads = 0;              ///< worker threads for the CPU stages; 0 = all cores
+  BackendKind backend = BackendKind::kCpu;  ///< compute backend for edges, descriptors,
+                                            ///< pre-matching: cpu | opencl | vulkan | auto
+  std::string device = "0";  ///< device of the backend: index (0 = the first) or part of
+                             ///< its name (a non-empty default: YAML reads "" back as null)
+  int threads = 0;           ///< worker threads for the CPU stages; 0 = all cores
 };
 
 /// Checks ranges; throws InputError naming the parameter ("max_disparity",

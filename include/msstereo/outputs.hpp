@@ -29,7 +29,8 @@ using ExtraOutput = FileWriter;
 /// hidden staging folder inside `dir` first and moved into place only when all files exist; a
 /// failure at any point leaves `dir` exactly as it was (an earlier run's files included, and the
 /// folder removed if this call created it), then the error propagates. Other files in `dir`
-/// are never touched.
+/// are never touched. result.traversability must be computed (addTraversability, with the run's
+/// config); std::logic_error otherwise.
 void writeOutputs(const std::string& dir, const PipelineResult& result,
                   const StereoGeometry& geometry, int max_disparity, const std::string& report_json,
                   const std::vector<ExtraOutput>& extra = {});

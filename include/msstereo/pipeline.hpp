@@ -42,6 +42,9 @@ struct PipelineResult {
 /// Pipeline per thread.
 class Pipeline {
  public:
+  /// Checks the config (validateConfig: InputError naming the key) and creates its backend. This
+  /// is the one check of a `msstereo process` run: the CLI applies its options and the
+  /// calibration's gray card to the Config and leaves the ranges to this constructor.
   explicit Pipeline(Config config);
   ~Pipeline();
   Pipeline(Pipeline&&) noexcept;
@@ -56,6 +59,13 @@ class Pipeline {
   Config config_;
   std::unique_ptr<Workspace> workspace_;
 };
+
+/// The traversability step on a pipeline result, for the callers that know the geometry (the
+/// Pipeline does not): `process`, `process --pairs`, `capture --process`. Fills
+/// result.traversability with `config` (the run's config.traversability) and appends its time to
+/// result.timings as the stage "traversability".
+void addTraversability(PipelineResult& result, const StereoGeometry& geometry,
+                       const TraversabilityConfig& config);
 
 /// Runs the pipeline once (a fresh Pipeline). Inputs are rectified; rgb is 8/16-bit with 3
 /// channels, nir 8/16-bit with one channel (callers reduce 3-channel NIR files). Throws InputError

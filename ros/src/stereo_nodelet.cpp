@@ -85,14 +85,14 @@ void StereoNodelet::readParameters() {
   ros::NodeHandle& pnh = getPrivateNodeHandle();
   std::string config_path, side = "left";
   pnh.param<std::string>("config", config_path, "");
-  if (!config_path.empty()) config_ = msstereo::loadConfig(config_path);
+  // Checked once the parameters and the calibration's gray card are applied: by the Pipeline.
+  if (!config_path.empty()) config_ = msstereo::readConfigFile(config_path);
   std::string text;
-  if (pnh.getParam("backend", text)) config_.backend = text;
+  if (pnh.getParam("backend", text)) msstereo::parseChoice(text, config_.backend);
   if (pnh.getParam("device", text)) config_.device = text;
   int value = 0;
   if (pnh.getParam("threads", value)) config_.threads = value;
   if (pnh.getParam("max_disparity", value)) config_.max_disparity = value;
-  msstereo::validateConfig(config_);
   pnh.param<std::string>("rgb_side", side, "left");
   if (side != "left" && side != "right")
     throw InputError("parameter rgb_side must be 'left' or 'right', got '" + side + "'");
@@ -117,10 +117,7 @@ void StereoNodelet::onInit() {
           msstereo::loadCalibrationPath(calib_path_, cv::Size());
       rect_ = Rectification{msstereo::Rectifier::create(calib, rgb_is_left_), "calib parameter",
                             calib.image_size};
-      // The rig's gray card, carried in the calibration, unless the config says otherwise (as
-      // `msstereo process --calib` does).
-      if (calib.gray_card_rows > 0 && config_.exclusion.gray_card_rows == 0)
-        config_.exclusion.gray_card_rows = calib.gray_card_rows;
+      msstereo::applyCalibrationGrayCard(calib, config_);  // as `msstereo process --calib`
     }
     // Creates the backend now, so a bad backend or device stops the node at start.
     pipeline_ = std::make_unique<msstereo::Pipeline>(config_);
@@ -152,7 +149,7 @@ void StereoNodelet::onInit() {
   NODELET_INFO_STREAM("msstereo: " << (approximate_ ? "approximate" : "exact") << " sync of '"
                                    << rgb_sub_.getTopic() << "' and '" << nir_sub_.getTopic()
                                    << "', RGB " << (rgb_is_left_ ? "left" : "right") << ", backend "
-                                   << config_.backend << ", calibration from "
+                                   << msstereo::toString(config_.backend) << ", calibration from "
                                    << (calib_path_.empty() ? "camera_info" : calib_path_));
 }
 
@@ -359,7 +356,7 @@ void StereoNodelet::process(const Job& job) {
   out.header = header;
   out.geometry = geometry;
   out.status.name = getName() + ": frame";
-  out.status.hardware_id = config_.backend + ":" + config_.device;
+  out.status.hardware_id = std::string(msstereo::toString(config_.backend)) + ":" + config_.device;
   addValue(out.status, "rectify_ms", rectify_ms);
   if (anySubscriber(true)) {
     const auto t1 = std::chrono::steady_clock::now();

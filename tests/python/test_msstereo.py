@@ -250,6 +250,22 @@ class BadInput(unittest.TestCase):
         with self.assertRaises(TypeError):
             cfg.sky.enabled = 1
 
+    def test_choices_are_strings_checked_on_assignment(self):
+        # backend and aggregation.method are enums in C++; Python sees their YAML strings.
+        cfg = msstereo.Config()
+        self.assertEqual(cfg.backend, "cpu")
+        cfg.aggregation.method = "box"
+        self.assertEqual(cfg.aggregation.method, "box")
+        self.assertIn("  method: box", cfg.to_yaml())
+        self.assertEqual(cfg.to_dict()["aggregation"]["method"], "box")
+        self.assertValueError(["aggregation.method", "none, box, sgm"], setattr, cfg.aggregation,
+                              "method", "median")
+        self.assertEqual(cfg.aggregation.method, "box")  # unchanged by the refused value
+        self.assertValueError(["backend", "cpu, opencl, vulkan, auto"], setattr, cfg, "backend",
+                              "cuda")
+        with self.assertRaises(TypeError):
+            cfg.backend = 0
+
 
 class ConfigAccess(unittest.TestCase):
     def test_defaults_and_sections_match_print_config(self):

@@ -289,7 +289,7 @@ std::vector<Result> runCase(const Case& c, const Options& o, const cv::Mat& gt,
     if (m == "cpu" || m == "opencl" || m == "vulkan") {
       Config cfg = loadConfig(o.config);
       cfg.max_disparity = c.max_disparity;
-      cfg.backend = m;
+      parseChoice(m, cfg.backend);
       cfg.threads = o.threads;
       Pipeline p(cfg);
       PipelineResult pr;
@@ -483,7 +483,7 @@ int runScaling(const Options& o) {
     const Frame f = scaledFrame(o.data, s);
     Config cfg;
     cfg.max_disparity = d;
-    cfg.backend = backend;
+    parseChoice(backend, cfg.backend);
     cfg.threads = o.threads;
     Pipeline p(cfg);
     Time t;
