@@ -1,19 +1,24 @@
-// Stage-by-stage throughput of the CPU reference at 1280x1024 with 100 disparities: the front
-// stages on random edge images (their cost does not depend on content), the host stages after
-// pre-matching on a real frame (see realFrame). Single-threaded and
+// Stage-by-stage time of the CPU reference at 1280x1024 with 100 disparities: every stage the
+// Pipeline runs, timed by the Pipeline itself on a real frame (BM_PipelineStages: its own stage
+// list, so a stage added to the pipeline appears here without an edit), and the throughput of the
+// front kernels on random images (their cost does not depend on content). Single-threaded and
 // all-core variants run in the same process so each is its own baseline.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core/utility.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "msstereo/cloud.hpp"
 #include "msstereo/config.hpp"
 #include "msstereo/matching.hpp"
+#include "msstereo/pipeline.hpp"
 #include "msstereo/preprocess.hpp"
-#include "msstereo/synth.hpp"
-#include "msstereo/vegetation.hpp"
+#include "paper_frame.hpp"
 
 namespace {
 
@@ -130,146 +135,51 @@ STAGE(BM_Prematch);
 STAGE(BM_BoxAggregation);
 STAGE(BM_SemiGlobal);
 
-// Rendering time of the demo scene (the speed target of the scene generator is a benchmark, not a
-// timed test).
+// Every stage of the Pipeline with the default configuration (the default aggregation
+// included), on the paper-size frame: the Pipeline's own StageTiming, as one counter per stage
+// (median over the iterations, ms). The first frame (allocations, page faults) is not counted.
 namespace {
-void BM_RenderDemoScene(benchmark::State& state) {
-  msstereo::SynthOptions o;
-  for (auto _ : state) benchmark::DoNotOptimize(msstereo::renderDemoScene(o).rgb.data);
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
-}  // namespace
-BENCHMARK(BM_RenderDemoScene)->Unit(benchmark::kMillisecond);
 
-// The host stages after pre-matching, on one real frame: xspectral-middlebury teddy scaled to
-// 1280x1024 with 100 disparities (random images would give meaningless superpixels), or the demo
-// scene at that size without the shared data. Each stage gets the inputs the pipeline gives it.
-namespace {
-
-struct RealFrame {
-  cv::Mat rgb8, nir8, red01, nir01, invalid;
-  msstereo::CostVolume costs;
-  msstereo::Superpixels superpixels;
-  msstereo::SuperpixelStats stats;
-  msstereo::SuperpixelDisparity initial, voted, clustered;
-  cv::Mat coarse, disparity, ndvi, classes, sky;
+void BM_PipelineStages(benchmark::State& state) {
+  setThreads(state);
+  const msstereo::bench::Frame& f = msstereo::bench::paperSizeFrame();
   msstereo::Config config;
-};
-
-const RealFrame& realFrame() {
-  static RealFrame f = [] {
-    RealFrame r;
-    const std::string dir = std::string(MSSTEREO_BENCH_DATA_DIR) + "/xspectral-middlebury/teddy/";
-    r.rgb8 = cv::imread(dir + "rgb.png", cv::IMREAD_COLOR);
-    r.nir8 = cv::imread(dir + "nir.png", cv::IMREAD_GRAYSCALE);
-    if (r.rgb8.empty() || r.nir8.empty()) {
-      msstereo::SynthOptions o;
-      o.width = kW, o.height = kH;
-      const auto s = msstereo::renderDemoScene(o);
-      r.rgb8 = s.rgb, r.nir8 = s.nir;
-    }
-    cv::resize(r.rgb8, r.rgb8, cv::Size(kW, kH), 0, 0, cv::INTER_CUBIC);
-    cv::resize(r.nir8, r.nir8, cv::Size(kW, kH), 0, 0, cv::INTER_CUBIC);
-    if (r.rgb8.depth() != CV_8U) r.rgb8.convertTo(r.rgb8, CV_8U, 1.0 / 257);
-    if (r.nir8.depth() != CV_8U) r.nir8.convertTo(r.nir8, CV_8U, 1.0 / 257);
-    const auto& c = r.config;
-    cv::Mat gray;
-    cv::cvtColor(r.rgb8, gray, cv::COLOR_BGR2GRAY);
-    const auto lp = msstereo::localPattern(c.descriptor.local_radius, c.descriptor.local_sigma);
-    const auto ap = msstereo::areaPattern(c.descriptor.area_radius, c.descriptor.area_sigma);
-    const cv::Mat rl = msstereo::laplaceEdges(gray), ra = msstereo::robinsonEdges(gray);
-    const cv::Mat nl = msstereo::laplaceEdges(r.nir8), na = msstereo::robinsonEdges(r.nir8);
-    r.costs = msstereo::prematchCosts(
-        msstereo::computeDescriptors(rl, lp), msstereo::computeDescriptors(ra, ap),
-        msstereo::computeDescriptors(nl, lp), msstereo::computeDescriptors(na, ap), kMaxD,
-        c.descriptor.local_weight, true);
-    r.superpixels = msstereo::meanShiftSuperpixels(r.rgb8, c.segmentation);
-    r.stats = msstereo::computeSuperpixelStats(r.superpixels, r.rgb8);
-    r.sky = cv::Mat::zeros(r.rgb8.size(), CV_8UC1);
-    r.invalid = msstereo::exclusionMask(r.rgb8.size(), 0, 0, kMaxD, true);
-    r.initial = msstereo::superpixelDisparity(r.costs, r.superpixels, r.invalid, c.superpixel);
-    r.voted = msstereo::refineByVoting(r.initial, r.stats, c.refine_vote);
-    r.clustered = msstereo::refineClusters(r.voted, r.stats, c.refine_cluster);
-    r.coarse = msstereo::paintSuperpixelDisparity(r.clustered, r.superpixels, r.invalid);
-    r.disparity = msstereo::subpixelDisparity(r.coarse, r.costs, c.subpixel.search_radius);
-    std::vector<cv::Mat> bgr;
-    cv::split(r.rgb8, bgr);
-    bgr[2].convertTo(r.red01, CV_32F, 1.0 / 255);
-    r.nir8.convertTo(r.nir01, CV_32F, 1.0 / 255);
-    r.ndvi = msstereo::computeNdvi(r.disparity, r.red01, r.nir01, true, c.ndvi.min_signal);
-    r.classes = msstereo::classifyVegetation(r.ndvi, r.sky, c.ndvi.threshold);
-    return r;
-  }();
-  return f;
-}
-
-void BM_MeanShift(benchmark::State& state) {
-  setThreads(state);
-  const RealFrame& f = realFrame();
-  for (auto _ : state)
-    benchmark::DoNotOptimize(msstereo::meanShiftSuperpixels(f.rgb8, f.config.segmentation).count);
-  state.counters["superpixels"] = f.superpixels.count;
-}
-
-void BM_SuperpixelStats(benchmark::State& state) {
-  setThreads(state);
-  const RealFrame& f = realFrame();
-  for (auto _ : state)
-    benchmark::DoNotOptimize(
-        msstereo::computeSuperpixelStats(f.superpixels, f.rgb8).pixel_count.data());
-}
-
-void BM_SuperpixelDisparity(benchmark::State& state) {
-  setThreads(state);
-  const RealFrame& f = realFrame();
-  for (auto _ : state)
-    benchmark::DoNotOptimize(
-        msstereo::superpixelDisparity(f.costs, f.superpixels, f.invalid, f.config.superpixel)
-            .disparity.data());
-}
-
-void BM_RefineVote(benchmark::State& state) {
-  setThreads(state);
-  const RealFrame& f = realFrame();
-  for (auto _ : state)
-    benchmark::DoNotOptimize(
-        msstereo::refineByVoting(f.initial, f.stats, f.config.refine_vote).disparity.data());
-}
-
-void BM_RefineClusters(benchmark::State& state) {
-  setThreads(state);
-  const RealFrame& f = realFrame();
-  for (auto _ : state)
-    benchmark::DoNotOptimize(
-        msstereo::refineClusters(f.voted, f.stats, f.config.refine_cluster).disparity.data());
-}
-
-void BM_Subpixel(benchmark::State& state) {
-  setThreads(state);
-  const RealFrame& f = realFrame();
-  for (auto _ : state)
-    benchmark::DoNotOptimize(
-        msstereo::subpixelDisparity(f.coarse, f.costs, f.config.subpixel.search_radius).data);
-}
-
-void BM_Ndvi(benchmark::State& state) {
-  setThreads(state);
-  const RealFrame& f = realFrame();
+  config.max_disparity = kMaxD;
+  config.threads = state.range(0) == 0 ? 0 : 1;
+  msstereo::Pipeline pipeline(config);
+  benchmark::DoNotOptimize(pipeline.run(f.rgb, f.nir, true).disparity.data);  // warm-up frame
+  std::map<std::string, std::vector<double>> stage_ms;
   for (auto _ : state) {
-    const cv::Mat ndvi =
-        msstereo::computeNdvi(f.disparity, f.red01, f.nir01, true, f.config.ndvi.min_signal);
-    benchmark::DoNotOptimize(
-        msstereo::classifyVegetation(ndvi, f.sky, f.config.ndvi.threshold).data);
+    const msstereo::PipelineResult r = pipeline.run(f.rgb, f.nir, true);
+    for (const msstereo::StageTiming& t : r.timings) stage_ms[t.stage].push_back(t.milliseconds);
+    benchmark::DoNotOptimize(r.disparity.data);
   }
+  for (const auto& [stage, ms] : stage_ms) state.counters[stage + "_ms"] = median(ms);
+  state.SetLabel(f.source);
 }
 
+// The clouds written for every frame (not a pipeline stage: the output writer's), from the
+// pipeline's own result on the same frame.
 void BM_PointClouds(benchmark::State& state) {
   setThreads(state);
-  const RealFrame& f = realFrame();
+  static const msstereo::PipelineResult result = [] {
+    const msstereo::bench::Frame& f = msstereo::bench::paperSizeFrame();
+    msstereo::Config config;
+    config.max_disparity = kMaxD;
+    return msstereo::Pipeline(config).run(f.rgb, f.nir, true);
+  }();
   const msstereo::StereoGeometry g;
   std::size_t points = 0;
   for (auto _ : state) {
-    const auto classified = msstereo::makeClassifiedCloud(f.disparity, f.classes, f.sky, g);
-    const auto coloured = msstereo::makeRgbCloud(f.disparity, f.rgb8, f.sky, g);
+    const auto classified =
+        msstereo::makeClassifiedCloud(result.disparity, result.classes, result.sky, g);
+    const auto coloured = msstereo::makeRgbCloud(result.disparity, result.rgb8, result.sky, g);
     points = classified.size() + coloured.size();
     benchmark::DoNotOptimize(points);
   }
@@ -278,11 +188,10 @@ void BM_PointClouds(benchmark::State& state) {
 
 }  // namespace
 
-STAGE(BM_MeanShift);
-STAGE(BM_SuperpixelStats);
-STAGE(BM_SuperpixelDisparity);
-STAGE(BM_RefineVote);
-STAGE(BM_RefineClusters);
-STAGE(BM_Subpixel);
-STAGE(BM_Ndvi);
+BENCHMARK(BM_PipelineStages)
+    ->Arg(1)
+    ->Arg(0)
+    ->ArgName("threads")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 STAGE(BM_PointClouds);
