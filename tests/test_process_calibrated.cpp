@@ -9,14 +9,18 @@
 
 #include "cli/process_command.hpp"
 #include "msstereo/io.hpp"
-#include "msstereo/synth.hpp"
+#include "msstereo/scene.hpp"
 
 namespace fs = std::filesystem;
 
 TEST(ProcessCalibrated, IdealCalibrationMatchesRectifiedRun) {
   const fs::path dir = fs::temp_directory_path() / ("msstereo-calib-" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const auto scene = msstereo::renderDemoScene(msstereo::SynthOptions{});
+  // The demo's scene and size (demo_command.cpp).
+  msstereo::SceneSpec spec = msstereo::namedScene("post-hedge");
+  msstereo::resizeSceneRig(spec, 640, 512);
+  spec.rig.gray_card_rows = 0;
+  const msstereo::RenderedScene scene = msstereo::renderScene(spec);
   const std::string rgb = (dir / "rgb.png").string(), nir = (dir / "nir.png").string();
   msstereo::writeImageAtomic(rgb, scene.rgb);
   msstereo::writeImageAtomic(nir, scene.nir);
