@@ -100,80 +100,97 @@ class RosFile {
   YAML::Node root_;
 };
 
-struct RosCamera {
-  cv::Size size;
-  cv::Mat K, D, R, P;
-  bool fisheye = false;
-};
-
-RosCamera readRosCamera(const RosFile& f) {
-  RosCamera c;
+// The camera of one file; its checks beyond the shapes are calibrationFromCameraInfoPair's.
+CameraInfoCamera readRosCamera(const RosFile& f) {
+  CameraInfoCamera c;
+  c.source = f.where();
+  c.k_name = "entry 'camera_matrix'";
+  c.d_name = "entry 'distortion_coefficients'";
+  c.r_name = "entry 'rectification_matrix'";
+  c.p_name = "entry 'projection_matrix'";
+  c.model_name = "entry 'distortion_model'";
   c.size = cv::Size(f.positiveInt("image_width"), f.positiveInt("image_height"));
   c.K = f.matrix("camera_matrix", 3, 3);
-  if (!(c.K.at<double>(0, 0) > 0) || !(c.K.at<double>(1, 1) > 0)) {
-    throw InputError(f.where("camera_matrix") + " has a non-positive focal length");
-  }
-  const std::string model = f.text("distortion_model");
+  c.distortion_model = f.text("distortion_model");
   c.D = f.matrix("distortion_coefficients", 0, 0).reshape(1, 1);
-  std::size_t expected = 0;
-  if (model == "plumb_bob") {
-    expected = 5;
-  } else if (model == "rational_polynomial") {
-    expected = 8;
-  } else if (model == "equidistant") {
-    expected = 4;
-    c.fisheye = true;
-  } else {
-    throw InputError(f.where("distortion_model") + " is '" + model +
-                     "', expected plumb_bob, rational_polynomial or equidistant");
-  }
-  if (c.D.total() != expected) {
-    throw InputError(f.where("distortion_coefficients") + " has " + std::to_string(c.D.total()) +
-                     " values; " + model + " needs " + std::to_string(expected));
-  }
   c.R = f.matrix("rectification_matrix", 3, 3);
-  const double orth = cv::norm(c.R.t() * c.R - cv::Mat::eye(3, 3, CV_64F), cv::NORM_INF);
-  if (orth > 1e-6 || cv::determinant(c.R) <= 0) {
-    throw InputError(f.where("rectification_matrix") + " is not a rotation matrix");
-  }
   c.P = f.matrix("projection_matrix", 3, 4);
-  if (!(c.P.at<double>(0, 0) > 0)) {
-    throw InputError(f.where("projection_matrix") + " has a non-positive focal length");
-  }
   return c;
+}
+
+std::string sizeText(cv::Size s) {
+  return std::to_string(s.width) + "x" + std::to_string(s.height);
+}
+
+// Checks one camera of a pair; returns whether it is a fisheye (equidistant) camera.
+bool checkCameraInfoCamera(const CameraInfoCamera& c) {
+  auto fail = [&](const std::string& field, const std::string& what) {
+    throw InputError(c.source + ": " + field + " " + what);
+  };
+  if (c.size.width <= 0 || c.size.height <= 0) fail("image size", "is " + sizeText(c.size));
+  if (c.K.size() != cv::Size(3, 3) || c.R.size() != cv::Size(3, 3) ||
+      c.P.size() != cv::Size(4, 3) || c.D.rows != 1)
+    throw InputError(c.source + ": K, R must be 3x3, P 3x4 and D one row");
+  if (!cv::checkRange(c.K)) fail(c.k_name, "has non-finite values");
+  if (!cv::checkRange(c.D)) fail(c.d_name, "has non-finite values");
+  if (!cv::checkRange(c.R)) fail(c.r_name, "has non-finite values");
+  if (!cv::checkRange(c.P)) fail(c.p_name, "has non-finite values");
+  if (!(c.K.at<double>(0, 0) > 0) || !(c.K.at<double>(1, 1) > 0))
+    fail(c.k_name, "has a non-positive focal length (uncalibrated camera?)");
+  const std::string& model = c.distortion_model;
+  const std::size_t expected = model == "plumb_bob"             ? 5
+                               : model == "rational_polynomial" ? 8
+                               : model == "equidistant"         ? 4
+                                                                : 0;
+  if (expected == 0)
+    fail(c.model_name,
+         "is '" + model + "', expected plumb_bob, rational_polynomial or equidistant");
+  if (c.D.total() != expected)
+    fail(c.d_name, "has " + std::to_string(c.D.total()) + " values; " + model + " needs " +
+                       std::to_string(expected));
+  const double orth = cv::norm(c.R.t() * c.R - cv::Mat::eye(3, 3, CV_64F), cv::NORM_INF);
+  if (orth > 1e-6 || cv::determinant(c.R) <= 0) fail(c.r_name, "is not a rotation matrix");
+  if (!(c.P.at<double>(0, 0) > 0)) fail(c.p_name, "has a non-positive focal length");
+  return model == "equidistant";
 }
 
 }  // namespace
 
-StereoCalibration loadRosCameraInfoPair(const std::string& left_path,
-                                        const std::string& right_path) {
-  const RosFile lf(left_path), rf(right_path);
-  const RosCamera l = readRosCamera(lf), r = readRosCamera(rf);
-  const std::string both = lf.where() + " and " + rf.where();
-  if (l.size != r.size) throw InputError(both + " have different image sizes");
-  if (l.fisheye != r.fisheye || l.D.total() != r.D.total()) {
+StereoCalibration calibrationFromCameraInfoPair(const CameraInfoCamera& l,
+                                                const CameraInfoCamera& r) {
+  const bool fisheye = checkCameraInfoCamera(l);
+  const bool right_fisheye = checkCameraInfoCamera(r);
+  const std::string both = l.source + " and " + r.source;
+  if (l.size != r.size)
+    throw InputError(both + " have different image sizes (" + sizeText(l.size) + " and " +
+                     sizeText(r.size) + ")");
+  if (fisheye != right_fisheye || l.D.total() != r.D.total())
     throw InputError(both + " have different distortion models");
-  }
   // Right camera in the rectified frame of the left one: P2 = K' [I | t_rect] with t_rect =
   // (P2[0,3] / fx', P2[1,3] / fy', 0). Undoing the rectification rotations recovers the
   // extrinsics: x2 = R2^T (R1 x1 + t_rect), so R = R2^T R1 and T = R2^T t_rect.
   const cv::Mat t_rect = (cv::Mat_<double>(3, 1) << r.P.at<double>(0, 3) / r.P.at<double>(0, 0),
                           r.P.at<double>(1, 3) / r.P.at<double>(1, 1), 0.0);
-  if (cv::norm(t_rect) == 0.0) {
-    throw InputError(rf.where("projection_matrix") +
-                     " has no baseline (P[0,3] = P[1,3] = 0): not the right camera of a stereo "
-                     "pair");
-  }
+  if (cv::norm(t_rect) == 0.0)
+    throw InputError(r.source + ": " + r.p_name +
+                     " has no baseline (P[0,3] = P[1,3] = 0), so it is not the right camera of a "
+                     "calibrated stereo pair (is the RGB camera on the side given?)");
   StereoCalibration c;
-  c.M1 = l.K;
-  c.D1 = l.D;
-  c.M2 = r.K;
-  c.D2 = r.D;
+  c.M1 = l.K.clone();
+  c.D1 = l.D.clone();
+  c.M2 = r.K.clone();
+  c.D2 = r.D.clone();
   c.R = r.R.t() * l.R;
   c.T = r.R.t() * t_rect;
   c.image_size = l.size;
-  c.fisheye = l.fisheye;
+  c.fisheye = fisheye;
   return c;
+}
+
+StereoCalibration loadRosCameraInfoPair(const std::string& left_path,
+                                        const std::string& right_path) {
+  const RosFile lf(left_path), rf(right_path);
+  return calibrationFromCameraInfoPair(readRosCamera(lf), readRosCamera(rf));
 }
 
 StereoCalibration loadCalibrationPath(const std::string& path, cv::Size fallback_size) {

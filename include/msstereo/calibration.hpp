@@ -60,6 +60,29 @@ StereoCalibration loadStereoCalibrationFiles(const std::string& intrinsics_path,
 StereoCalibration loadRosCameraInfoPair(const std::string& left_path,
                                         const std::string& right_path);
 
+/// One camera as a ROS camera_info describes it, read from a YAML file (loadRosCameraInfoPair) or
+/// from a sensor_msgs/CameraInfo message (ros/): image size, K (3x3), distortion_model and D (1xN),
+/// R (3x3) and P (3x4) of the rectification, all CV_64F.
+struct CameraInfoCamera {
+  cv::Size size;
+  cv::Mat K, D, R, P;
+  std::string distortion_model;
+  /// What errors name: the source ("camera_info file 'left.yaml'", "camera_info on '/rgb/info'")
+  /// and each field as that source calls it (a file's "entry 'camera_matrix'", a message's "K").
+  std::string source;
+  std::string k_name = "K", d_name = "D", r_name = "R", p_name = "P",
+              model_name = "distortion_model";
+};
+
+/// The stereo calibration of a left and a right camera_info, the one place where camera_infos
+/// become extrinsics. Checks each camera (positive focal lengths in K and P, plumb_bob with 5,
+/// rational_polynomial with 8 or equidistant with 4 coefficients, R a rotation, finite values)
+/// and the pair (same size and distortion model, a baseline in the right camera's P), then undoes
+/// the rectification: R = R2^T R1 and T = R2^T (P2[0,3] / P2[0,0], P2[1,3] / P2[1,1], 0), in the
+/// units of P2 (metres in ROS). Throws InputError "<source>: <field> <what is wrong>".
+StereoCalibration calibrationFromCameraInfoPair(const CameraInfoCamera& left,
+                                                const CameraInfoCamera& right);
+
 /// What `msstereo process --calib` accepts: an OpenCV stereo YAML file (loadStereoCalibration
 /// with `fallback_size`), or a folder written by `msstereo calibrate`: its stereo.yaml, or, when
 /// that is absent, its ROS pair left.yaml + right.yaml. Throws InputError naming the path.
