@@ -22,8 +22,20 @@ find_package(sensor_msgs QUIET)
 find_package(stereo_msgs QUIET)
 find_package(diagnostic_msgs QUIET)
 find_package(pluginlib QUIET)
+# The CMake files of nav_msgs and tf2_ros need catkin (through actionlib and genmsg), which Debian
+# does not package; nav_msgs is headers only, tf2_ros one library (its own dependencies are
+# recorded in it), so headers and library are looked for directly.
+find_path(nav_msgs_INCLUDE_DIRS nav_msgs/OccupancyGrid.h)
+find_path(tf2_ros_INCLUDE_DIRS tf2_ros/transform_broadcaster.h)
+find_library(tf2_ros_LIBRARIES tf2_ros)
+if(nav_msgs_INCLUDE_DIRS)
+  set(nav_msgs_FOUND TRUE)
+endif()
+if(tf2_ros_INCLUDE_DIRS AND tf2_ros_LIBRARIES)
+  set(tf2_ros_FOUND TRUE)
+endif()
 foreach(pkg roscpp nodelet cv_bridge rosbag image_geometry sensor_msgs stereo_msgs diagnostic_msgs
-            pluginlib)
+            pluginlib nav_msgs tf2_ros)
   if(NOT ${pkg}_FOUND)
     message(STATUS "msstereo: ROS package ${pkg} not found; the ROS nodelet, node and msstereo_bag "
                    "are not built (tools/setup.sh installs them)")
@@ -40,9 +52,9 @@ message(STATUS "msstereo: ROS 1 found (roscpp ${roscpp_VERSION}); building ros/"
 set(MSSTEREO_ROS_INCLUDE_DIRS ${roscpp_INCLUDE_DIRS} ${nodelet_INCLUDE_DIRS}
     ${cv_bridge_INCLUDE_DIRS} ${rosbag_INCLUDE_DIRS} ${image_geometry_INCLUDE_DIRS}
     ${sensor_msgs_INCLUDE_DIRS} ${stereo_msgs_INCLUDE_DIRS} ${diagnostic_msgs_INCLUDE_DIRS}
-    ${pluginlib_INCLUDE_DIRS})
+    ${pluginlib_INCLUDE_DIRS} ${nav_msgs_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS})
 set(MSSTEREO_ROS_LIBRARIES ${roscpp_LIBRARIES} ${nodelet_LIBRARIES} ${cv_bridge_LIBRARIES}
-    ${sensor_msgs_LIBRARIES} ${pluginlib_LIBRARIES})
+    ${sensor_msgs_LIBRARIES} ${pluginlib_LIBRARIES} ${tf2_ros_LIBRARIES})
 
 # A ROS package folder in the build tree (package.xml, plugin description, library under lib/),
 # so that pluginlib finds the nodelet with ROS_PACKAGE_PATH=${MSSTEREO_ROS_PACKAGE_PATH}.
@@ -53,7 +65,7 @@ configure_file(nodelet_plugins.xml ${MSSTEREO_ROS_PACKAGE_DIR}/nodelet_plugins.x
 
 # Conversions and the nodelet class, shared by the plugin, the node and the tests.
 add_library(msstereo_ros STATIC src/camera_info_calibration.cpp src/output_messages.cpp
-                                src/stereo_nodelet.cpp)
+                                src/stereo_nodelet.cpp src/traversability_messages.cpp)
 set_target_properties(msstereo_ros PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(msstereo_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                                ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -66,16 +66,18 @@ PIDS+=($!)
 # The recorder: subscribes to every output topic, waits until the node is subscribed to the
 # inputs and every output is connected, signals readiness, then writes what arrives to OUT.bag
 # and checks that every topic has the stamp of every input frame.
-TOPICS="/disparity /points2 /depth /ndvi /classes /rgb/image_rect_color /rgb/camera_info_rect /nir/image_rect /nir/camera_info_rect /status"
+TOPICS="/disparity /points2 /depth /ndvi /classes /traversability /rgb/image_rect_color /rgb/camera_info_rect /nir/image_rect /nir/camera_info_rect /status"
 $PY - "$OUT" "$WORK/input.bag" "$WORK/ready" "$TOPICS" >"$WORK/recorder.log" 2>&1 <<'PYEOF' &
 import os, sys, threading, time
 import rosbag, rospy, rosgraph
 from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import OccupancyGrid
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 from stereo_msgs.msg import DisparityImage
 
 out, input_bag, ready, topics = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4].split()
 types = {"/disparity": DisparityImage, "/points2": PointCloud2, "/status": DiagnosticArray,
+         "/traversability": OccupancyGrid,
          "/rgb/camera_info_rect": CameraInfo, "/nir/camera_info_rect": CameraInfo}
 with rosbag.Bag(input_bag) as b:
     stamps = sorted({m.header.stamp for _, m, _ in b.read_messages(topics=["/rgb/image_raw"])})
@@ -122,7 +124,7 @@ if missing:
     sys.exit("recorder: no message for some input frame on " + ", ".join(missing))
 fps = [kv for m in got["/status"] for s in m.status for kv in s.values]
 print("recorder: %d frames, every output topic complete" % len(stamps))
-for key in ("rectify_ms", "pipeline_ms", "convert_ms", "publish_ms", "total_ms"):
+for key in ("rectify_ms", "traversability_ms", "pipeline_ms", "convert_ms", "publish_ms", "total_ms"):
     values = sorted(float(kv.value) for kv in fps if kv.key == key)
     if values:
         print("  %-12s median %.1f ms" % (key, values[len(values) // 2]))

@@ -40,7 +40,9 @@ PACKAGES=(
   # their tests and tools/ros_demo.sh (Python modules for its recorder)
   libroscpp-dev libnodeletlib-dev libnodeletlib-tools pluginlib-dev libsensor-msgs-dev
   libstereo-msgs-dev libdiagnostic-msgs-dev libcv-bridge-dev libimage-geometry-dev librosbag-dev
+  libnav-msgs-dev libtf2-ros-dev
   ros-core python3-rosbag python3-sensor-msgs python3-stereo-msgs python3-diagnostic-msgs
+  python3-nav-msgs python3-tf2-msgs
   # Python bindings (python/: the msstereo module and its test)
   pybind11-dev python3-pybind11 python3-numpy
 )

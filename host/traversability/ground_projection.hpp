@@ -38,6 +38,15 @@ inline void checkInputs(const char* fn, const cv::Mat& disparity, const cv::Mat*
     throw InputError(p + "baseline must be positive");
 }
 
+/// The ground frame's x (right) and z (forward) axes in the camera frame, for the plane normal
+/// `n` (its y axis): z is the optical axis with its normal part removed, x = z cross y, which in
+/// this left-handed frame (x right, y up, z forward) points to the camera's right.
+inline void groundAxes(const cv::Vec3d& n, cv::Vec3d& ex, cv::Vec3d& ez) {
+  ez = cv::Vec3d(0, 0, 1) - n * n[2];
+  ez = ez / cv::norm(ez);
+  ex = ez.cross(n);
+}
+
 /// Pixel (u, v) with disparity d to camera-frame point, and to ground-frame (x, y, z) of a
 /// plane. Per-column and per-row terms are precomputed, so a pixel costs a few multiply-adds.
 class GroundProjection {
@@ -46,11 +55,8 @@ class GroundProjection {
       : fb_(g.focal_px * g.baseline_m), h_(plane.height_m) {
     const double cx = g.principalX(width), cy = g.principalY(height), f = g.focal_px;
     const cv::Vec3d n = plane.normal;
-    // z along the plane: the optical axis with its normal part removed; x = z cross y, which in
-    // this left-handed ground frame (x right, y up, z forward) points to the camera's right.
-    cv::Vec3d ez = cv::Vec3d(0, 0, 1) - n * n[2];
-    ez = ez / cv::norm(ez);
-    const cv::Vec3d ex = ez.cross(n);
+    cv::Vec3d ex, ez;
+    groundAxes(n, ex, ez);
     col_.resize(width);
     row_.resize(height);
     for (int u = 0; u < width; ++u) {

@@ -13,21 +13,14 @@ namespace {
 
 // map_server's trinary convention (the values map_saver writes): p = (255 - v) / 255 above
 // occupied_thresh 0.65 is occupied (100), below free_thresh 0.196 free (0), else unknown (-1).
-constexpr std::uint8_t kPgmFree = 254, kPgmOccupied = 0, kPgmUnknown = 205;
-
 std::uint8_t pgmValue(CellClass c, const std::string& vegetation_high) {
-  switch (c) {
-    case CellClass::kFree:
-    case CellClass::kGrass:
-      return kPgmFree;
-    case CellClass::kSolid:
-      return kPgmOccupied;
-    case CellClass::kVegetationHigh:
-      return vegetation_high == "free"      ? kPgmFree
-             : vegetation_high == "unknown" ? kPgmUnknown
-                                            : kPgmOccupied;
+  switch (occupancyValue(c, vegetation_high)) {
+    case 0:
+      return 254;
+    case 100:
+      return 0;
     default:
-      return kPgmUnknown;
+      return 205;
   }
 }
 
@@ -36,6 +29,20 @@ nlohmann::json confidenceJson(double c) {
 }
 
 }  // namespace
+
+std::int8_t occupancyValue(CellClass c, const std::string& vegetation_high_in_map) {
+  switch (c) {
+    case CellClass::kFree:
+    case CellClass::kGrass:
+      return 0;
+    case CellClass::kSolid:
+      return 100;
+    case CellClass::kVegetationHigh:
+      return vegetation_high_in_map == "free" ? 0 : vegetation_high_in_map == "unknown" ? -1 : 100;
+    default:
+      return -1;
+  }
+}
 
 TraversabilityFiles traversabilityFiles(const TraversabilityMap& map) {
   const TraversabilityConfig& config = map.config;

@@ -2,6 +2,7 @@
 // (picture, map_server PGM + YAML, obstacles.json, the report object) and their reader.
 #pragma once
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -9,6 +10,11 @@
 #include "msstereo/traversability.hpp"
 
 namespace msstereo {
+
+/// A cell's value in an occupancy map, as nav_msgs/OccupancyGrid holds it and map_server reads
+/// traversability.pgm: 0 free (free, grass), 100 occupied (solid), -1 unknown; vegetation_high as
+/// `vegetation_high_in_map` (traversability config: occupied, free or unknown) says.
+std::int8_t occupancyValue(CellClass c, const std::string& vegetation_high_in_map);
 
 /// Contents of the files `process` writes.
 struct TraversabilityFiles {

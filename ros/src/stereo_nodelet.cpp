@@ -26,13 +26,17 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void addValue(diagnostic_msgs::DiagnosticStatus& s, const std::string& key, double v) {
+void addText(diagnostic_msgs::DiagnosticStatus& s, const std::string& key, const std::string& v) {
   diagnostic_msgs::KeyValue kv;
   kv.key = key;
+  kv.value = v;
+  s.values.push_back(kv);
+}
+
+void addValue(diagnostic_msgs::DiagnosticStatus& s, const std::string& key, double v) {
   std::ostringstream t;
   t << v;
-  kv.value = t.str();
-  s.values.push_back(kv);
+  addText(s, key, t.str());
 }
 
 std::string sizeText(cv::Size s) {
@@ -103,6 +107,8 @@ void StereoNodelet::readParameters() {
   pnh.param("no_pair_warning", no_pair_warning_s_, 5.0);
   pnh.param("queue_size", queue_size_, 1);
   pnh.param("delta_d", delta_d_, 1.0 / 16);
+  pnh.param<std::string>("ground_frame", ground_frame_, "");
+  pnh.param("publish_ground_tf", publish_ground_tf_, true);
   if (!(tolerance_s_ >= 0)) throw InputError("parameter sync_tolerance must be >= 0 seconds");
   if (!(no_pair_warning_s_ > 0)) throw InputError("parameter no_pair_warning must be > 0 seconds");
   if (queue_size_ < 1) throw InputError("parameter queue_size must be >= 1");
@@ -168,14 +174,20 @@ void StereoNodelet::advertise() {
   nir_rect_pub_ = nh.advertise<sensor_msgs::Image>("nir/image_rect", 1);
   nir_rect_info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("nir/camera_info_rect", 1);
   status_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("status", 5);
-  // TODO(traversability): once the traversability stage lands, advertise `traversability`
-  // (nav_msgs/OccupancyGrid) here and publish it in process() next to points2.
+  traversability_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("traversability", 1);
+  if (publish_ground_tf_) ground_tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+}
+
+std::string StereoNodelet::groundFrame(const std::string& rgb_frame) const {
+  if (!ground_frame_.empty()) return ground_frame_;
+  return (rgb_frame.empty() ? std::string("msstereo") : rgb_frame) + "_ground";
 }
 
 bool StereoNodelet::anySubscriber(bool pipeline_outputs_only) const {
   const bool pipeline = disparity_pub_.getNumSubscribers() + points_pub_.getNumSubscribers() +
                             depth_pub_.getNumSubscribers() + ndvi_pub_.getNumSubscribers() +
-                            classes_pub_.getNumSubscribers() >
+                            classes_pub_.getNumSubscribers() +
+                            traversability_pub_.getNumSubscribers() >
                         0;
   if (pipeline_outputs_only) return pipeline;
   return pipeline || rgb_rect_pub_.getNumSubscribers() + rgb_rect_info_pub_.getNumSubscribers() +
@@ -364,6 +376,15 @@ void StereoNodelet::process(const Job& job) {
   if (anySubscriber(true)) {
     const auto t1 = std::chrono::steady_clock::now();
     out.result = pipeline_->run(rgb, nir, rgb_is_left_);
+    // The traversability step needs the geometry, as in `process`, where it is a stage too; only
+    // computed for a subscriber of the grid.
+    if (traversability_pub_.getNumSubscribers() > 0) {
+      const auto t2 = std::chrono::steady_clock::now();
+      msstereo::PipelineResult& r = *out.result;
+      r.traversability = msstereo::computeTraversability(
+          r.disparity, r.classes, r.sky, r.confidence, geometry, config_.traversability);
+      r.timings.push_back({"traversability", msSince(t2)});
+    }
     out.pipeline_ms = msSince(t1);
   }
   handOver(std::move(out));
@@ -413,12 +434,23 @@ void StereoNodelet::publishOutput(Output& out) {
     stereo_msgs::DisparityImagePtr disparity;
     sensor_msgs::PointCloud2Ptr cloud;
     sensor_msgs::ImagePtr depth, ndvi, classes;
+    nav_msgs::OccupancyGridPtr grid;
+    std::string built;  // which outputs were converted, for the status (laziness is visible)
     if (disparity_pub_.getNumSubscribers() > 0)
       disparity = disparityMessage(r, geometry, config_.max_disparity, delta_d_, header);
     if (points_pub_.getNumSubscribers() > 0) cloud = cloudMessage(r, geometry, header);
     if (depth_pub_.getNumSubscribers() > 0) depth = depthMessage(r, geometry, header);
     if (ndvi_pub_.getNumSubscribers() > 0) ndvi = imageMessage(r.ndvi, enc::TYPE_32FC1, header);
     if (classes_pub_.getNumSubscribers() > 0) classes = imageMessage(r.classes, enc::MONO8, header);
+    std_msgs::Header ground_header = header;
+    ground_header.frame_id = groundFrame(header.frame_id);
+    if (r.traversability.computed) grid = occupancyGridMessage(r.traversability, ground_header);
+    const std::pair<const char*, bool> outputs[] = {
+        {"disparity", disparity != nullptr}, {"points2", cloud != nullptr},
+        {"depth", depth != nullptr},         {"ndvi", ndvi != nullptr},
+        {"classes", classes != nullptr},     {"traversability", grid != nullptr}};
+    for (const auto& [name, made] : outputs)
+      if (made) built += (built.empty() ? "" : " ") + std::string(name);
     const double convert_ms = msSince(t2);
     const auto t3 = std::chrono::steady_clock::now();
     if (disparity) disparity_pub_.publish(disparity);
@@ -426,6 +458,12 @@ void StereoNodelet::publishOutput(Output& out) {
     if (depth) depth_pub_.publish(depth);
     if (ndvi) ndvi_pub_.publish(ndvi);
     if (classes) classes_pub_.publish(classes);
+    if (grid) {
+      traversability_pub_.publish(grid);
+      if (ground_tf_)
+        ground_tf_->sendTransform(
+            groundTransform(r.traversability.ground, header, ground_header.frame_id));
+    }
     const double publish_ms = msSince(t3);
     for (const auto& t : r.timings) addValue(s, t.stage + "_ms", t.milliseconds);
     addValue(s, "pipeline_ms", out.pipeline_ms);
@@ -433,6 +471,13 @@ void StereoNodelet::publishOutput(Output& out) {
     addValue(s, "publish_ms", publish_ms);
     addValue(s, "valid_disparity", cv::countNonZero(r.disparity == r.disparity));
     addValue(s, "superpixels", r.superpixels);
+    addText(s, "outputs", built);
+    if (r.traversability.computed) {
+      addText(s, "ground", r.traversability.ground.method);
+      addValue(s, "ground_height_m", r.traversability.ground.height_m);
+      addValue(s, "ground_pitch_deg", r.traversability.ground.pitch_deg);
+      addValue(s, "obstacles", static_cast<double>(r.traversability.obstacles.size()));
+    }
   }
   diagnostic_msgs::DiagnosticArrayPtr status(new diagnostic_msgs::DiagnosticArray);
   status->header = out.header;

@@ -8,6 +8,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <tf2_ros/transform_broadcaster.h>
 
 #include <chrono>
 #include <condition_variable>
@@ -68,6 +69,8 @@ class StereoNodelet : public nodelet::Nodelet {
   /// line saying why) when the frame must be refused.
   const Rectification* rectificationFor(const Job& job, cv::Size size);
   bool anySubscriber(bool pipeline_outputs_only) const;
+  /// The traversability grid's frame: the ground_frame parameter, or `rgb_frame` + "_ground".
+  std::string groundFrame(const std::string& rgb_frame) const;
 
   // Parameters.
   msstereo::Config config_;
@@ -78,12 +81,15 @@ class StereoNodelet : public nodelet::Nodelet {
   double no_pair_warning_s_ = 5.0;
   int queue_size_ = 1;
   double delta_d_ = 1.0 / 16;
+  std::string ground_frame_;  ///< empty: the RGB frame_id + "_ground"
+  bool publish_ground_tf_ = true;
 
   std::unique_ptr<msstereo::Pipeline> pipeline_;
   std::optional<Rectification> rect_;
   ros::Subscriber rgb_sub_, nir_sub_, rgb_info_sub_, nir_info_sub_;
   ros::Publisher disparity_pub_, points_pub_, depth_pub_, ndvi_pub_, classes_pub_, rgb_rect_pub_,
-      rgb_rect_info_pub_, nir_rect_pub_, nir_rect_info_pub_, status_pub_;
+      rgb_rect_info_pub_, nir_rect_pub_, nir_rect_info_pub_, status_pub_, traversability_pub_;
+  std::unique_ptr<tf2_ros::TransformBroadcaster> ground_tf_;
   ros::WallTimer pairing_timer_;
 
   std::mutex mutex_;  // guards everything below

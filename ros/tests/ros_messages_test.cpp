@@ -4,6 +4,7 @@
 #include <image_geometry/stereo_camera_model.h>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/quaternion.hpp>
 
 #include <cmath>
 #include <limits>
@@ -173,6 +174,48 @@ TEST(RosMessages, CloudAndDepthAreNanWhereThereIsNoDisparity) {
   std::uint32_t rgb;
   std::memcpy(&rgb, &cloud->data[cloud->fields[3].offset], 4);
   EXPECT_EQ(rgb, (3u << 16) | (2u << 8) | 1u);  // BGR (1,2,3) -> r 3 g 2 b 1
+}
+
+// The child frame's coordinates of an optical-frame point, through the transform.
+cv::Vec3d toGround(const geometry_msgs::TransformStamped& t, const cv::Vec3d& p) {
+  const auto& q = t.transform.rotation;
+  const cv::Matx33d r = cv::Quatd(q.w, q.x, q.y, q.z).toRotMat3x3();
+  const auto& o = t.transform.translation;
+  return r.t() * (p - cv::Vec3d(o.x, o.y, o.z));
+}
+
+TEST(RosMessages, GroundTransformPutsThePlaneInTheXyPlane) {
+  std_msgs::Header h;
+  h.frame_id = "rgb_optical";
+  msstereo::GroundPlane level;
+  level.normal = cv::Vec3d(0, -1, 0);
+  level.height_m = 0.5;
+  const auto t = msstereo_ros::groundTransform(level, h, "rgb_optical_ground");
+  EXPECT_EQ(t.header.frame_id, "rgb_optical");
+  EXPECT_EQ(t.child_frame_id, "rgb_optical_ground");
+  // A level camera: (0, h, 0) and +90 degrees about the optical x axis.
+  EXPECT_NEAR(t.transform.translation.y, 0.5, 1e-12);
+  EXPECT_NEAR(t.transform.rotation.x, std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(t.transform.rotation.w, std::sqrt(0.5), 1e-12);
+  const cv::Vec3d ahead = toGround(t, {0.3, 0.5, 2.0});  // on the ground, 2 m ahead, 0.3 right
+  EXPECT_NEAR(ahead[0], 0.3, 1e-12);
+  EXPECT_NEAR(ahead[1], 2.0, 1e-12);
+  EXPECT_NEAR(ahead[2], 0.0, 1e-12);
+
+  // Pitched down 20 degrees and rolled 5: points of the plane have z 0, the camera z = h.
+  const double p = 20 * CV_PI / 180, r = 5 * CV_PI / 180;
+  msstereo::GroundPlane tilted;
+  tilted.normal = cv::normalize(cv::Vec3d(std::sin(r), -std::cos(p), std::sin(p)));
+  tilted.height_m = 0.7;
+  const auto u = msstereo_ros::groundTransform(tilted, h, "g");
+  EXPECT_NEAR(toGround(u, {0, 0, 0})[2], 0.7, 1e-12);
+  const cv::Vec3d n = tilted.normal;
+  for (const cv::Vec3d& a : {cv::Vec3d(1, 0, 0), cv::Vec3d(0, 0, 1), cv::Vec3d(0.4, 0.2, 3)}) {
+    const cv::Vec3d on_plane = -0.7 * n + (a - n * n.dot(a));  // foot point + in-plane offset
+    EXPECT_NEAR(toGround(u, on_plane)[2], 0.0, 1e-12);
+  }
+  EXPECT_GT(toGround(u, {0, 0.7, 3})[1], 2.5);                          // forward is forward
+  EXPECT_GT(toGround(u, {1, 0.7, 3})[0], toGround(u, {0, 0.7, 3})[0]);  // right is right
 }
 
 }  // namespace

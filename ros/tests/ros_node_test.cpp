@@ -1,7 +1,9 @@
 // The node against a real roscore: outputs equal `msstereo process`, stamps and frames, remaps,
 // sync, a bad config, a camera_info that changes size, the nodelet in a nodelet manager.
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <image_geometry/stereo_camera_model.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <pcl/io/pcd_io.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -9,7 +11,9 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/image_encodings.h>
 #include <stereo_msgs/DisparityImage.h>
+#include <tf2_msgs/TFMessage.h>
 
+#include <opencv2/core/quaternion.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
@@ -17,6 +21,7 @@
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "msstereo/io.hpp"
 #include "msstereo_ros/messages.hpp"
@@ -101,6 +106,42 @@ std::string nodeLog(const std::string& name) {
   return rostest::tempDir("logs") + "/" + name + ".log";
 }
 
+// The disparity message as a CV_32FC1 view of its data.
+cv::Mat disparityOf(const stereo_msgs::DisparityImage& d) {
+  return cv::Mat(static_cast<int>(d.image.height), static_cast<int>(d.image.width), CV_32FC1,
+                 const_cast<std::uint8_t*>(d.image.data.data()), d.image.step);
+}
+
+// Checks that `d` is byte for byte `process`'s disparity.pfm (+inf there = NaN here); returns the
+// number of finite disparities, which callers require to be a real share of the image.
+int expectDisparityEqualsPfm(const stereo_msgs::DisparityImage& d, const std::string& pfm) {
+  const cv::Mat expected = msstereo::readPfm(pfm);
+  EXPECT_EQ(d.image.encoding, enc::TYPE_32FC1);
+  EXPECT_EQ(static_cast<int>(d.image.width), expected.cols);
+  EXPECT_EQ(static_cast<int>(d.image.height), expected.rows);
+  if (d.image.encoding != enc::TYPE_32FC1 || static_cast<int>(d.image.width) != expected.cols ||
+      static_cast<int>(d.image.height) != expected.rows)
+    return 0;
+  const cv::Mat got = disparityOf(d);
+  int finite = 0;
+  for (int y = 0; y < expected.rows; ++y)
+    for (int x = 0; x < expected.cols; ++x) {
+      const float e = expected.at<float>(y, x), g = got.at<float>(y, x);
+      if (std::isnan(e)) {
+        if (!std::isnan(g)) {
+          ADD_FAILURE() << "NaN expected at " << x << "," << y << ", got " << g;
+          return 0;
+        }
+      } else if (std::memcmp(&e, &g, 4) != 0) {
+        ADD_FAILURE() << x << "," << y << ": " << e << " vs " << g;
+        return 0;
+      } else {
+        ++finite;
+      }
+    }
+  return finite;
+}
+
 // A base, so that ROS is up before the fixture's NodeHandle member is made.
 struct RosStarted {
   RosStarted() { rostest::startRos(); }
@@ -159,23 +200,9 @@ TEST_F(RosNode, OutputsEqualProcessWithRemappedTopics) {
   // Disparity: byte for byte the PFM of process (+inf there = NaN here).
   const auto d = disparity.last();
   const cv::Mat expected = msstereo::readPfm(out + "/disparity.pfm");
-  ASSERT_EQ(d->image.encoding, enc::TYPE_32FC1);
-  ASSERT_EQ(static_cast<int>(d->image.width), expected.cols);
-  ASSERT_EQ(static_cast<int>(d->image.height), expected.rows);
-  const cv::Mat got(expected.rows, expected.cols, CV_32FC1,
-                    const_cast<std::uint8_t*>(d->image.data.data()), d->image.step);
-  int finite = 0;
-  for (int y = 0; y < expected.rows; ++y)
-    for (int x = 0; x < expected.cols; ++x) {
-      const float e = expected.at<float>(y, x), g = got.at<float>(y, x);
-      if (std::isnan(e)) {
-        ASSERT_TRUE(std::isnan(g)) << x << "," << y;
-      } else {
-        ASSERT_EQ(std::memcmp(&e, &g, 4), 0) << x << "," << y << ": " << e << " vs " << g;
-        ++finite;
-      }
-    }
-  EXPECT_GT(finite, expected.rows * expected.cols / 2);
+  ASSERT_GT(expectDisparityEqualsPfm(*d, out + "/disparity.pfm"),
+            expected.rows * expected.cols / 2);
+  const cv::Mat got = disparityOf(*d);
   std::ifstream report_in(out + "/report.json");
   const nlohmann::json report = nlohmann::json::parse(report_in);
   EXPECT_FLOAT_EQ(d->f, report["geometry"]["focal_px"].get<float>());
@@ -398,6 +425,221 @@ TEST_F(RosNode, NodeletLoadsThroughPluginlib) {
   io.nir.publish(imageOf(scene + "/nir.png", enc::MONO8, ros::Time(5.0), "nir"));
   ASSERT_TRUE(waitFor([&] { return io.disparity.count() == 1; }, 30)) << nodelet.log();
   EXPECT_EQ(io.disparity.last()->image.width, 160u);
+}
+
+// The value of `key` in the node's last status message ("" when absent).
+std::string statusValue(Collector<diagnostic_msgs::DiagnosticArray>& status,
+                        const std::string& key) {
+  const auto m = status.last();
+  if (!m || m->status.empty()) return "";
+  for (const auto& kv : m->status[0].values)
+    if (kv.key == key) return kv.value;
+  return "";
+}
+
+// The pixels of a binary PGM (P5, maxval 255, comment lines allowed), rows as in the file.
+cv::Mat readPgm(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string magic;
+  in >> magic;
+  if (magic != "P5") throw std::runtime_error(path + " is not a binary PGM");
+  auto number = [&] {
+    in >> std::ws;
+    while (in.peek() == '#') {
+      std::string comment;
+      std::getline(in, comment);
+      in >> std::ws;
+    }
+    int v = 0;
+    in >> v;
+    return v;
+  };
+  const int cols = number(), rows = number(), maxval = number();
+  if (maxval != 255 || cols <= 0 || rows <= 0) throw std::runtime_error(path + ": bad header");
+  in.get();  // the single whitespace before the pixels
+  cv::Mat pgm(rows, cols, CV_8UC1);
+  in.read(reinterpret_cast<char*>(pgm.data), static_cast<std::streamsize>(pgm.total()));
+  if (!in) throw std::runtime_error(path + " is truncated");
+  return pgm;
+}
+
+TEST_F(RosNode, TraversabilityGridEqualsProcessMapWithGroundTf) {
+  const std::string scene = renderScene(320);
+  const std::string dir = rostest::tempDir("traversability");
+  // vegetation_high off its default, so the config must reach the node's map as process's.
+  const std::string config = dir + "/config.yaml";
+  std::ofstream(config) << "max_disparity: 32\ntraversability: {vegetation_high_in_map: unknown}\n";
+  std::string text;
+  ASSERT_EQ(rostest::runCommand(kCli + " process --rgb " + scene + "/rgb.png --nir " + scene +
+                                    "/nir.png --calib " + scene + "/calib.yaml --config " + config +
+                                    " --quiet --out " + dir + "/out",
+                                &text),
+            0)
+      << text;
+  Child node({kNode, "__name:=stereo_t", "_calib:=" + scene + "/calib.yaml", "_config:=" + config},
+             nodeLog("traversability"));
+  ros::Publisher rgb_pub = nh_.advertise<sensor_msgs::Image>("/rgb/image_raw", 2);
+  ros::Publisher nir_pub = nh_.advertise<sensor_msgs::Image>("/nir/image_raw", 2);
+  Collector<nav_msgs::OccupancyGrid> grid(nh_, "/traversability");
+  Collector<tf2_msgs::TFMessage> tf(nh_, "/tf");
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return rgb_pub.getNumSubscribers() && nir_pub.getNumSubscribers() && grid.connected() &&
+               tf.connected();
+      },
+      30))
+      << node.log();
+  const ros::Time stamp(77.25);
+  rgb_pub.publish(imageOf(scene + "/rgb.png", enc::BGR8, stamp, "rgb_optical"));
+  nir_pub.publish(imageOf(scene + "/nir.png", enc::MONO8, stamp, "nir_optical"));
+  ASSERT_TRUE(waitFor([&] { return grid.count() && tf.count(); }, 60)) << node.log();
+
+  // The map server's PGM has the far row first; the grid has the nearest row first.
+  const auto g = grid.last();
+  cv::Mat pgm = readPgm(dir + "/out/traversability.pgm");
+  cv::flip(pgm, pgm, 0);
+  ASSERT_EQ(static_cast<int>(g->info.width), pgm.cols);
+  ASSERT_EQ(static_cast<int>(g->info.height), pgm.rows);
+  ASSERT_EQ(g->data.size(), pgm.total());
+  const cv::Mat classes = cv::imread(dir + "/out/traversability_classes.png", cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(classes.size(), pgm.size());
+  std::map<int, int> seen;
+  for (int r = 0; r < pgm.rows; ++r)
+    for (int c = 0; c < pgm.cols; ++c) {
+      const int v = pgm.at<std::uint8_t>(r, c);
+      const int expected = v == 254 ? 0 : v == 0 ? 100 : v == 205 ? -1 : 1000;
+      const int got = g->data[static_cast<std::size_t>(r) * pgm.cols + c];
+      ASSERT_EQ(got, expected) << "row " << r << " column " << c << ", PGM value " << v;
+      ++seen[got];
+      // vegetation_high (3; the class picture also has the far row first) is unknown here.
+      if (classes.at<std::uint8_t>(pgm.rows - 1 - r, c) == 3) ASSERT_EQ(got, -1);
+    }
+  EXPECT_GT(seen[0], 0) << "no free cell: the comparison shows little";
+  EXPECT_GT(seen[-1], 0);
+
+  // Geometry and frame: resolution = cell size, origin = the near-left corner, in the ground
+  // frame named after the RGB frame, with the RGB stamp.
+  std::ifstream report_in(dir + "/out/report.json");
+  const nlohmann::json report = nlohmann::json::parse(report_in);
+  const auto& grid_json = report["traversability"]["grid"];
+  EXPECT_FLOAT_EQ(g->info.resolution, grid_json["cell_size"].get<float>());
+  EXPECT_DOUBLE_EQ(g->info.origin.position.x, grid_json["x_min"].get<double>());
+  EXPECT_DOUBLE_EQ(g->info.origin.position.y, grid_json["z_min"].get<double>());
+  EXPECT_EQ(g->info.origin.orientation.w, 1.0);
+  EXPECT_EQ(g->header.frame_id, "rgb_optical_ground");
+  EXPECT_EQ(g->header.stamp, stamp);
+
+  // The tf from the optical frame: origin on the plane below the camera, z = the plane's normal.
+  const auto& ground = report["traversability"]["ground"];
+  const double h = ground["camera_height_m"].get<double>();
+  const std::vector<double> n = ground["normal_camera_frame"].get<std::vector<double>>();
+  const auto t = tf.last();
+  ASSERT_EQ(t->transforms.size(), 1u);
+  const auto& tr = t->transforms[0];
+  EXPECT_EQ(tr.header.frame_id, "rgb_optical");
+  EXPECT_EQ(tr.child_frame_id, "rgb_optical_ground");
+  EXPECT_EQ(tr.header.stamp, stamp);
+  EXPECT_NEAR(tr.transform.translation.x, -h * n[0], 1e-9);
+  EXPECT_NEAR(tr.transform.translation.y, -h * n[1], 1e-9);
+  EXPECT_NEAR(tr.transform.translation.z, -h * n[2], 1e-9);
+  const auto& q = tr.transform.rotation;
+  const cv::Matx33d rot = cv::Quatd(q.w, q.x, q.y, q.z).toRotMat3x3();
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(rot(i, 2), n[i], 1e-9) << i;
+  EXPECT_GT(rot(2, 1), 0.5);   // the frame's y looks forward, along the optical axis
+  EXPECT_GT(rot(0, 0), 0.5);   // its x to the right
+  EXPECT_LT(rot(1, 2), -0.5);  // up is the optical frame's -y
+}
+
+TEST_F(RosNode, UnsubscribedOutputsAreNotBuiltAndSubscribingLaterYieldsThem) {
+  const std::string scene = renderScene(160);
+  Child node({kNode, "__name:=stereo_l", "_calib:=" + scene + "/calib.yaml", "_max_disparity:=16"},
+             nodeLog("lazy"));
+  DefaultTopics io(nh_);
+  Collector<diagnostic_msgs::DiagnosticArray> status(nh_, "/status");
+  ASSERT_TRUE(waitFor([&] { return io.connected() && status.connected(); }, 30)) << node.log();
+  io.rgb.publish(imageOf(scene + "/rgb.png", enc::BGR8, ros::Time(1.0), "rgb"));
+  io.nir.publish(imageOf(scene + "/nir.png", enc::MONO8, ros::Time(1.0), "nir"));
+  ASSERT_TRUE(waitFor([&] { return io.disparity.count() == 1 && status.count() == 1; }, 30))
+      << node.log();
+  // Only the disparity was built: no cloud without a points2 subscriber.
+  EXPECT_EQ(statusValue(status, "outputs"), "disparity");
+
+  Collector<sensor_msgs::PointCloud2> points(nh_, "/points2");
+  ASSERT_TRUE(waitFor([&] { return points.connected(); }, 30)) << node.log();
+  int k = 0;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        if (k++ % 50 == 0) {
+          const ros::Time stamp(2.0 + k);
+          io.rgb.publish(imageOf(scene + "/rgb.png", enc::BGR8, stamp, "rgb"));
+          io.nir.publish(imageOf(scene + "/nir.png", enc::MONO8, stamp, "nir"));
+        }
+        return points.count() > 0;
+      },
+      60))
+      << node.log();
+  EXPECT_EQ(points.last()->width, 160u);
+  EXPECT_EQ(points.last()->header.stamp, io.disparity.last()->header.stamp);
+  ASSERT_TRUE(waitFor([&] { return statusValue(status, "outputs") == "disparity points2"; }, 10))
+      << statusValue(status, "outputs");
+}
+
+// A synth calibration (RGB left) seen in a mirror: the mirrored NIR camera is the left one and
+// the mirrored RGB camera the right one. x' = S x with S = diag(-1, 1, 1): R' = S R^T S,
+// T' = -S R^T T, cx' = w - 1 - cx, and p2 changes sign.
+void writeMirroredCalibration(const std::string& from, const std::string& to) {
+  const msstereo::StereoCalibration c = msstereo::loadCalibrationPath(from, cv::Size());
+  const cv::Mat S = (cv::Mat_<double>(3, 3) << -1, 0, 0, 0, 1, 0, 0, 0, 1);
+  auto intrinsics = [&](const cv::Mat& M) {
+    cv::Mat m = M.clone();
+    m.at<double>(0, 2) = c.image_size.width - 1 - M.at<double>(0, 2);
+    return m;
+  };
+  auto distortion = [](const cv::Mat& D) {
+    cv::Mat d = D.clone();
+    if (d.total() >= 4) d.at<double>(3) = -d.at<double>(3);
+    return d;
+  };
+  cv::FileStorage fs(to, cv::FileStorage::WRITE);
+  fs << "M1" << intrinsics(c.M2) << "D1" << distortion(c.D2) << "M2" << intrinsics(c.M1) << "D2"
+     << distortion(c.D1) << "R" << cv::Mat(S * c.R.t() * S) << "T" << cv::Mat(-S * c.R.t() * c.T);
+  fs << "T_units"
+     << "m"
+     << "distortion_model"
+     << "pinhole";
+  fs << "width" << c.image_size.width << "height" << c.image_size.height;
+  if (c.gray_card_rows > 0) fs << "gray_card_rows" << c.gray_card_rows;
+}
+
+TEST_F(RosNode, RgbOnTheRightEqualsProcessWithRgbSideRight) {
+  const std::string scene = renderScene(320);
+  const std::string dir = rostest::tempDir("rgb_right");
+  cv::Mat rgb = cv::imread(scene + "/rgb.png", cv::IMREAD_UNCHANGED),
+          nir = cv::imread(scene + "/nir.png", cv::IMREAD_UNCHANGED);
+  cv::flip(rgb, rgb, 1);
+  cv::flip(nir, nir, 1);
+  ASSERT_TRUE(cv::imwrite(dir + "/rgb.png", rgb) && cv::imwrite(dir + "/nir.png", nir));
+  writeMirroredCalibration(scene + "/calib.yaml", dir + "/calib.yaml");
+  std::string text;
+  ASSERT_EQ(rostest::runCommand(kCli + " process --rgb " + dir + "/rgb.png --nir " + dir +
+                                    "/nir.png --calib " + dir +
+                                    "/calib.yaml --rgb-side right --max-disparity 32 --quiet "
+                                    "--out " +
+                                    dir + "/out",
+                                &text),
+            0)
+      << text;
+  Child node({kNode, "__name:=stereo_r", "_calib:=" + dir + "/calib.yaml", "_rgb_side:=right",
+              "_max_disparity:=32"},
+             nodeLog("rgb_right"));
+  DefaultTopics io(nh_);
+  ASSERT_TRUE(waitFor([&] { return io.connected(); }, 30)) << node.log();
+  io.rgb.publish(imageOf(dir + "/rgb.png", enc::BGR8, ros::Time(3.0), "rgb"));
+  io.nir.publish(imageOf(dir + "/nir.png", enc::MONO8, ros::Time(3.0), "nir"));
+  ASSERT_TRUE(waitFor([&] { return io.disparity.count() == 1; }, 60)) << node.log();
+  EXPECT_GT(expectDisparityEqualsPfm(*io.disparity.last(), dir + "/out/disparity.pfm"),
+            rgb.rows * rgb.cols / 2);
+  EXPECT_TRUE(node.logContains("RGB right")) << node.log();
 }
 
 }  // namespace

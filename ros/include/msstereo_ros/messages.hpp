@@ -2,6 +2,8 @@
 // everything ROS-specific lives in ros/.
 #pragma once
 
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -13,13 +15,14 @@
 
 #include "msstereo/calibration.hpp"
 #include "msstereo/pipeline.hpp"
+#include "msstereo/traversability.hpp"
 #include "msstereo/types.hpp"
 
 namespace msstereo_ros {
 
 /// The stereo calibration described by the raw cameras' camera_infos (K, D, R, P as the ROS
 /// camera_calibration tool writes them); `left` is the camera whose P has no baseline term.
-/// Extrinsics are recovered as loadRosCameraInfoPair does: R = R2^T R1, T = R2^T t_rect.
+/// Checks and extrinsics are msstereo::calibrationFromCameraInfoPair's, as for ROS YAML files.
 /// Throws msstereo::InputError naming `left_name` / `right_name` (the topics) and the field.
 msstereo::StereoCalibration calibrationFromCameraInfos(const sensor_msgs::CameraInfo& left,
                                                        const sensor_msgs::CameraInfo& right,
@@ -58,6 +61,21 @@ sensor_msgs::PointCloud2Ptr cloudMessage(const msstereo::PipelineResult& result,
 sensor_msgs::ImagePtr depthMessage(const msstereo::PipelineResult& result,
                                    const msstereo::StereoGeometry& geometry,
                                    const std_msgs::Header& header);
+
+/// The traversability grid as a nav_msgs/OccupancyGrid in `header`'s frame, which must be the
+/// ground frame seen from above (groundTransform): its x = ground x (right), y = ground z
+/// (forward), z = up. resolution = the cell size, origin = the grid's near-left corner (x_min,
+/// z_min, 0), row 0 the nearest; values as traversability.pgm read by map_server (0 free or grass,
+/// 100 solid, -1 unknown, vegetation_high per traversability.vegetation_high_in_map).
+nav_msgs::OccupancyGridPtr occupancyGridMessage(const msstereo::TraversabilityMap& map,
+                                                const std_msgs::Header& header);
+
+/// The transform from the RGB optical frame (`header.frame_id`) to that ground frame
+/// `child_frame`: origin on the fitted plane straight below the camera (-height * normal), x =
+/// ground x (right), y = ground z (forward along the plane), z = the plane's normal (up).
+geometry_msgs::TransformStamped groundTransform(const msstereo::GroundPlane& ground,
+                                                const std_msgs::Header& header,
+                                                const std::string& child_frame);
 
 /// Fills `msg` with a copy of `image` (the one copy between the pipeline and the message).
 void fillImage(sensor_msgs::Image& msg, const cv::Mat& image, const std::string& encoding,
