@@ -5,7 +5,9 @@
 # output topic into OUT.bag, stops everything it started, and exits 0 only when every output
 # topic has a message for every input frame (stamped with that frame's RGB stamp).
 # Environment: MSSTEREO_BUILD_DIR (default build), MSSTEREO_ROS_DEMO_WIDTH (default 640),
-# MSSTEREO_ROS_DEMO_FRAMES (default 3), MSSTEREO_ROS_DEMO_MAX_DISPARITY (default width / 10).
+# MSSTEREO_ROS_DEMO_FRAMES (default 3), MSSTEREO_ROS_DEMO_MAX_DISPARITY (default width / 10),
+# MSSTEREO_ROS_DEMO_TOPICS (the topics recorded, default every output; the node builds only
+# subscribed outputs, so fewer topics measure the node without the others' cost).
 set -euo pipefail
 if [ $# -ne 1 ]; then
   echo "usage: tools/ros_demo.sh OUT.bag" >&2
@@ -66,7 +68,7 @@ PIDS+=($!)
 # The recorder: subscribes to every output topic, waits until the node is subscribed to the
 # inputs and every output is connected, signals readiness, then writes what arrives to OUT.bag
 # and checks that every topic has the stamp of every input frame.
-TOPICS="/disparity /points2 /depth /ndvi /classes /traversability /rgb/image_rect_color /rgb/camera_info_rect /nir/image_rect /nir/camera_info_rect /status"
+TOPICS=${MSSTEREO_ROS_DEMO_TOPICS:-"/disparity /points2 /depth /ndvi /classes /traversability /rgb/image_rect_color /rgb/camera_info_rect /nir/image_rect /nir/camera_info_rect /status"}
 $PY - "$OUT" "$WORK/input.bag" "$WORK/ready" "$TOPICS" >"$WORK/recorder.log" 2>&1 <<'PYEOF' &
 import os, sys, threading, time
 import rosbag, rospy, rosgraph
@@ -129,8 +131,9 @@ for key in ("rectify_ms", "traversability_ms", "pipeline_ms", "convert_ms", "pub
     if values:
         print("  %-12s median %.1f ms" % (key, values[len(values) // 2]))
 if len(arrivals) > 1:
-    print("  %.2f frames per second (disparity arrivals, %d frames)" %
-          ((len(arrivals) - 1) / (arrivals[-1] - arrivals[0]), len(arrivals)))
+    period = (arrivals[-1] - arrivals[0]) / (len(arrivals) - 1)
+    print("  %.3f frames per second, %.0f ms per frame (disparity arrivals, %d frames)" %
+          (1 / period, 1000 * period, len(arrivals)))
 PYEOF
 RECORDER=$!
 PIDS+=($RECORDER)
@@ -146,8 +149,9 @@ status=0
 wait "$RECORDER" || status=$?
 cat "$WORK/recorder.log"
 if [ "$status" -ne 0 ]; then
-  echo "ros_demo: FAILED; node log:" >&2
-  cat "$WORK/node.log" >&2
+  echo "ros_demo: FAILED; rosbag play log, then the node's:" >&2
+  cat "$WORK/play.log" >&2
+  tail -n 40 "$WORK/node.log" >&2
   exit 1
 fi
 echo "ros_demo: outputs recorded in $OUT"
