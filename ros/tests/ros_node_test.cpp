@@ -83,6 +83,8 @@ struct DefaultTopics {
   bool connected() {
     return rgb.getNumSubscribers() && nir.getNumSubscribers() && disparity.connected();
   }
+  /// Publishes `dir`'s rgb.png and nir.png with one stamp.
+  void publishPair(const std::string& dir, ros::Time stamp);
 };
 
 sensor_msgs::ImagePtr imageOf(const std::string& path, const std::string& encoding, ros::Time stamp,
@@ -93,6 +95,11 @@ sensor_msgs::ImagePtr imageOf(const std::string& path, const std::string& encodi
   h.stamp = stamp;
   h.frame_id = frame;
   return msstereo_ros::imageMessage(img, encoding, h);
+}
+
+void DefaultTopics::publishPair(const std::string& dir, ros::Time stamp) {
+  rgb.publish(imageOf(dir + "/rgb.png", enc::BGR8, stamp, "rgb"));
+  nir.publish(imageOf(dir + "/nir.png", enc::MONO8, stamp, "nir"));
 }
 
 // Raw camera_infos of a synth calib.yaml (RGB left), as a camera driver would publish them.
@@ -421,8 +428,7 @@ TEST_F(RosNode, NodeletLoadsThroughPluginlib) {
                 nodeLog("nodelet"));
   DefaultTopics io(nh_);
   ASSERT_TRUE(waitFor([&] { return io.connected(); }, 30)) << nodelet.log();
-  io.rgb.publish(imageOf(scene + "/rgb.png", enc::BGR8, ros::Time(5.0), "rgb"));
-  io.nir.publish(imageOf(scene + "/nir.png", enc::MONO8, ros::Time(5.0), "nir"));
+  io.publishPair(scene, ros::Time(5.0));
   ASSERT_TRUE(waitFor([&] { return io.disparity.count() == 1; }, 30)) << nodelet.log();
   EXPECT_EQ(io.disparity.last()->image.width, 160u);
 }
@@ -557,8 +563,7 @@ TEST_F(RosNode, UnsubscribedOutputsAreNotBuiltAndSubscribingLaterYieldsThem) {
   DefaultTopics io(nh_);
   Collector<diagnostic_msgs::DiagnosticArray> status(nh_, "/status");
   ASSERT_TRUE(waitFor([&] { return io.connected() && status.connected(); }, 30)) << node.log();
-  io.rgb.publish(imageOf(scene + "/rgb.png", enc::BGR8, ros::Time(1.0), "rgb"));
-  io.nir.publish(imageOf(scene + "/nir.png", enc::MONO8, ros::Time(1.0), "nir"));
+  io.publishPair(scene, ros::Time(1.0));
   ASSERT_TRUE(waitFor([&] { return io.disparity.count() == 1 && status.count() == 1; }, 30))
       << node.log();
   // Only the disparity was built: no cloud without a points2 subscriber.
@@ -571,8 +576,7 @@ TEST_F(RosNode, UnsubscribedOutputsAreNotBuiltAndSubscribingLaterYieldsThem) {
       [&] {
         if (k++ % 50 == 0) {
           const ros::Time stamp(2.0 + k);
-          io.rgb.publish(imageOf(scene + "/rgb.png", enc::BGR8, stamp, "rgb"));
-          io.nir.publish(imageOf(scene + "/nir.png", enc::MONO8, stamp, "nir"));
+          io.publishPair(scene, stamp);
         }
         return points.count() > 0;
       },
@@ -634,8 +638,7 @@ TEST_F(RosNode, RgbOnTheRightEqualsProcessWithRgbSideRight) {
              nodeLog("rgb_right"));
   DefaultTopics io(nh_);
   ASSERT_TRUE(waitFor([&] { return io.connected(); }, 30)) << node.log();
-  io.rgb.publish(imageOf(dir + "/rgb.png", enc::BGR8, ros::Time(3.0), "rgb"));
-  io.nir.publish(imageOf(dir + "/nir.png", enc::MONO8, ros::Time(3.0), "nir"));
+  io.publishPair(dir, ros::Time(3.0));
   ASSERT_TRUE(waitFor([&] { return io.disparity.count() == 1; }, 60)) << node.log();
   EXPECT_GT(expectDisparityEqualsPfm(*io.disparity.last(), dir + "/out/disparity.pfm"),
             rgb.rows * rgb.cols / 2);
