@@ -37,12 +37,13 @@ PACKAGES=(
   # fuzzing (tools/fuzz.sh): clang with libFuzzer and the sanitizer runtimes
   clang-14 libclang-rt-14-dev
   # ROS 1 (Debian's ros_comm): the nodelet, node and msstereo bag in ros/, roscore and rosbag for
-  # their tests and tools/ros_demo.sh (Python modules for its recorder)
+  # their tests and tools/ros_demo.sh (Python modules for its recorder); nav_msgs and tf2_ros for
+  # the traversability OccupancyGrid and its ground frame
   libroscpp-dev libnodeletlib-dev libnodeletlib-tools pluginlib-dev libsensor-msgs-dev
   libstereo-msgs-dev libdiagnostic-msgs-dev libcv-bridge-dev libimage-geometry-dev librosbag-dev
   libnav-msgs-dev libtf2-ros-dev
   ros-core python3-rosbag python3-sensor-msgs python3-stereo-msgs python3-diagnostic-msgs
-  python3-nav-msgs python3-tf2-msgs
+  python3-nav-msgs
   # Python bindings (python/: the msstereo module and its test)
   pybind11-dev python3-pybind11 python3-numpy
 )
