@@ -190,7 +190,9 @@ StereoCalibration calibrationFromCameraInfoPair(const CameraInfoCamera& l,
 StereoCalibration loadRosCameraInfoPair(const std::string& left_path,
                                         const std::string& right_path) {
   const RosFile lf(left_path), rf(right_path);
-  return calibrationFromCameraInfoPair(readRosCamera(lf), readRosCamera(rf));
+  // In order, so that the left file's error comes first (arguments have no evaluation order).
+  const CameraInfoCamera left = readRosCamera(lf);
+  return calibrationFromCameraInfoPair(left, readRosCamera(rf));
 }
 
 StereoCalibration loadCalibrationPath(const std::string& path, cv::Size fallback_size) {

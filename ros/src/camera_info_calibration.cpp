@@ -56,8 +56,8 @@ msstereo::StereoCalibration calibrationFromCameraInfos(const sensor_msgs::Camera
                                                        const sensor_msgs::CameraInfo& right,
                                                        const std::string& left_name,
                                                        const std::string& right_name) {
-  return msstereo::calibrationFromCameraInfoPair(cameraOf(left, left_name),
-                                                 cameraOf(right, right_name));
+  const msstereo::CameraInfoCamera l = cameraOf(left, left_name);
+  return msstereo::calibrationFromCameraInfoPair(l, cameraOf(right, right_name));
 }
 
 void rawCameraInfos(const msstereo::StereoCalibration& calib, const msstereo::Rectifier& rect,
