@@ -49,6 +49,15 @@ void visitConfig(C& c, V& v) {
   v.field("area_sigma", c.descriptor.area_sigma, 0.25, 64.0, "spread of the area pattern");
   v.field("local_weight", c.descriptor.local_weight, 0.0, 1.0,
           "weight of the local distance, area gets 1-w");
+  v.section("second_cost", "matcher v2: a band-robust cost fused with the descriptor cost");
+  v.field("enabled", c.second_cost.enabled, "blend it in (not with aggregation.method none)");
+  v.field("method", c.second_cost.method, "self_similarity | gradient_census | census");
+  v.field("census_radius_x", c.second_cost.census_radius_x, 0, 7, "census window half width");
+  v.field("census_radius_y", c.second_cost.census_radius_y, 0, 7,
+          "census window half height, <= 64 neighbours");
+  v.field("ss_radius", c.second_cost.ss_radius, 1, 16, "self-similarity rings: radius r and 2r");
+  v.field("ss_box_radius", c.second_cost.ss_box_radius, 0, 3, "self-similarity box half size");
+  v.field("weight", c.second_cost.weight, 0.0, 1.0, "share of the second cost, descriptor 1-w");
   v.section("aggregation", "cost aggregation (not in the paper)");
   v.field("method", c.aggregation.method, "none (paper) | box | sgm (box, then semi-global)");
   // 7 is the aggregator's limit: larger windows overflow its 16-bit sums.

@@ -49,6 +49,14 @@ void validateConfig(const Config& c) {
   require(c.aggregation.method == "none" || c.aggregation.method == "box" ||
               c.aggregation.method == "sgm",
           "aggregation.method", "must be none, box or sgm");
+  {
+    const SecondCostConfig& s = c.second_cost;
+    require(s.method == "self_similarity" || s.method == "gradient_census" || s.method == "census",
+            "second_cost.method", "must be self_similarity, gradient_census or census");
+    const int n = (2 * s.census_radius_x + 1) * (2 * s.census_radius_y + 1) - 1;
+    require(n >= 1 && n <= 64, "second_cost.census_radius_x/census_radius_y",
+            "the census window must have 1..64 neighbours (got " + std::to_string(n) + ")");
+  }
   require(c.aggregation.sgm_p1 <= c.aggregation.sgm_p2, "aggregation.sgm_p1/sgm_p2",
           "need sgm_p1 <= sgm_p2");
   require(c.sky.blue_hue_min <= c.sky.blue_hue_max, "sky.blue_hue_min/blue_hue_max",

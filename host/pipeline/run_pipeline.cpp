@@ -56,7 +56,7 @@ struct Pipeline::Workspace {
   CostVolume raw, boxed, costs;
   LargeBuffer<std::uint16_t> path_sums;
   // Reused too: on host-unified OpenCL devices the kernels write and read them in place.
-  DescriptorImage loc_rgb, loc_nir, area_rgb, area_nir;
+  DescriptorImage loc_rgb, loc_nir, area_rgb, area_nir, second_rgb, second_nir;
   cv::Mat parabola;  // CV_16SC4 parabola inputs
 };
 
@@ -129,6 +129,24 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
                    dc.local_weight, rgb_is_left, ws.raw);
   clock.lap("prematch");
   const AggregationConfig& ag = config.aggregation;
+  const SecondCostConfig& sc = config.second_cost;
+  if (sc.enabled && ag.method != "none") {
+    // The second cost, on the host after the backend's pre-matching (README, "Matcher v2").
+    int bits = 64;
+    if (sc.method == "self_similarity") {
+      selfSimilarityDescriptors(gray_rgb, sc.ss_radius, sc.ss_box_radius, ws.second_rgb);
+      selfSimilarityDescriptors(en_nir, sc.ss_radius, sc.ss_box_radius, ws.second_nir);
+    } else {
+      const bool grad = sc.method == "gradient_census";
+      censusTransform(grad ? gradientMagnitude(gray_rgb) : gray_rgb, sc.census_radius_x,
+                      sc.census_radius_y, ws.second_rgb);
+      censusTransform(grad ? gradientMagnitude(en_nir) : en_nir, sc.census_radius_x,
+                      sc.census_radius_y, ws.second_nir);
+      bits = censusBits(sc.census_radius_x, sc.census_radius_y);
+    }
+    fuseBinaryCosts(ws.second_rgb, ws.second_nir, bits, sc.weight, rgb_is_left, ws.raw);
+    clock.lap("second_cost");
+  }
   const CostVolume* current = &ws.raw;
   if (ag.method != "none" && ag.box_radius > 0) {
     aggregateCosts(ws.raw, ag.box_radius, ws.boxed);

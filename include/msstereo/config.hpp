@@ -58,6 +58,22 @@ struct AggregationConfig {
                                ///< steps follow object edges; 0 = constant P2
 };
 
+/// Matcher v2's second matching cost (our addition): a binary descriptor of both views that
+/// survives the band change, its Hamming distance blended into the descriptor costs before
+/// aggregation. Applies when aggregation.method is not "none" (the paper's single-pixel path
+/// keeps its descriptor costs alone).
+struct SecondCostConfig {
+  bool enabled = true;
+  std::string method = "self_similarity";  ///< "self_similarity" (DASC-like, on the enhanced
+                                           ///< gray images), "gradient_census" (census of the
+                                           ///< Sobel magnitude) or "census" (of the gray images)
+  int census_radius_x = 4;                 ///< census window (2*rx+1) x (2*ry+1), <= 64 neighbours
+  int census_radius_y = 3;
+  int ss_radius = 3;      ///< self-similarity offsets on rings of radius r and 2r
+  int ss_box_radius = 2;  ///< self-similarity patch: (2b+1)^2 box
+  double weight = 0.5;    ///< share of the second cost in the fused cost, descriptor gets 1-w
+};
+
 /// Mean-shift superpixels on the downsampled enhanced RGB image.
 struct SegmentationConfig {
   int downsample = 2;           ///< image is shrunk by this factor before mean shift
@@ -166,6 +182,7 @@ struct Config {
   SkyConfig sky;
   EnhanceConfig enhance;
   DescriptorConfig descriptor;
+  SecondCostConfig second_cost;
   AggregationConfig aggregation;
   SegmentationConfig segmentation;
   ExclusionConfig exclusion;

@@ -133,6 +133,57 @@ inline CostVolume aggregateSemiGlobal(const CostVolume& costs, int p1, int p2) {
   return out;
 }
 
+// ---- Second matching cost (matcher v2) --------------------------------------------------
+
+/// Neighbours of a (2*radius_x+1) x (2*radius_y+1) census window: its bits per pixel.
+int censusBits(int radius_x, int radius_y);
+
+/// Census transform of a CV_8UC1 or CV_16UC1 image: bit i (neighbours in row-major order of the
+/// window, the centre skipped) = image(p + offset_i) < image(p); neighbours outside the image
+/// are the nearest border pixel. Invariant to any strictly increasing remap of the intensities.
+/// The window needs 1..64 neighbours (censusBits); throws std::invalid_argument otherwise.
+/// Writes into `out`, reusing its storage.
+void censusTransform(const cv::Mat& image, int radius_x, int radius_y, DescriptorImage& out);
+
+/// |Sobel x| + |Sobel y| (3x3, replicated border) of a CV_8UC1 image, CV_16UC1. The same for an
+/// image and its inverse (255 - image), so a census of it survives a contrast inversion.
+cv::Mat gradientMagnitude(const cv::Mat& gray8);
+
+/// The 16 offsets of selfSimilarityDescriptors: two rings of 8 directions, radius r (even k)
+/// and 2r (odd k, turned by 22.5 degrees), alternating.
+std::array<cv::Point, 16> selfSimilarityOffsets(int radius);
+
+/// 64-bit self-similarity descriptor of a CV_8UC1 image (in the spirit of DASC): with
+/// S_k(p) = sum over the (2*box_radius+1)^2 box around p of |I(q) - I(q + o_k)| for the 16
+/// offsets o_k of selfSimilarityOffsets(radius), bit 4k + j (j = 0..3) = S_k < S_((k+j+1) mod 16).
+/// Every pixel outside the image (of the box or at q + o_k) is the nearest border pixel.
+/// The same for an image and its inverse; radius 1..16, box_radius 0..3 (else
+/// std::invalid_argument). Writes into `out`, reusing its storage.
+void selfSimilarityDescriptors(const cv::Mat& gray8, int radius, int box_radius,
+                               DescriptorImage& out);
+
+/// Fixed-point factors of the blend of a second binary cost into the descriptor costs.
+struct BinaryCostBlend {
+  std::uint32_t descriptor_factor = 0;  ///< (256 - W) * 256, W = round(weight * 256)
+  std::uint32_t second_factor = 0;      ///< round(W * 255 * 256 / bits)
+};
+BinaryCostBlend binaryCostBlend(double weight, int bits);
+
+/// One fused cost: min(254, (descriptor_factor * c + second_factor * h + 2^15) >> 16), i.e. the
+/// blend (1 - w) * c + w * (h * 255 / bits) rounded, kept below kMaxCost.
+inline std::uint8_t fusedBinaryCost(std::uint32_t c, std::uint32_t h, const BinaryCostBlend& b) {
+  const std::uint32_t v = (b.descriptor_factor * c + b.second_factor * h + 32768u) >> 16;
+  return static_cast<std::uint8_t>(v < 254u ? v : 254u);
+}
+
+/// Fuses the Hamming distance h of two binary descriptor images (reference view and other view,
+/// `bits` meaningful bits each: census or self-similarity) into the descriptor cost volume in
+/// place, for every disparity whose match lies inside the other image (x - d for rgb_is_left,
+/// x + d otherwise): c = fusedBinaryCost(c, h, binaryCostBlend(weight, bits)). Disparities outside
+/// keep kMaxCost. Rows in parallel. Throws std::invalid_argument when the sizes differ.
+void fuseBinaryCosts(const DescriptorImage& ref, const DescriptorImage& other, int bits,
+                     double weight, bool rgb_is_left, CostVolume& costs);
+
 // ---- Superpixels -------------------------------------------------------------------------
 
 /// Labels CV_32SC1 (0..count-1) at full resolution.
