@@ -52,8 +52,8 @@ void visitConfig(C& c, V& v) {
   v.section("second_cost", "matcher v2: a band-robust cost fused with the descriptor cost");
   v.field("enabled", c.second_cost.enabled, "blend it in (not with aggregation.method none)");
   v.field("method", c.second_cost.method, "self_similarity | gradient_census | census");
-  v.field("census_radius_x", c.second_cost.census_radius_x, 0, 7, "census window half width");
-  v.field("census_radius_y", c.second_cost.census_radius_y, 0, 7,
+  v.field("census_radius_x", c.second_cost.census_radius_x, 0, 4, "census window half width");
+  v.field("census_radius_y", c.second_cost.census_radius_y, 0, 3,
           "census window half height, <= 64 neighbours");
   v.field("ss_radius", c.second_cost.ss_radius, 1, 16, "self-similarity rings: radius r and 2r");
   v.field("ss_box_radius", c.second_cost.ss_box_radius, 0, 3, "self-similarity box half size");
