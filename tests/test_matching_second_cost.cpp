@@ -79,6 +79,24 @@ cv::Mat randomImage(int w, int h, int type, cv::RNG& rng) {
 
 }  // namespace
 
+// Winner-takes-all over disparities 0..15 on the Hamming distance of two descriptor images: more
+// than 90 % of the pixels in `area` (left-image coordinates) must find `shift`.
+static void expectWinnersFindShift(const DescriptorImage& l, const DescriptorImage& r, int shift,
+                                   const cv::Rect& area) {
+  int hits = 0, total = 0;
+  for (int y = area.y; y < area.y + area.height; ++y)
+    for (int x = area.x; x < area.x + area.width; ++x) {
+      int best = -1, best_h = 65;
+      for (int d = 0; d <= 15; ++d) {
+        const int h = __builtin_popcountll(l.at(x, y) ^ r.at(x - d, y));
+        if (h < best_h) best_h = h, best = d;
+      }
+      hits += best == shift;
+      ++total;
+    }
+  EXPECT_GT(hits, 0.9 * total) << hits << " of " << total;
+}
+
 TEST(MatchingSecondCostCensus, KnownPatch) {
   // 3x3 window on a 3x3 image: neighbours in row-major order, centre 50 skipped.
   const cv::Mat img = (cv::Mat_<std::uint8_t>(3, 3) << 10, 60, 50, 49, 50, 51, 90, 0, 50);
@@ -227,18 +245,7 @@ TEST(MatchingSecondCostCensus, GradientCensusFindsShiftAcrossInvertedContrast) {
   DescriptorImage cl, cr;
   msstereo::censusTransform(msstereo::gradientMagnitude(left), 4, 3, cl);
   msstereo::censusTransform(msstereo::gradientMagnitude(right), 4, 3, cr);
-  int hits = 0, total = 0;
-  for (int y = 4; y < left.rows - 4; ++y)
-    for (int x = 20; x < w - 5; ++x) {
-      int best = -1, best_h = 65;
-      for (int d = 0; d <= 15; ++d) {
-        const int h = __builtin_popcountll(cl.at(x, y) ^ cr.at(x - d, y));
-        if (h < best_h) best_h = h, best = d;
-      }
-      hits += best == shift;
-      ++total;
-    }
-  EXPECT_GT(hits, 0.9 * total) << hits << " of " << total;
+  expectWinnersFindShift(cl, cr, shift, cv::Rect(20, 4, w - 5 - 20, left.rows - 8));
 }
 
 TEST(MatchingSecondCostSelfSimilarity, OffsetsAndKnownEdge) {
@@ -304,16 +311,5 @@ TEST(MatchingSecondCostSelfSimilarity, SameForInvertedImageAndFindsShiftAcrossIn
   DescriptorImage dl, dr;
   msstereo::selfSimilarityDescriptors(left, 3, 2, dl);
   msstereo::selfSimilarityDescriptors(right, 3, 2, dr);
-  int hits = 0, total = 0;
-  for (int y = 8; y < left.rows - 8; ++y)
-    for (int x = 24; x < w - 8; ++x) {
-      int best = -1, best_h = 65;
-      for (int d = 0; d <= 15; ++d) {
-        const int h = __builtin_popcountll(dl.at(x, y) ^ dr.at(x - d, y));
-        if (h < best_h) best_h = h, best = d;
-      }
-      hits += best == shift;
-      ++total;
-    }
-  EXPECT_GT(hits, 0.9 * total) << hits << " of " << total;
+  expectWinnersFindShift(dl, dr, shift, cv::Rect(24, 8, w - 8 - 24, left.rows - 16));
 }
