@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
@@ -48,9 +49,20 @@ void soak(benchmark::State& state, long frames) {
   for (auto _ : state) {
     benchmark::DoNotOptimize(pipeline.run(rgb, nir, true).disparity.data);
     const double start = residentMb();
-    for (long i = 1; i < frames; ++i)
+    // Two samples could miss a leak that a cache later frees; a sample every tenth of the run
+    // (printed as it goes, so an hour-long run shows progress) shows the whole curve.
+    const long step = std::max(1L, frames / 10);
+    double highest = start;
+    for (long i = 1; i < frames; ++i) {
       benchmark::DoNotOptimize(pipeline.run(rgb, nir, true).disparity.data);
+      if ((i + 1) % step == 0 || i + 1 == frames) {
+        const double now = residentMb();
+        highest = std::max(highest, now);
+        std::fprintf(stderr, "soak: frame %ld of %ld, resident %.1f MB\n", i + 1, frames, now);
+      }
+    }
     const double end = residentMb();
+    state.counters["rss_highest_mb"] = highest;
     state.counters["frames"] = static_cast<double>(frames);
     state.counters["rss_start_mb"] = start;
     state.counters["rss_end_mb"] = end;
