@@ -85,6 +85,12 @@ target_link_libraries(msstereo_bag PRIVATE msstereo_ros msstereo_commands ${rosb
 # Beside `msstereo`, whose `bag` command runs it (host/cli/main.cpp).
 set_target_properties(msstereo_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+if(MSSTEREO_BUILD_BENCH)
+  # The nodelet's cost over `process` per frame (tools/ros_bench.sh runs it beside a roscore).
+  add_executable(msstereo_ros_bench bench/publish_overhead_bench.cpp)
+  target_link_libraries(msstereo_ros_bench PRIVATE msstereo_ros benchmark::benchmark)
+endif()
+
 if(MSSTEREO_BUILD_TESTS)
   file(GLOB MSSTEREO_ROS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
   add_executable(msstereo_ros_tests ${MSSTEREO_ROS_TEST_SOURCES})

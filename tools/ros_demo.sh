@@ -26,29 +26,10 @@ for exe in "$BUILD/msstereo" "$BUILD/msstereo_bag" "$BUILD/ros/msstereo_node"; d
     exit 2
   fi
 done
-command -v roscore >/dev/null || { echo "ros_demo: roscore not found (tools/setup.sh)" >&2; exit 2; }
 
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/msstereo-ros-demo.XXXXXX")
-PIDS=()
-cleanup() {
-  # Each child leads its own process group (setsid): stop the group, then make sure.
-  for pid in "${PIDS[@]}"; do kill -INT -- "-$pid" 2>/dev/null || true; done
-  for pid in "${PIDS[@]}"; do
-    for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-    kill -KILL -- "-$pid" 2>/dev/null || true
-  done
-  wait 2>/dev/null || true
-  rm -rf "$WORK"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-
-PORT=$($PY -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-export ROS_MASTER_URI=http://127.0.0.1:$PORT/ ROS_IP=127.0.0.1 ROS_HOME=$WORK/ros_home
-export ROS_LOG_DIR=$WORK/ros_home/log PYTHONUNBUFFERED=1
-unset ROS_HOSTNAME
-setsid roscore -p "$PORT" >"$WORK/roscore.log" 2>&1 &
-PIDS+=($!)
+source "$ROOT/tools/private_roscore.sh"
+private_roscore_start "$WORK" ros_demo
 
 echo "ros_demo: rendering $FRAMES frames of post-hedge at width $WIDTH"
 for i in $(seq 0 $((FRAMES - 1))); do
@@ -57,8 +38,7 @@ for i in $(seq 0 $((FRAMES - 1))); do
 done
 "$BUILD/msstereo" bag --pairs "$WORK/frames" --out "$WORK/input.bag"
 
-timeout 60 bash -c "until rosnode list >/dev/null 2>&1; do sleep 0.2; done" ||
-  { echo "ros_demo: roscore did not start:"; cat "$WORK/roscore.log"; exit 1; } >&2
+private_roscore_wait ros_demo
 # max disparity in proportion to the width (the scenes' focal length scales with it); the queue
 # holds every frame, so a slow machine delays frames instead of dropping them.
 setsid "$BUILD/ros/msstereo_node" __name:=msstereo _max_disparity:="$MAX_DISPARITY" \
@@ -144,7 +124,12 @@ if [ ! -e "$WORK/ready" ]; then
   exit 1
 fi
 echo "ros_demo: playing $FRAMES frames"
-rosbag play --quiet --wait-for-subscribers "$WORK/input.bag" >"$WORK/play.log" 2>&1
+# --keep-alive: a player that exits at the end of the bag drops the messages still queued on its
+# connections, and at 1280 px the last frame's images (5 MB) often are while the node is busy.
+# The player stays up until the recorder has every output, then cleanup stops it.
+setsid rosbag play --quiet --keep-alive --wait-for-subscribers "$WORK/input.bag" \
+  >"$WORK/play.log" 2>&1 &
+PIDS+=($!)
 status=0
 wait "$RECORDER" || status=$?
 cat "$WORK/recorder.log"
