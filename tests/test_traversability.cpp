@@ -414,8 +414,16 @@ TEST(TraversabilityScore, CraftedMapScoresAsCounted) {
   out.grid.classes = cv::Mat(120, 120, CV_8UC1, cv::Scalar(static_cast<int>(CellClass::kFree)));
   for (int k = 0; k < 8; ++k)  // x = -0.675 .. -0.325, z = 1.475
     out.grid.classes.at<std::uint8_t>(29, 46 + k) = static_cast<std::uint8_t>(CellClass::kSolid);
+  // One obstacle entry 10 cm before the post's front face: its centre (0.5, 1.86) and its four
+  // solid cells x 0.45..0.55, z 1.80..1.90 (cell centres 6.5-11.5 cm from the face).
+  const auto setCells = [&](int row0, CellClass cls) {
+    for (int r = row0; r < row0 + 2; ++r)
+      for (int c = 69; c < 71; ++c) out.grid.classes.at<std::uint8_t>(r, c) = static_cast<int>(cls);
+  };
+  setCells(36, CellClass::kSolid);
   msstereo::Obstacle o;
-  o.x = 0.5, o.z = 1.86;  // 10 cm before the post's front face
+  o.x = 0.5, o.z = 1.86;
+  o.x_min = 0.45, o.x_max = 0.55, o.z_min = 1.80, o.z_max = 1.90;
   out.obstacles.push_back(o);
   const msstereo::TraversabilityScores sc = msstereo::scoreTraversability(s, out);
   ASSERT_EQ(sc.objects.size(), 2u);
@@ -431,7 +439,14 @@ TEST(TraversabilityScore, CraftedMapScoresAsCounted) {
   // Free space: the 8 solid cells are wrong, all other truly free cells in view are right.
   EXPECT_EQ(sc.free_cells, sc.free_in_view);
   EXPECT_EQ(sc.free_cells - sc.free_correct, 8);
-  // 25 cm further away the post is missed.
-  out.obstacles[0].z = 1.66;
+  // An entry counts by its cells, not its centre: parts of one structure form one obstacle whose
+  // centre is near none of them. Centre 45 cm away, but a cell of it within 15 cm: detected.
+  out.obstacles[0].z = 1.51;
+  EXPECT_TRUE(msstereo::scoreTraversability(s, out).objects[0].detected);
+  // The same extent without solid cells near the post (they moved 25 cm back): missed. A cell
+  // inside the entry's box that is not solid does not count.
+  setCells(36, CellClass::kFree);
+  setCells(31, CellClass::kSolid);
+  out.obstacles[0].z = 1.61, out.obstacles[0].z_min = 1.55;
   EXPECT_FALSE(msstereo::scoreTraversability(s, out).objects[0].detected);
 }

@@ -1,8 +1,8 @@
 // Traversability against a simulated scene's truth (scene.yaml): which solid objects have an
-// obstacle entry near their footprint, solid cells in grass patches away from any solid object,
-// and the free-space accuracy. Footprints are in the scene's ground frame (x right, z forward,
-// horizontal); the map's z runs along the fitted ground, which differs by under 1 % on the
-// simulator's slopes.
+// obstacle entry (one of its solid cells) within 15 cm of their footprint, solid cells in grass
+// patches away from any solid object, and the free-space accuracy. Footprints are in the scene's
+// ground frame (x right, z forward, horizontal); the map's z runs along the fitted ground, which
+// differs by under 1 % on the simulator's slopes.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -80,6 +80,27 @@ double nearestSolid(const SceneSpec& s, double x, double z) {
   return best;
 }
 
+// Whether one of the obstacle's solid cells lies within `radius` of the object's footprint. Its
+// cells, not its centre: parts of one structure (a panel on a rail and two supports) touch, so
+// they form one obstacle whose centre is near none of the parts, and the mower still avoids
+// every one of them.
+bool obstacleNear(const TraversabilityGrid& g, const Obstacle& ob, const SceneObject& o,
+                  double radius) {
+  const auto solid = static_cast<std::uint8_t>(CellClass::kSolid);
+  const double half = 0.5 * g.cell_size;
+  for (int r = 0; r < g.rows; ++r) {
+    const double z = g.cellZ(r);
+    if (z < ob.z_min - half || z > ob.z_max + half) continue;
+    for (int c = 0; c < g.cols; ++c) {
+      const double x = g.cellX(c);
+      if (x < ob.x_min - half || x > ob.x_max + half) continue;
+      if (g.classes.at<std::uint8_t>(r, c) == solid && footprintDistance(o, x, z) <= radius)
+        return true;
+    }
+  }
+  return false;
+}
+
 double share(long part, long whole) {
   return whole ? 100.0 * part / whole : 0.0;
 }
@@ -101,7 +122,7 @@ TraversabilityScores scoreTraversability(const SceneSpec& scene, const Traversab
     os.in_view = cx >= g.x_min && cx <= x_max && cz >= g.z_min && cz <= z_max &&
                  inView(scene, cx, cz, std::min(0.1, o.height) + o.y0);
     for (const Obstacle& ob : out.obstacles) {
-      if (footprintDistance(o, ob.x, ob.z) > detect_radius) continue;
+      if (!obstacleNear(g, ob, o, detect_radius)) continue;
       const double e = std::hypot(ob.x - cx, ob.z - cz);
       if (!os.detected || e < os.position_error) os.position_error = e;
       os.detected = true;
