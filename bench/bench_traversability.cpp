@@ -7,6 +7,7 @@
 #include "msstereo/cloud.hpp"
 #include "msstereo/scene.hpp"
 #include "msstereo/traversability.hpp"
+#include "process_cpu.hpp"
 
 namespace {
 
@@ -31,9 +32,14 @@ const Frame& frame() {
 void BM_Traversability(benchmark::State& state) {
   const Frame& f = frame();
   const msstereo::TraversabilityConfig config;
+  const double cpu0 = msstereo_bench::processCpuSeconds();
   for (auto _ : state)
     benchmark::DoNotOptimize(msstereo::computeTraversability(f.disparity, f.classes, f.sky,
                                                              cv::Mat(), f.geometry, config));
+  // All threads' CPU per frame: an upper bound of the step's wall time on an idle machine (its
+  // passes run in cv::parallel_for_), whatever else loads the VM.
+  state.counters["cpu_ms_all_threads"] =
+      1e3 * (msstereo_bench::processCpuSeconds() - cpu0) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_Traversability)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 

@@ -14,7 +14,6 @@
 #include <nodelet/nodelet.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
-#include <sys/resource.h>
 
 #include <cv_bridge/cv_bridge.h>
 #include <diagnostic_msgs/DiagnosticArray.h>
@@ -35,18 +34,12 @@
 #include "msstereo/calibration.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/pipeline.hpp"
+#include "process_cpu.hpp"
 #include "stereo_nodelet.hpp"
 
 namespace {
 
 constexpr int kMaxDisparity = 100;  // the 1280x1024 x 100 case
-
-double processCpuSeconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 struct Scene {
   std::string dir;
@@ -82,7 +75,7 @@ void BM_ProcessFrame(benchmark::State& state) {
   cv::Mat left, right;
   rectifier.rectify(s.rgb, s.nir, left, right);
   pipeline.run(left, right, true);  // first frame (buffers, kernels) not timed, as in the node
-  const double cpu0 = processCpuSeconds();
+  const double cpu0 = msstereo_bench::processCpuSeconds();
   for (auto _ : state) {
     rectifier.rectify(s.rgb, s.nir, left, right);
     msstereo::PipelineResult r = pipeline.run(left, right, true);
@@ -90,7 +83,7 @@ void BM_ProcessFrame(benchmark::State& state) {
     benchmark::DoNotOptimize(r.disparity.data);
   }
   state.counters["cpu_s_frame"] =
-      (processCpuSeconds() - cpu0) / static_cast<double>(state.iterations());
+      (msstereo_bench::processCpuSeconds() - cpu0) / static_cast<double>(state.iterations());
 }
 
 // Subscribes in this process to every output of the nodelet and counts, per output, the
@@ -183,7 +176,7 @@ void BM_NodeletFrame(benchmark::State& state) {
     state.SkipWithError("the nodelet's outputs of the first frame did not arrive within 120 s");
     return;
   }
-  const double cpu0 = processCpuSeconds();
+  const double cpu0 = msstereo_bench::processCpuSeconds();
   for (auto _ : state) {
     if (!send()) {
       state.SkipWithError("a frame's outputs did not arrive within 120 s");
@@ -191,7 +184,7 @@ void BM_NodeletFrame(benchmark::State& state) {
     }
   }
   state.counters["cpu_s_frame"] =
-      (processCpuSeconds() - cpu0) / static_cast<double>(state.iterations());
+      (msstereo_bench::processCpuSeconds() - cpu0) / static_cast<double>(state.iterations());
 }
 
 BENCHMARK(BM_ProcessFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(4);
