@@ -125,6 +125,65 @@ void BM_SemiGlobal(benchmark::State& state) {
                                                     benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// Matcher v2's second cost (self-similarity, the default) of both views of the random image.
+struct SecondDescriptors {
+  msstereo::DescriptorImage ref, other;
+};
+const SecondDescriptors& randomSecondDescriptors() {
+  static SecondDescriptors d = [] {
+    SecondDescriptors out;
+    cv::Mat flipped;
+    cv::flip(randomGray(), flipped, 1);
+    msstereo::selfSimilarityDescriptors(randomGray(), 3, 2, out.ref);
+    msstereo::selfSimilarityDescriptors(flipped, 3, 2, out.other);
+    return out;
+  }();
+  return d;
+}
+
+void BM_SelfSimilarityDescriptors(benchmark::State& state) {
+  setThreads(state);
+  msstereo::DescriptorImage out;
+  for (auto _ : state) {
+    msstereo::selfSimilarityDescriptors(randomGray(), 3, 2, out);
+    benchmark::DoNotOptimize(out.bits.data());
+  }
+  state.counters["Mpix/s"] =
+      benchmark::Counter(kW * kH / 1e6, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// The volume of matcher v2 before the aggregation, as main computed it until the one-pass
+// function: prematchCosts, then fuseBinaryCosts over the whole volume (the baseline of the next).
+void BM_PrematchThenFuseTwoPasses(benchmark::State& state) {
+  setThreads(state);
+  const Descriptors& d = randomDescriptors();
+  const SecondDescriptors& s = randomSecondDescriptors();
+  msstereo::CostVolume out;
+  for (auto _ : state) {
+    msstereo::prematchCosts(d.ref_local, d.ref_area, d.other_local, d.other_area, kMaxD, 0.4, true,
+                            out);
+    msstereo::fuseBinaryCosts(s.ref, s.other, 64, 0.5, true, out);
+    benchmark::DoNotOptimize(out.cost.data());
+  }
+  state.counters["Gpixdisp/s"] = benchmark::Counter(double(kW) * kH * (kMaxD + 1) / 1e9,
+                                                    benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// The same bits in one pass (what the CPU backend runs).
+void BM_FusedPrematchOnePass(benchmark::State& state) {
+  setThreads(state);
+  const Descriptors& d = randomDescriptors();
+  const SecondDescriptors& s = randomSecondDescriptors();
+  msstereo::CostVolume out;
+  for (auto _ : state) {
+    msstereo::fusedPrematchCosts(d.ref_local, d.ref_area, d.other_local, d.other_area, s.ref,
+                                 s.other, 64, 0.5, kMaxD, 0.4, true, out);
+    benchmark::DoNotOptimize(out.cost.data());
+  }
+  state.counters["Gpixdisp/s"] = benchmark::Counter(double(kW) * kH * (kMaxD + 1) / 1e9,
+                                                    benchmark::Counter::kIsIterationInvariantRate);
+}
+
 }  // namespace
 
 #define STAGE(fn) \
@@ -132,6 +191,9 @@ void BM_SemiGlobal(benchmark::State& state) {
 STAGE(BM_Edges);
 STAGE(BM_Descriptors);
 STAGE(BM_Prematch);
+STAGE(BM_SelfSimilarityDescriptors);
+STAGE(BM_PrematchThenFuseTwoPasses);
+STAGE(BM_FusedPrematchOnePass);
 STAGE(BM_BoxAggregation);
 STAGE(BM_SemiGlobal);
 

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "msstereo/matching.hpp"
@@ -228,6 +229,57 @@ TEST(MatchingSecondCostFusion, EqualsScalarLoopsOnRandomOddSizes) {
   EXPECT_THROW(msstereo::fuseBinaryCosts(c, c, 8, 0.5, true, wrong), std::invalid_argument);
 }
 
+// Random descriptor words with `bits` meaningful bits (the rest zero, as census leaves them).
+static DescriptorImage randomDescriptors(int w, int h, int bits, cv::RNG& rng) {
+  DescriptorImage out;
+  out.width = w;
+  out.height = h;
+  out.bits.resize(static_cast<std::size_t>(w) * h);
+  const std::uint64_t mask = bits == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << bits) - 1;
+  for (auto& b : out.bits) b = ((static_cast<std::uint64_t>(rng.next()) << 32) | rng.next()) & mask;
+  return out;
+}
+
+TEST(MatchingSecondCostFusion, OnePassEqualsPrematchThenFuse) {
+  // fusedPrematchCosts against the two passes it replaces, every element, on odd sizes (also
+  // more disparities than columns), both camera sides, random weights and descriptor lengths.
+  cv::RNG rng(11);
+  CostVolume fused;  // reused across sizes, as the pipeline reuses its volume
+  for (const bool rgb_is_left : {true, false})
+    for (const auto& [w, h, max_d, bits] : {std::array<int, 4>{37, 11, 12, 64},
+                                            {9, 5, 16, 62},
+                                            {63, 7, 32, 20},
+                                            {101, 3, 0, 64},
+                                            {131, 9, 100, 48}}) {
+      const DescriptorImage rl = randomDescriptors(w, h, 64, rng);
+      const DescriptorImage ra = randomDescriptors(w, h, 64, rng);
+      const DescriptorImage ol = randomDescriptors(w, h, 64, rng);
+      const DescriptorImage oa = randomDescriptors(w, h, 64, rng);
+      const DescriptorImage rs = randomDescriptors(w, h, bits, rng);
+      const DescriptorImage os = randomDescriptors(w, h, bits, rng);
+      const double local_weight = rng.uniform(0.0, 1.0), weight = rng.uniform(0.0, 1.0);
+      CostVolume two_pass;
+      msstereo::prematchCosts(rl, ra, ol, oa, max_d, local_weight, rgb_is_left, two_pass);
+      msstereo::fuseBinaryCosts(rs, os, bits, weight, rgb_is_left, two_pass);
+      msstereo::fusedPrematchCosts(rl, ra, ol, oa, rs, os, bits, weight, max_d, local_weight,
+                                   rgb_is_left, fused);
+      ASSERT_EQ(fused.width, w);
+      ASSERT_EQ(fused.height, h);
+      ASSERT_EQ(fused.disparities, max_d + 1);
+      ASSERT_EQ(fused.cost.size(), two_pass.cost.size());
+      for (std::size_t i = 0; i < fused.cost.size(); ++i)
+        ASSERT_EQ(fused.cost[i], two_pass.cost[i])
+            << w << "x" << h << " element " << i << " left " << rgb_is_left;
+    }
+  const DescriptorImage a = randomDescriptors(8, 4, 64, rng), b = randomDescriptors(7, 4, 64, rng);
+  EXPECT_THROW(msstereo::fusedPrematchCosts(a, a, a, a, a, b, 64, 0.5, 3, 0.5, true, fused),
+               std::invalid_argument);
+  EXPECT_THROW(msstereo::fusedPrematchCosts(a, a, a, a, a, a, 65, 0.5, 3, 0.5, true, fused),
+               std::invalid_argument);
+  EXPECT_THROW(msstereo::fusedPrematchCosts(a, a, a, a, a, a, 64, 0.5, -1, 0.5, true, fused),
+               std::invalid_argument);
+}
+
 TEST(MatchingSecondCostCensus, GradientCensusFindsShiftAcrossInvertedContrast) {
   // The other view is the reference shifted by 6 px with its contrast inverted and squashed
   // (a band where the texture is dark that is bright here): the census of gradient magnitudes
@@ -269,21 +321,29 @@ TEST(MatchingSecondCostSelfSimilarity, OffsetsAndKnownEdge) {
 
 TEST(MatchingSecondCostSelfSimilarity, EqualsNaiveLoopsOnRandomOddSizes) {
   cv::RNG rng(21);
-  for (const auto& [w, h, r, b] : {std::array<int, 4>{37, 23, 3, 2},
-                                   {61, 9, 2, 1},
-                                   {5, 7, 3, 2},
-                                   {29, 31, 1, 0},
-                                   {13, 3, 4, 3}}) {
-    const cv::Mat img = randomImage(w, h, CV_8UC1, rng);
-    DescriptorImage fast;
-    msstereo::selfSimilarityDescriptors(img, r, b, fast);
-    const DescriptorImage ref = naiveSelfSimilarity(img, r, b);
-    ASSERT_EQ(fast.width, w);
-    ASSERT_EQ(fast.height, h);
-    for (std::size_t i = 0; i < ref.bits.size(); ++i)
-      ASSERT_EQ(fast.bits[i], ref.bits[i])
-          << w << "x" << h << " r " << r << " b " << b << " @" << i;
+  const int threads = cv::getNumThreads();
+  // The box sums run down each block of rows the threads get: 1 thread (one block) and 5 threads
+  // (blocks starting inside the image) must agree with the loops.
+  for (const int n : {1, 5}) {
+    cv::setNumThreads(n);
+    for (const auto& [w, h, r, b] : {std::array<int, 4>{37, 23, 3, 2},
+                                     {61, 9, 2, 1},
+                                     {5, 7, 3, 2},
+                                     {29, 31, 1, 0},
+                                     {13, 3, 4, 3},
+                                     {41, 97, 3, 3}}) {
+      const cv::Mat img = randomImage(w, h, CV_8UC1, rng);
+      DescriptorImage fast;
+      msstereo::selfSimilarityDescriptors(img, r, b, fast);
+      const DescriptorImage ref = naiveSelfSimilarity(img, r, b);
+      ASSERT_EQ(fast.width, w);
+      ASSERT_EQ(fast.height, h);
+      for (std::size_t i = 0; i < ref.bits.size(); ++i)
+        ASSERT_EQ(fast.bits[i], ref.bits[i])
+            << w << "x" << h << " r " << r << " b " << b << " threads " << n << " @" << i;
+    }
   }
+  cv::setNumThreads(threads);
   DescriptorImage d;
   EXPECT_THROW(msstereo::selfSimilarityDescriptors(cv::Mat(9, 9, CV_16UC1), 3, 2, d),
                std::invalid_argument);

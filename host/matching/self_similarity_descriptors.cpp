@@ -10,8 +10,10 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 #include <vector>
 
@@ -48,40 +50,54 @@ void selfSimilarityDescriptors(const cv::Mat& gray8, int radius, int box_radius,
   cv::Mat padded;
   cv::copyMakeBorder(gray8, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE);
   const std::array<cv::Point, kOffsets> off = selfSimilarityOffsets(radius);
-  // S_k for every offset: (2b+1)^2 * 255 <= 12495 fits 16 bits. The box is summed as plain
-  // column then row sums of span terms (vectorised adds); cv::boxFilter into 16 bits measured
-  // 15x slower here.
-  std::array<cv::Mat, kOffsets> sums;
-  cv::parallel_for_(cv::Range(0, kOffsets), [&](const cv::Range& ks) {
-    cv::Mat diff;
-    std::vector<std::uint16_t> column(static_cast<std::size_t>(w + 2 * bx));
-    for (int k = ks.start; k < ks.end; ++k) {
-      const cv::Rect area(pad - bx, pad - bx, w + 2 * bx, h + 2 * bx);
-      cv::absdiff(padded(area), padded(area + off[k]), diff);
-      sums[k].create(h, w, CV_16UC1);
-      // __restrict: a uint8 pointer may alias anything, which would stop the vectoriser.
-      std::uint16_t* __restrict col = column.data();
-      for (int y = 0; y < h; ++y) {
-        std::fill(column.begin(), column.end(), std::uint16_t{0});
-        for (int dy = 0; dy < span; ++dy) {
-          const std::uint8_t* __restrict d = diff.ptr<std::uint8_t>(y + dy);
-          for (int x = 0; x < w + 2 * bx; ++x) col[x] = static_cast<std::uint16_t>(col[x] + d[x]);
+  // Row r of the box sums' input (r = 0 .. h + 2b - 1, column 0 = image column -b) and the same
+  // row moved by offset k: |a[x] - b[x]| is the term of S_k.
+  const int cols = w + 2 * bx;
+  auto rowAt = [&](int r) { return padded.ptr<std::uint8_t>(pad - bx + r) + (pad - bx); };
+  auto movedAt = [&](int k, int r) {
+    return padded.ptr<std::uint8_t>(pad - bx + r + off[k].y) + (pad - bx + off[k].x);
+  };
+  // Row by row, all 16 sums of a row at once, so nothing but the output leaves the cache.
+  // S_k: (2b+1)^2 * 255 <= 12495 fits 16 bits; the column sums over the box's rows run down
+  // the rows (add the row entering, subtract the one leaving; 16-bit wrap-around is exact since
+  // the result fits), then each row sum adds span columns (vectorised adds). cv::boxFilter into
+  // 16 bits measured 15x slower here.
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+    std::vector<std::uint16_t> column(static_cast<std::size_t>(kOffsets) * cols);
+    std::vector<std::uint16_t> sums(static_cast<std::size_t>(kOffsets) * w);
+    for (int y = rows.start; y < rows.end; ++y) {
+      for (int k = 0; k < kOffsets; ++k) {
+        // __restrict: a uint8 pointer may alias anything, which would stop the vectoriser.
+        std::uint16_t* __restrict col = column.data() + static_cast<std::size_t>(k) * cols;
+        if (y == rows.start) {
+          std::fill(col, col + cols, std::uint16_t{0});
+          for (int r = y; r < y + span; ++r) {
+            const std::uint8_t* __restrict a = rowAt(r);
+            const std::uint8_t* __restrict b = movedAt(k, r);
+            for (int x = 0; x < cols; ++x)
+              col[x] = static_cast<std::uint16_t>(col[x] + std::abs(a[x] - b[x]));
+          }
+        } else {
+          const std::uint8_t* __restrict a_in = rowAt(y + span - 1);
+          const std::uint8_t* __restrict b_in = movedAt(k, y + span - 1);
+          const std::uint8_t* __restrict a_out = rowAt(y - 1);
+          const std::uint8_t* __restrict b_out = movedAt(k, y - 1);
+          for (int x = 0; x < cols; ++x)
+            col[x] = static_cast<std::uint16_t>(col[x] + std::abs(a_in[x] - b_in[x]) -
+                                                std::abs(a_out[x] - b_out[x]));
         }
-        std::uint16_t* __restrict o = sums[k].ptr<std::uint16_t>(y);
-        std::fill(o, o + w, std::uint16_t{0});
-        for (int dx = 0; dx < span; ++dx)
+        std::uint16_t* __restrict o = sums.data() + static_cast<std::size_t>(k) * w;
+        std::copy(col, col + w, o);
+        for (int dx = 1; dx < span; ++dx)
           for (int x = 0; x < w; ++x) o[x] = static_cast<std::uint16_t>(o[x] + col[x + dx]);
       }
-    }
-  });
-  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
-    for (int y = rows.start; y < rows.end; ++y) {
-      std::uint64_t* o = out.bits.data() + static_cast<std::size_t>(y) * w;
+      std::uint64_t* __restrict o = out.bits.data() + static_cast<std::size_t>(y) * w;
       std::fill(o, o + w, std::uint64_t{0});
       for (int k = 0; k < kOffsets; ++k)
         for (int j = 0; j < 4; ++j) {
-          const std::uint16_t* a = sums[k].ptr<std::uint16_t>(y);
-          const std::uint16_t* b = sums[(k + j + 1) % kOffsets].ptr<std::uint16_t>(y);
+          const std::uint16_t* __restrict a = sums.data() + static_cast<std::size_t>(k) * w;
+          const std::uint16_t* __restrict b =
+              sums.data() + static_cast<std::size_t>((k + j + 1) % kOffsets) * w;
           const int bit = 4 * k + j;
           for (int x = 0; x < w; ++x) o[x] |= static_cast<std::uint64_t>(a[x] < b[x]) << bit;
         }

@@ -128,13 +128,11 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   backend.computeDescriptors(rob_nir, ap, ws.area_nir);
   clock.lap("descriptors");
 
-  backend.prematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, config.max_disparity,
-                        dc.local_weight, rgb_is_left, ws.raw);
-  clock.lap("prematch");
   const AggregationConfig& ag = config.aggregation;
   const SecondCostConfig& sc = config.second_cost;
   if (sc.enabled && ag.method != AggregationMethod::kNone) {
-    // The second cost, on the host after the backend's pre-matching (README, "Matcher v2").
+    // Matcher v2 (README, "Matcher v2"): the second cost's descriptors on the host, then one
+    // pass of the backend computes the descriptor cost and blends the second cost into it.
     int bits = 64;
     if (sc.method == "self_similarity") {
       selfSimilarityDescriptors(gray_rgb, sc.ss_radius, sc.ss_box_radius, ws.second_rgb);
@@ -147,9 +145,15 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
                       sc.census_radius_y, ws.second_nir);
       bits = censusBits(sc.census_radius_x, sc.census_radius_y);
     }
-    fuseBinaryCosts(ws.second_rgb, ws.second_nir, bits, sc.weight, rgb_is_left, ws.raw);
     clock.lap("second_cost");
+    backend.fusedPrematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, ws.second_rgb,
+                               ws.second_nir, bits, sc.weight, config.max_disparity,
+                               dc.local_weight, rgb_is_left, ws.raw);
+  } else {
+    backend.prematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, config.max_disparity,
+                          dc.local_weight, rgb_is_left, ws.raw);
   }
+  clock.lap("prematch");
   const CostVolume* current = &ws.raw;
   if (ag.method != AggregationMethod::kNone && ag.box_radius > 0) {
     aggregateCosts(ws.raw, ag.box_radius, ws.boxed);

@@ -67,6 +67,22 @@ class ComputeBackend {
                              int max_disparity, double local_weight, bool rgb_is_left,
                              CostVolume& out) = 0;
 
+  /// fusedPrematchCosts (matcher v2: the descriptor cost with a second binary cost blended in);
+  /// `out` is resized only when its size changes. This default runs the backend's prematchCosts
+  /// and then fuseBinaryCosts on the host, the same bits in two passes over the volume; the CPU
+  /// backend overrides it with the one-pass function.
+  virtual void fusedPrematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
+                                  const DescriptorImage& other_local,
+                                  const DescriptorImage& other_area,
+                                  const DescriptorImage& ref_second,
+                                  const DescriptorImage& other_second, int second_bits,
+                                  double second_weight, int max_disparity, double local_weight,
+                                  bool rgb_is_left, CostVolume& out) {
+    prematchCosts(ref_local, ref_area, other_local, other_area, max_disparity, local_weight,
+                  rgb_is_left, out);
+    fuseBinaryCosts(ref_second, other_second, second_bits, second_weight, rgb_is_left, out);
+  }
+
   /// parabolaInputs of a cost volume around a CV_32FC1 coarse disparity map; `out` (CV_16SC4) is
   /// reallocated only when its size changes.
   virtual void parabolaInputs(const cv::Mat& coarse_disparity, const CostVolume& costs, int radius,

@@ -184,6 +184,19 @@ inline std::uint8_t fusedBinaryCost(std::uint32_t c, std::uint32_t h, const Bina
 void fuseBinaryCosts(const DescriptorImage& ref, const DescriptorImage& other, int bits,
                      double weight, bool rgb_is_left, CostVolume& costs);
 
+/// Matcher v2's pre-matching in one pass over the volume: bit for bit
+///   prematchCosts(ref_local, ref_area, other_local, other_area, max_disparity, local_weight,
+///                 rgb_is_left, out);
+///   fuseBinaryCosts(ref_second, other_second, second_bits, second_weight, rgb_is_left, out);
+/// with every cost computed and blended once. Rows in parallel; `out` is resized only when its
+/// size changes. Throws std::invalid_argument when the six images differ in size, for
+/// max_disparity < 0 or second_bits outside 1..64.
+void fusedPrematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
+                        const DescriptorImage& other_local, const DescriptorImage& other_area,
+                        const DescriptorImage& ref_second, const DescriptorImage& other_second,
+                        int second_bits, double second_weight, int max_disparity,
+                        double local_weight, bool rgb_is_left, CostVolume& out);
+
 // ---- Superpixels -------------------------------------------------------------------------
 
 /// Labels CV_32SC1 (0..count-1) at full resolution.

@@ -31,6 +31,15 @@ class CpuBackend final : public ComputeBackend {
     msstereo::prematchCosts(ref_local, ref_area, other_local, other_area, max_disparity,
                             local_weight, rgb_is_left, out);
   }
+  void fusedPrematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
+                          const DescriptorImage& other_local, const DescriptorImage& other_area,
+                          const DescriptorImage& ref_second, const DescriptorImage& other_second,
+                          int second_bits, double second_weight, int max_disparity,
+                          double local_weight, bool rgb_is_left, CostVolume& out) override {
+    msstereo::fusedPrematchCosts(ref_local, ref_area, other_local, other_area, ref_second,
+                                 other_second, second_bits, second_weight, max_disparity,
+                                 local_weight, rgb_is_left, out);
+  }
   void parabolaInputs(const cv::Mat& coarse_disparity, const CostVolume& costs, int radius,
                       cv::Mat& out) override {
     msstereo::parabolaInputs(coarse_disparity, costs, radius, out);

@@ -1,0 +1,96 @@
+// Matcher v2's pre-matching in one pass: the descriptor cost of prematchCosts and the second
+// binary cost of fuseBinaryCosts for each pixel and disparity, blended as they are computed, so
+// the 8-bit volume (132 MB at 1280x1024 x 101) is written once instead of written, read and
+// written again. Bit for bit prematchCosts followed by fuseBinaryCosts (the tests hold it to that).
+//
+// Speed: for rgb_is_left the other view's pixel x - d runs backwards with d; each row of the
+// other view is first copied reversed, so the disparity loop reads all three descriptor rows
+// forwards and vectorises (64-bit popcounts, then the integer blend in 32-bit lanes).
+#include <opencv2/core/utility.hpp>
+
+#include <algorithm>
+#include <stdexcept>
+#include <vector>
+
+#include "msstereo/matching.hpp"
+
+namespace msstereo {
+namespace {
+
+bool sameSize(const DescriptorImage& a, const DescriptorImage& b) {
+  return a.width == b.width && a.height == b.height &&
+         a.bits.size() == static_cast<std::size_t>(a.width) * a.height &&
+         b.bits.size() == static_cast<std::size_t>(b.width) * b.height;
+}
+
+}  // namespace
+
+void fusedPrematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
+                        const DescriptorImage& other_local, const DescriptorImage& other_area,
+                        const DescriptorImage& ref_second, const DescriptorImage& other_second,
+                        int second_bits, double second_weight, int max_disparity,
+                        double local_weight, bool rgb_is_left, CostVolume& v) {
+  if (max_disparity < 0) throw std::invalid_argument("fusedPrematchCosts: max_disparity < 0");
+  if (!sameSize(ref_local, ref_area) || !sameSize(ref_local, other_local) ||
+      !sameSize(ref_local, other_area) || !sameSize(ref_local, ref_second) ||
+      !sameSize(ref_local, other_second))
+    throw std::invalid_argument("fusedPrematchCosts: the six descriptor images differ in size");
+  const BinaryCostBlend blend = binaryCostBlend(second_weight, second_bits);  // checks the bits
+  v.width = ref_local.width;
+  v.height = ref_local.height;
+  v.disparities = max_disparity + 1;
+  v.cost.resize(static_cast<std::size_t>(v.width) * v.height * v.disparities);
+  const int w = v.width, nd = v.disparities;
+  const int weight = quantizedLocalWeight(local_weight);
+  cv::parallel_for_(cv::Range(0, v.height), [&](const cv::Range& rows) {
+    // Local copies: through the lambda's references the compiler must assume that the stores of
+    // the costs (uint8, which may alias anything) change them, and the loop would not vectorise.
+    const BinaryCostBlend b = blend;
+    const int lw = weight;
+    // The other view's rows, reversed when the match runs backwards (rgb_is_left).
+    std::vector<std::uint64_t> rev_l, rev_a, rev_s;
+    if (rgb_is_left) {
+      rev_l.resize(static_cast<std::size_t>(w));
+      rev_a.resize(static_cast<std::size_t>(w));
+      rev_s.resize(static_cast<std::size_t>(w));
+    }
+    for (int y = rows.start; y < rows.end; ++y) {
+      const std::size_t row = static_cast<std::size_t>(y) * w;
+      const std::uint64_t* rl = ref_local.bits.data() + row;
+      const std::uint64_t* ra = ref_area.bits.data() + row;
+      const std::uint64_t* rs = ref_second.bits.data() + row;
+      const std::uint64_t* ol = other_local.bits.data() + row;
+      const std::uint64_t* oa = other_area.bits.data() + row;
+      const std::uint64_t* os = other_second.bits.data() + row;
+      if (rgb_is_left) {
+        std::reverse_copy(ol, ol + w, rev_l.begin());
+        std::reverse_copy(oa, oa + w, rev_a.begin());
+        std::reverse_copy(os, os + w, rev_s.begin());
+        ol = rev_l.data();
+        oa = rev_a.data();
+        os = rev_s.data();
+      }
+      for (int x = 0; x < w; ++x) {
+        // Only disparities whose match lies inside the other image; the rest keep kMaxCost.
+        const int last = std::min(nd - 1, rgb_is_left ? x : w - 1 - x);
+        // __restrict: uint8 pointers may alias anything, which would stop the vectoriser.
+        std::uint8_t* __restrict c = v.at(x, y);
+        std::fill(c + last + 1, c + nd, static_cast<std::uint8_t>(CostVolume::kMaxCost));
+        // Match of disparity d: index base + d of the (possibly reversed) other row.
+        const int base = rgb_is_left ? w - 1 - x : x;
+        const std::uint64_t* __restrict pl = ol + base;
+        const std::uint64_t* __restrict pa = oa + base;
+        const std::uint64_t* __restrict ps = os + base;
+        const std::uint64_t l = rl[x], a = ra[x], s = rs[x];
+        for (int d = 0; d <= last; ++d) {
+          const int hl = __builtin_popcountll(l ^ pl[d]);
+          const int ha = __builtin_popcountll(a ^ pa[d]);
+          const std::uint32_t hs = static_cast<std::uint32_t>(__builtin_popcountll(s ^ ps[d]));
+          c[d] = fusedBinaryCost(combinedCost(hl, ha, lw), hs, b);
+        }
+      }
+    }
+  });
+}
+
+}  // namespace msstereo
