@@ -5,8 +5,9 @@
 // in 16.16 fixed point, so every machine (x86, aarch64) gives the same bits. 254 caps a match
 // inside the NIR image below kMaxCost, which stays "outside the NIR image".
 //
-// Speed: the popcounts of one pixel's disparities go to a small array first, then the blend
-// runs over them in 32-bit lanes (vectorised); the volume is read and written once.
+// Speed: popcount and blend of one pixel's disparities in one vectorised loop (64-bit popcounts,
+// the blend in 32-bit lanes). The CPU backend does not run this second pass at all
+// (fusedPrematchCosts); the device backends do, after their prematch kernel.
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
@@ -36,27 +37,30 @@ void fuseBinaryCosts(const DescriptorImage& ref, const DescriptorImage& other, i
   const BinaryCostBlend blend = binaryCostBlend(weight, bits);
   const int w = costs.width, nd = costs.disparities;
   cv::parallel_for_(cv::Range(0, costs.height), [&](const cv::Range& rows) {
-    std::vector<std::uint8_t> hamming(static_cast<std::size_t>(nd));
+    // A local copy: through the lambda's reference the compiler must assume that the uint8 cost
+    // stores (which may alias anything) change it, and the blend would not vectorise.
+    const BinaryCostBlend b = blend;
+    // The other view's row, reversed when its pixel x - d runs backwards with d (rgb_is_left),
+    // so that the popcount loop reads forwards and vectorises.
+    std::vector<std::uint64_t> reversed(rgb_is_left ? static_cast<std::size_t>(w) : 0);
     for (int y = rows.start; y < rows.end; ++y) {
       const std::uint64_t* r = ref.bits.data() + static_cast<std::size_t>(y) * w;
       const std::uint64_t* o = other.bits.data() + static_cast<std::size_t>(y) * w;
+      if (rgb_is_left) {
+        std::reverse_copy(o, o + w, reversed.begin());
+        o = reversed.data();
+      }
       for (int x = 0; x < w; ++x) {
         // Disparities whose match lies outside the NIR image keep kMaxCost.
         const int last = std::min(nd - 1, rgb_is_left ? x : w - 1 - x);
         const std::uint64_t rx = r[x];
+        // Match of disparity d: index base + d of the (possibly reversed) other row.
+        const std::uint64_t* __restrict ox = o + (rgb_is_left ? w - 1 - x : x);
         // __restrict: uint8 pointers may alias anything, which would stop the vectoriser.
-        std::uint8_t* __restrict h = hamming.data();
-        if (rgb_is_left) {
-          const std::uint64_t* ox = o + x;
-          for (int d = 0; d <= last; ++d)
-            h[d] = static_cast<std::uint8_t>(__builtin_popcountll(rx ^ ox[-d]));
-        } else {
-          const std::uint64_t* ox = o + x;
-          for (int d = 0; d <= last; ++d)
-            h[d] = static_cast<std::uint8_t>(__builtin_popcountll(rx ^ ox[d]));
-        }
         std::uint8_t* __restrict c = costs.at(x, y);
-        for (int d = 0; d <= last; ++d) c[d] = fusedBinaryCost(c[d], h[d], blend);
+        for (int d = 0; d <= last; ++d)
+          c[d] = fusedBinaryCost(c[d], static_cast<std::uint32_t>(__builtin_popcountll(rx ^ ox[d])),
+                                 b);
       }
     }
   });
