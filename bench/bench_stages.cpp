@@ -68,6 +68,12 @@ void setThreads(benchmark::State& state) {
   cv::setNumThreads(state.range(0) == 0 ? -1 : 1);
 }
 
+// Throughput counter of the stages that fill or read one whole 1280x1024 x 101 volume.
+void countVolumeRate(benchmark::State& state) {
+  state.counters["Gpixdisp/s"] = benchmark::Counter(double(kW) * kH * (kMaxD + 1) / 1e9,
+                                                    benchmark::Counter::kIsIterationInvariantRate);
+}
+
 void BM_Edges(benchmark::State& state) {
   setThreads(state);
   for (auto _ : state) {
@@ -96,8 +102,7 @@ void BM_Prematch(benchmark::State& state) {
                             out);
     benchmark::DoNotOptimize(out.cost.data());
   }
-  state.counters["Gpixdisp/s"] = benchmark::Counter(double(kW) * kH * (kMaxD + 1) / 1e9,
-                                                    benchmark::Counter::kIsIterationInvariantRate);
+  countVolumeRate(state);
 }
 
 void BM_BoxAggregation(benchmark::State& state) {
@@ -108,8 +113,7 @@ void BM_BoxAggregation(benchmark::State& state) {
     msstereo::aggregateCosts(v, 2, out);
     benchmark::DoNotOptimize(out.cost.data());
   }
-  state.counters["Gpixdisp/s"] = benchmark::Counter(double(kW) * kH * (kMaxD + 1) / 1e9,
-                                                    benchmark::Counter::kIsIterationInvariantRate);
+  countVolumeRate(state);
 }
 
 void BM_SemiGlobal(benchmark::State& state) {
@@ -121,8 +125,7 @@ void BM_SemiGlobal(benchmark::State& state) {
     msstereo::aggregateSemiGlobal(v, 40, 300, out, scratch);
     benchmark::DoNotOptimize(out.cost.data());
   }
-  state.counters["Gpixdisp/s"] = benchmark::Counter(double(kW) * kH * (kMaxD + 1) / 1e9,
-                                                    benchmark::Counter::kIsIterationInvariantRate);
+  countVolumeRate(state);
 }
 
 // Matcher v2's second cost (self-similarity, the default) of both views of the random image.
@@ -165,8 +168,7 @@ void BM_PrematchThenFuseTwoPasses(benchmark::State& state) {
     msstereo::fuseBinaryCosts(s.ref, s.other, 64, 0.5, true, out);
     benchmark::DoNotOptimize(out.cost.data());
   }
-  state.counters["Gpixdisp/s"] = benchmark::Counter(double(kW) * kH * (kMaxD + 1) / 1e9,
-                                                    benchmark::Counter::kIsIterationInvariantRate);
+  countVolumeRate(state);
 }
 
 // The same bits in one pass (what the CPU backend runs).
@@ -180,8 +182,7 @@ void BM_FusedPrematchOnePass(benchmark::State& state) {
                                  s.other, 64, 0.5, kMaxD, 0.4, true, out);
     benchmark::DoNotOptimize(out.cost.data());
   }
-  state.counters["Gpixdisp/s"] = benchmark::Counter(double(kW) * kH * (kMaxD + 1) / 1e9,
-                                                    benchmark::Counter::kIsIterationInvariantRate);
+  countVolumeRate(state);
 }
 
 }  // namespace

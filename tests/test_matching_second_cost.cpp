@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "msstereo/matching.hpp"
 #include "test_cost_volumes.hpp"
@@ -72,6 +73,16 @@ DescriptorImage naiveSelfSimilarity(const cv::Mat& img, int radius, int box) {
   return out;
 }
 
+// Same size and every word equal; `what` names the case in the failure message.
+void expectSameDescriptors(const DescriptorImage& fast, const DescriptorImage& ref,
+                           const std::string& what) {
+  ASSERT_EQ(fast.width, ref.width) << what;
+  ASSERT_EQ(fast.height, ref.height) << what;
+  ASSERT_EQ(fast.bits.size(), ref.bits.size()) << what;
+  for (std::size_t i = 0; i < ref.bits.size(); ++i)
+    ASSERT_EQ(fast.bits[i], ref.bits[i]) << what << " @" << i;
+}
+
 cv::Mat randomImage(int w, int h, int type, cv::RNG& rng) {
   cv::Mat m(h, w, type);
   rng.fill(m, cv::RNG::UNIFORM, 0, type == CV_8UC1 ? 256 : 4096);
@@ -127,11 +138,9 @@ TEST(MatchingSecondCostCensus, EqualsNaiveLoopsOnRandomOddSizes) {
       msstereo::censusTransform(img, rx, ry, fast);
       const DescriptorImage ref = type == CV_8UC1 ? naiveCensus<std::uint8_t>(img, rx, ry)
                                                   : naiveCensus<std::uint16_t>(img, rx, ry);
-      ASSERT_EQ(fast.width, w);
-      ASSERT_EQ(fast.height, h);
-      for (std::size_t i = 0; i < ref.bits.size(); ++i)
-        ASSERT_EQ(fast.bits[i], ref.bits[i])
-            << w << "x" << h << " r " << rx << "," << ry << " @" << i;
+      expectSameDescriptors(fast, ref,
+                            std::to_string(w) + "x" + std::to_string(h) + " r " +
+                                std::to_string(rx) + "," + std::to_string(ry));
     }
   // A reused output of another size is resized, not read.
   DescriptorImage reused;
@@ -336,11 +345,10 @@ TEST(MatchingSecondCostSelfSimilarity, EqualsNaiveLoopsOnRandomOddSizes) {
       DescriptorImage fast;
       msstereo::selfSimilarityDescriptors(img, r, b, fast);
       const DescriptorImage ref = naiveSelfSimilarity(img, r, b);
-      ASSERT_EQ(fast.width, w);
-      ASSERT_EQ(fast.height, h);
-      for (std::size_t i = 0; i < ref.bits.size(); ++i)
-        ASSERT_EQ(fast.bits[i], ref.bits[i])
-            << w << "x" << h << " r " << r << " b " << b << " threads " << n << " @" << i;
+      expectSameDescriptors(fast, ref,
+                            std::to_string(w) + "x" + std::to_string(h) + " r " +
+                                std::to_string(r) + " b " + std::to_string(b) + " threads " +
+                                std::to_string(n));
     }
   }
   cv::setNumThreads(threads);
