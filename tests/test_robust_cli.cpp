@@ -196,6 +196,7 @@ TEST_F(RobustCli, PipesAndDevicesAreRefusedNotRead) {
   ASSERT_EQ(::mkfifo(path("fifo.png").c_str(), 0600), 0);
   ASSERT_EQ(::mkfifo(path("fifo.yaml").c_str(), 0600), 0);
   ASSERT_EQ(::mkfifo(path("fifo.pfm").c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo(path("fifo.txt").c_str(), 0600), 0);
   fs::create_symlink("/dev/zero", path("zero.pfm"));
   auto args = processArgs();
   args[2] = path("fifo.png");
@@ -206,6 +207,8 @@ TEST_F(RobustCli, PipesAndDevicesAreRefusedNotRead) {
               {path("fifo.pfm")});
   expectError(run({"eval", "--disparity", path("est.pfm"), "--gt", path("zero.pfm")}, 30),
               {path("zero.pfm")});
+  expectError(run({"eval", "--disparity", path("est.pfm"), "--points", path("fifo.txt")}, 30),
+              {path("fifo.txt"), "regular"});
 }
 
 // Item 15: a PFM is read no further than its header says.

@@ -7,11 +7,13 @@
 #include <sstream>
 
 #include "msstereo/evaluate.hpp"
+#include "msstereo/io.hpp"
 #include "msstereo/types.hpp"
 
 namespace msstereo {
 
 std::vector<PointMatch> readPointMatches(const std::string& path, bool first_is_reference) {
+  requireRegularFile(path, "points file");  // a FIFO would block the read forever
   std::ifstream in(path);
   if (!in) throw InputError("points file '" + path + "': cannot be opened");
   std::vector<PointMatch> points;

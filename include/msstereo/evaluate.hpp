@@ -79,9 +79,9 @@ struct PointMatch {
   cv::Point2d reference, other;
 };
 
-/// Reads `x1 y1 x2 y2` lines (blank lines and '#' comments skipped). `first_is_reference`: the
-/// first pair is in the reference view (else the second, as in the DASC files, where img1 is the
-/// NIR and img2 the RGB image). Throws InputError naming the file and line for a malformed line.
+/// Reads `x1 y1 x2 y2` lines (blank lines, '#' comments skipped) of a regular file (a FIFO is
+/// refused). `first_is_reference`: the first pair is in the reference view (else the second, as in
+/// DASC, img1 NIR, img2 RGB). Throws InputError naming the file (and line) for bad input.
 std::vector<PointMatch> readPointMatches(const std::string& path, bool first_is_reference);
 
 struct PointScores {
