@@ -172,13 +172,17 @@ TEST_F(RobustCli, NothingToMatchIsAnErrorAndLittleAWarning) {
   EXPECT_NE(warned.err.find("warning"), std::string::npos) << warned.err;
 }
 
-// Item 7: PCL's and TBB's own warnings came through --quiet.
+// Item 7: PCL's and TBB's own warnings came through --quiet; TBB warned for every thread asked
+// beyond the cores ("The number of workers is currently limited to ...").
 TEST_F(RobustCli, QuietPrintsNothingOnSuccess) {
   writePair();
-  const auto r = run(processArgs());
-  ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(r.err, "");
-  EXPECT_EQ(r.out, "");
+  for (const char* threads : {"0", "1024"}) {
+    SCOPED_TRACE(std::string("--threads ") + threads);
+    const auto r = run(processArgs({"--threads", threads}));
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(r.out, "");
+  }
 }
 
 // Items 11, 13: thread counts and repeats without bound.
@@ -292,6 +296,7 @@ TEST_F(RobustCli, SynthWritesAllFilesOrNone) {
 // Item 18: demo parsed --threads after rendering and writing ten files.
 TEST_F(RobustCli, DemoChecksOptionsBeforeRendering) {
   expectError(run({"demo", "--out", path("demo"), "--threads", "-1"}), {"threads"});
+  expectError(run({"demo", "--out", path("demo"), "--threads", "100000"}), {"threads"});  // item 11
   EXPECT_FALSE(fs::exists(path("demo")));
 }
 

@@ -3,6 +3,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -87,7 +88,9 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   if (config.max_disparity >= rgb.cols)
     throw InputError("max_disparity " + std::to_string(config.max_disparity) +
                      " must be smaller than the image width " + std::to_string(rgb.cols));
-  if (config.threads > 0) cv::setNumThreads(config.threads);
+  // No more threads than the cores OpenCV sees: TBB would not start the extra ones anyway, and it
+  // prints a warning for them that --quiet cannot silence.
+  if (config.threads > 0) cv::setNumThreads(std::min(config.threads, cv::getNumberOfCPUs()));
 
   PipelineResult r;
   StageClock clock(r.timings);
