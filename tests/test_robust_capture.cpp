@@ -71,6 +71,15 @@ TEST_F(RobustCapture, NonEmptyFolderNeedsOverwrite) {
   EXPECT_EQ(msstereo::test::readText(path("k/mine.txt")), "keep");
 }
 
+// Item 20: --out in a place no folder can be made (here /proc, where even root cannot) was an
+// internal error, exit 1, from the first pair's write.
+TEST_F(RobustCapture, UncreatableOutFolderIsAUserError) {
+  if (!fs::is_directory("/proc/self")) GTEST_SKIP() << "no /proc";
+  auto a = capture({});
+  a[3] = "/proc/msstereo-capture-test/k";
+  expectError(run(a, 30), {"/proc/msstereo-capture-test/k", "cannot create"});
+}
+
 // Item 20: --out on a file, a Mono8 RGB camera with --process.
 TEST_F(RobustCapture, UserErrorsExitTwoBeforeAnythingIsWritten) {
   writeText("file", "x");

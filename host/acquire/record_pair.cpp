@@ -32,7 +32,10 @@ PairRecord recordPair(const std::string& dir, std::uint64_t index, const FramePa
                       const std::string& image_format) {
   if (image_format != "png" && image_format != "tiff")
     throw InputError("image format must be 'png' or 'tiff', not '" + image_format + "'");
-  std::filesystem::create_directories(dir);
+  // A place that cannot hold the folder (/proc, a read-only mount) is the user's error (exit 2).
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError("output folder '" + dir + "': cannot create (" + ec.message() + ")");
   char stem[32];
   std::snprintf(stem, sizeof stem, "%06llu", static_cast<unsigned long long>(index));
   const std::string base = (std::filesystem::path(dir) / stem).string();

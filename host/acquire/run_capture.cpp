@@ -308,7 +308,11 @@ CaptureResult runCapture(const CaptureRequest& request) {
                                   {"pair_tolerance_ms", config.pair_tolerance_ms},
                                   {"notices", notices},
                                   {"stats", statsJson(result.stats)}};
-  std::filesystem::create_directories(request.out_dir);
+  std::error_code ec;  // no pair recorded: the folder may not exist yet
+  std::filesystem::create_directories(request.out_dir, ec);
+  if (ec)
+    throw InputError("output folder '" + request.out_dir + "': cannot create (" + ec.message() +
+                     ")");
   writeTextAtomic((std::filesystem::path(request.out_dir) / "capture.json").string(),
                   summary.dump(2) + "\n");
   return result;
