@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "calib/implausible_calibration.hpp"
 #include "msstereo/calibration.hpp"
 #include "msstereo/io.hpp"
 
@@ -240,18 +241,11 @@ cv::Mat readTranslation(const CalibrationSource& src) {
     std::cerr << notice.str();
     t *= 1e-3;
   }
-  const double metres = cv::norm(t);
   if (length == 0.0) {
     throw InputError(where(e, "T") + " is zero: both cameras would share one centre");
   }
-  // A baseline of 1e-16 passes the zero test but is one camera given twice (calibrate with the
-  // same images as left and right); every depth from it would be nonsense.
-  if (!(metres >= kMinBaselineM) || metres > 100.0) {
-    std::ostringstream text;
-    text << where(e, "T") << " gives a baseline of " << metres
-         << " m, outside the plausible 0.001 .. 100 m (the same camera twice, or wrong units?)";
-    throw InputError(text.str());
-  }
+  const std::string problem = calib::implausibleBaseline(t);
+  if (!problem.empty()) throw InputError(where(e, "T") + problem);
   return t;
 }
 
@@ -327,41 +321,14 @@ bool readFisheye(const CalibrationSource& src, const StereoCalibration& calib) {
 // Values no real rig has, checked once the image size is known, so they fail here naming the
 // entry instead of giving 99 % bad pixels, empty clouds or an error after the whole pipeline.
 void checkPlausible(const CalibrationSource& src, const StereoCalibration& c) {
-  const double w = c.image_size.width, h = c.image_size.height, side = std::max(w, h);
-  for (const auto& [name, m] :
-       {std::pair<const char*, const cv::Mat*>{"M1", &c.M1}, {"M2", &c.M2}}) {
-    const double fx = m->at<double>(0, 0), fy = m->at<double>(1, 1);
-    const double cx = m->at<double>(0, 2), cy = m->at<double>(1, 2);
-    std::ostringstream text;
-    if (fx < 0.1 * side || fy < 0.1 * side || fx > 100 * side || fy > 100 * side)
-      text << " has focal lengths " << fx << ", " << fy << " px, outside 0.1 .. 100 times the "
-           << "image side " << side << " px";
-    else if (fx > 4 * fy || fy > 4 * fx)
-      text << " has focal lengths " << fx << " and " << fy << " px that differ by more than 4x";
-    else if (cx < 0 || cx > w || cy < 0 || cy > h)
-      text << " has its principal point (" << cx << ", " << cy << ") outside the " << w << "x" << h
-           << " image";
-    if (!text.str().empty()) throw InputError(where(src.require(name), name) + text.str());
-  }
-  for (const auto& [name, d] :
-       {std::pair<const char*, const cv::Mat*>{"D1", &c.D1}, {"D2", &c.D2}}) {
-    const double largest = cv::norm(*d, cv::NORM_INF);
-    if (largest > 1000) {
-      std::ostringstream text;
-      text << " has a distortion coefficient of magnitude " << largest
-           << " (no lens model has one above 1000)";
-      throw InputError(where(src.require(name), name) + text.str());
-    }
-  }
-  cv::Mat axis;
-  cv::Rodrigues(c.R, axis);
-  const double degrees = cv::norm(axis) * 180.0 / CV_PI;
-  if (degrees > 45.0) {
-    std::ostringstream text;
-    text << " rotates the second camera by " << degrees
-         << " degrees; a stereo pair with overlapping views turns by far less (at most 45)";
-    throw InputError(where(src.require("R"), "R") + text.str());
-  }
+  const auto check = [&](const char* name, const std::string& problem) {
+    if (!problem.empty()) throw InputError(where(src.require(name), name) + problem);
+  };
+  check("M1", calib::implausibleCameraMatrix(c.M1, c.image_size));
+  check("M2", calib::implausibleCameraMatrix(c.M2, c.image_size));
+  check("D1", calib::implausibleDistortion(c.D1));
+  check("D2", calib::implausibleDistortion(c.D2));
+  check("R", calib::implausibleRotation(c.R));
 }
 
 StereoCalibration load(const std::vector<std::string>& paths, std::optional<cv::Size> fallback) {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "calib/calibrate.hpp"
+#include "calib/implausible_calibration.hpp"
 #include "io/yaml_file.hpp"
 #include "msstereo/calibration.hpp"
 
@@ -184,6 +185,16 @@ StereoCalibration calibrationFromCameraInfoPair(const CameraInfoCamera& l,
   c.T = r.R.t() * t_rect;
   c.image_size = l.size;
   c.fisheye = fisheye;
+  // The rules of an OpenCV stereo YAML (loadStereoCalibration), naming the file and field.
+  const auto check = [](const std::string& name, const std::string& problem) {
+    if (!problem.empty()) throw InputError(name + problem);
+  };
+  for (const CameraInfoCamera* cam : {&l, &r}) {
+    check(cam->source + ": " + cam->k_name, calib::implausibleCameraMatrix(cam->K, cam->size));
+    check(cam->source + ": " + cam->d_name, calib::implausibleDistortion(cam->D));
+  }
+  check(both + ": " + l.r_name + " with " + r.r_name, calib::implausibleRotation(c.R));
+  check(r.source + ": " + r.p_name, calib::implausibleBaseline(c.T));
   return c;
 }
 

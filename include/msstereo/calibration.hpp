@@ -76,11 +76,11 @@ struct CameraInfoCamera {
 };
 
 /// The stereo calibration of a left and a right camera_info, the one place where camera_infos
-/// become extrinsics. Checks each camera (positive focal lengths in K and P, plumb_bob with 5,
-/// rational_polynomial with 8 or equidistant with 4 coefficients, R a rotation, finite values)
-/// and the pair (same size and distortion model, a baseline in the right camera's P), then undoes
-/// the rectification: R = R2^T R1 and T = R2^T (P2[0,3] / P2[0,0], P2[1,3] / P2[1,1], 0), in the
-/// units of P2 (metres in ROS). Throws InputError "<source>: <field> <what is wrong>".
+/// become extrinsics. Checks each camera (K and P focal lengths, plumb_bob 5, rational_polynomial
+/// 8 or equidistant 4 coefficients, R a rotation, finite values; K and D as loadStereoCalibration)
+/// and the pair (same size and model, a 1 mm .. 100 m baseline in P2, at most 45 degrees apart),
+/// then undoes the rectification: R = R2^T R1, T = R2^T (P2[0,3] / P2[0,0], P2[1,3] / P2[1,1], 0),
+/// in the units of P2 (metres in ROS). Throws InputError "<source>: <field> <what is wrong>".
 StereoCalibration calibrationFromCameraInfoPair(const CameraInfoCamera& left,
                                                 const CameraInfoCamera& right);
 
