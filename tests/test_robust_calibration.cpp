@@ -4,10 +4,12 @@
 // black is refused by process.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <opencv2/calib3d.hpp>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "msstereo/calibration.hpp"
@@ -51,6 +53,18 @@ cv::Mat rotationZ(double degrees) {
   const double a = degrees * CV_PI / 180;
   return (cv::Mat_<double>(3, 3) << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0,
           1);
+}
+
+// Cameras with an 18-degree field of view, turned 40 degrees apart about the vertical axis: a
+// plausible rotation, but the common rectified view shows little of either image.
+Rig turnedRig() {
+  Rig rig;
+  rig.M1.at<double>(0, 0) = rig.M1.at<double>(1, 1) = 300;
+  rig.M2 = rig.M1.clone();
+  const double a = 40 * CV_PI / 180;
+  rig.R = (cv::Mat_<double>(3, 3) << std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0,
+           std::cos(a));
+  return rig;
 }
 
 // Items 4 and 9.
@@ -130,8 +144,7 @@ TEST_F(RobustCalibration, ProcessRefusesImplausibleCalibration) {
   EXPECT_FALSE(std::filesystem::exists(path("out")));
 }
 
-// Item 1: a calibration whose rectified views are mostly outside the camera image (here a
-// strong barrel model read as fisheye coefficients, which maps most of the view outside).
+// Item 1: a calibration whose rectified views are mostly outside the camera image.
 TEST_F(RobustCalibration, ValidShareOfRectifiedViewIsMeasured) {
   Rig good;
   write("good.yaml", good);
@@ -139,6 +152,69 @@ TEST_F(RobustCalibration, ValidShareOfRectifiedViewIsMeasured) {
       msstereo::Rectifier::create(msstereo::loadStereoCalibration(path("good.yaml")), true);
   EXPECT_GT(ok.valid_share_left, 0.95);
   EXPECT_GT(ok.valid_share_right, 0.95);
+  write("turned.yaml", turnedRig());
+  const msstereo::Rectifier bad =
+      msstereo::Rectifier::create(msstereo::loadStereoCalibration(path("turned.yaml")), true);
+  EXPECT_LT(std::min(bad.valid_share_left, bad.valid_share_right),
+            msstereo::kMinRectifiedValidShare);
+}
+
+// Item 1: process --calib on such a calibration ran to the end and gave no depth with exit 0.
+TEST_F(RobustCalibration, ProcessRefusesMostlyEmptyRectifiedView) {
+  writePair();
+  write("turned.yaml", turnedRig());
+  const auto r =
+      run({"process", "--rgb", path("rgb.png"), "--nir", path("nir.png"), "--out", path("out"),
+           "--calib", path("turned.yaml"), "--max-disparity", "16", "--quiet"});
+  expectError(r, {path("turned.yaml"), "rectified", "view"});
+  EXPECT_FALSE(std::filesystem::exists(path("out")));
+}
+
+// Item 9 for the other calibration format process --calib reads, the ROS camera_info pair that
+// calibrate writes (and the ROS node receives): the same rules, naming the file and the field.
+TEST_F(RobustCalibration, CameraInfoPairRefusesImplausibleEntriesNamingFileAndField) {
+  const auto camera = [](const std::string& file) {
+    msstereo::CameraInfoCamera c;
+    c.size = cv::Size(96, 64);
+    c.K = (cv::Mat_<double>(3, 3) << 100, 0, 47.5, 0, 100, 31.5, 0, 0, 1);
+    c.D = cv::Mat::zeros(1, 5, CV_64F);
+    c.R = cv::Mat::eye(3, 3, CV_64F);
+    c.P = (cv::Mat_<double>(3, 4) << 100, 0, 47.5, 0, 0, 100, 31.5, 0, 0, 0, 1, 0);
+    c.distortion_model = "plumb_bob";
+    c.source = "camera_info file '" + file + "'";
+    c.k_name = "entry 'camera_matrix'";
+    c.d_name = "entry 'distortion_coefficients'";
+    c.r_name = "entry 'rectification_matrix'";
+    c.p_name = "entry 'projection_matrix'";
+    return c;
+  };
+  const auto error = [&](const std::function<void(msstereo::CameraInfoCamera&,
+                                                  msstereo::CameraInfoCamera&)>& change) {
+    msstereo::CameraInfoCamera l = camera("left.yaml"), r = camera("right.yaml");
+    r.P.at<double>(0, 3) = -100 * 0.1;  // 10 cm baseline
+    change(l, r);
+    try {
+      msstereo::calibrationFromCameraInfoPair(l, r);
+      return std::string();
+    } catch (const msstereo::InputError& e) {
+      return std::string(e.what());
+    }
+  };
+  using Cam = msstereo::CameraInfoCamera;
+  ASSERT_EQ(error([](Cam&, Cam&) {}), "");
+  const std::vector<std::tuple<std::function<void(Cam&, Cam&)>, std::string, std::string>> cases = {
+      {[](Cam& l, Cam&) { l.K.at<double>(0, 0) = l.K.at<double>(1, 1) = 1e300; }, "left.yaml",
+       "camera_matrix"},
+      {[](Cam&, Cam& r) { r.K.at<double>(0, 2) = 1e9; }, "right.yaml", "camera_matrix"},
+      {[](Cam& l, Cam&) { l.D.at<double>(0) = 1e10; }, "left.yaml", "distortion_coefficients"},
+      {[](Cam&, Cam& r) { r.R = rotationZ(90); }, "right.yaml", "rectification_matrix"},
+      {[](Cam&, Cam& r) { r.P.at<double>(0, 3) = -100 * 1e-16; }, "right.yaml",
+       "projection_matrix"}};
+  for (const auto& [change, file, field] : cases) {
+    const std::string e = error(change);
+    EXPECT_NE(e.find("'" + file + "'"), std::string::npos) << field << ": " << e;
+    EXPECT_NE(e.find("entry '" + field + "'"), std::string::npos) << field << ": " << e;
+  }
 }
 
 // Item 1: OpenCV's own stereo sample (9x6 chessboard, ordinary pinhole lenses). The former default
