@@ -13,6 +13,7 @@
 #include "config/config_table.hpp"
 #include "msstereo/config.hpp"
 #include "msstereo/config_file.hpp"
+#include "msstereo/scene.hpp"
 #include "msstereo/types.hpp"
 #include "test_robust_support.hpp"
 
@@ -218,6 +219,24 @@ TEST_F(ConfigRangeTable, SceneFileRefusesNonFiniteNumbers) {
   writeText("inf.yaml", "name: n\nrig: {width: 64, height: 48, focal_px: .inf}\n");
   expectError(run({"synth", "--scene", path("inf.yaml"), "--out", path("s")}),
               {path("inf.yaml"), "focal_px"});
+}
+
+// Item 8: object_ids.png is 16 bit (0 sky, 1 card, 2 ground, then objects and grass patches);
+// more objects and patches than its ids wrapped around and gave the last patch id 0, the sky's.
+TEST_F(ConfigRangeTable, SceneWithMoreObjectsThanObjectIdsIsRefused) {
+  msstereo::SceneSpec spec = msstereo::namedScene("post-hedge");
+  msstereo::GrassPatch tiny;  // 1 cm square: a few blades in all, far below the blade limit
+  tiny.x0 = 0, tiny.x1 = 0.01, tiny.z0 = 1, tiny.z1 = 1.01, tiny.density = 1;
+  const std::size_t ids = 65535 - msstereo::kObjectIdFirst + 1;  // 3 .. 65535
+  spec.grass.resize(ids - 1 - spec.objects.size(), tiny);
+  EXPECT_NO_THROW(msstereo::validateSceneSpec(spec, "many"));
+  spec.grass.resize(ids + 1 - spec.objects.size(), tiny);  // the last one would get id 0
+  try {
+    msstereo::validateSceneSpec(spec, "many");
+    ADD_FAILURE() << "accepted " << spec.objects.size() + spec.grass.size() << " ids";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("object_ids.png"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
