@@ -240,7 +240,8 @@ if(MSSTEREO_BUILD_FUZZ)
   # so the instrumented build stays a few minutes on a small machine.
   set(MSSTEREO_FUZZ_CORE
     acquire/acquisition_config acquire/weighted_luminance backends/cpu/cpu_backend
-    backends/create_backend calib/load_stereo_calibration calib/rectifier calib/ros_camera_info
+    backends/create_backend calib/implausible_calibration calib/load_stereo_calibration
+    calib/rectifier calib/ros_camera_info
     common/advise_huge_pages config/config_choices config/config_yaml config/validate_config
     eval/read_disparity_map eval/score_disparity eval/score_point_matches io/atomic_write io/disparity16 io/pfm
     io/read_image io/regular_file io/yaml_file matching/compute_descriptors
