@@ -206,6 +206,10 @@ TEST_F(RobustCli, PipesAndDevicesAreRefusedNotRead) {
   args[2] = path("fifo.png");
   expectError(run(args, 30), {path("fifo.png"), "regular"});
   expectError(run(processArgs({"--config", path("fifo.yaml")}), 30), {path("fifo.yaml")});
+  expectError(run({"process", "--rgb", path("rgb.png"), "--nir", path("nir.png"), "--out",
+                   path("out"), "--calib", path("fifo.yaml"), "--quiet"},
+                  30),
+              {path("fifo.yaml"), "regular"});
   writeDisparity("est.pfm", 1.0f);
   expectError(run({"eval", "--disparity", path("est.pfm"), "--gt", path("fifo.pfm")}, 30),
               {path("fifo.pfm")});
