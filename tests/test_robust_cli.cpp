@@ -172,13 +172,17 @@ TEST_F(RobustCli, NothingToMatchIsAnErrorAndLittleAWarning) {
   EXPECT_NE(warned.err.find("warning"), std::string::npos) << warned.err;
 }
 
-// Item 7: PCL's and TBB's own warnings came through --quiet.
+// Item 7: PCL's and TBB's own warnings came through --quiet; TBB warned for every thread asked
+// beyond the cores ("The number of workers is currently limited to ...").
 TEST_F(RobustCli, QuietPrintsNothingOnSuccess) {
   writePair();
-  const auto r = run(processArgs());
-  ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(r.err, "");
-  EXPECT_EQ(r.out, "");
+  for (const char* threads : {"0", "1024"}) {
+    SCOPED_TRACE(std::string("--threads ") + threads);
+    const auto r = run(processArgs({"--threads", threads}));
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(r.out, "");
+  }
 }
 
 // Items 11, 13: thread counts and repeats without bound.
@@ -196,16 +200,23 @@ TEST_F(RobustCli, PipesAndDevicesAreRefusedNotRead) {
   ASSERT_EQ(::mkfifo(path("fifo.png").c_str(), 0600), 0);
   ASSERT_EQ(::mkfifo(path("fifo.yaml").c_str(), 0600), 0);
   ASSERT_EQ(::mkfifo(path("fifo.pfm").c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo(path("fifo.txt").c_str(), 0600), 0);
   fs::create_symlink("/dev/zero", path("zero.pfm"));
   auto args = processArgs();
   args[2] = path("fifo.png");
   expectError(run(args, 30), {path("fifo.png"), "regular"});
   expectError(run(processArgs({"--config", path("fifo.yaml")}), 30), {path("fifo.yaml")});
+  expectError(run({"process", "--rgb", path("rgb.png"), "--nir", path("nir.png"), "--out",
+                   path("out"), "--calib", path("fifo.yaml"), "--quiet"},
+                  30),
+              {path("fifo.yaml"), "regular"});
   writeDisparity("est.pfm", 1.0f);
   expectError(run({"eval", "--disparity", path("est.pfm"), "--gt", path("fifo.pfm")}, 30),
               {path("fifo.pfm")});
   expectError(run({"eval", "--disparity", path("est.pfm"), "--gt", path("zero.pfm")}, 30),
               {path("zero.pfm")});
+  expectError(run({"eval", "--disparity", path("est.pfm"), "--points", path("fifo.txt")}, 30),
+              {path("fifo.txt"), "regular"});
 }
 
 // Item 15: a PFM is read no further than its header says.
@@ -289,6 +300,7 @@ TEST_F(RobustCli, SynthWritesAllFilesOrNone) {
 // Item 18: demo parsed --threads after rendering and writing ten files.
 TEST_F(RobustCli, DemoChecksOptionsBeforeRendering) {
   expectError(run({"demo", "--out", path("demo"), "--threads", "-1"}), {"threads"});
+  expectError(run({"demo", "--out", path("demo"), "--threads", "100000"}), {"threads"});  // item 11
   EXPECT_FALSE(fs::exists(path("demo")));
 }
 
