@@ -106,7 +106,8 @@ if missing:
     sys.exit("recorder: no message for some input frame on " + ", ".join(missing))
 fps = [kv for m in got["/status"] for s in m.status for kv in s.values]
 print("recorder: %d frames, every output topic complete" % len(stamps))
-for key in ("rectify_ms", "traversability_ms", "pipeline_ms", "convert_ms", "publish_ms", "total_ms"):
+for key in ("rectify_ms", "traversability_ms", "pipeline_ms", "convert_ms", "publish_ms",
+            "convert_publish_cpu_ms", "total_ms"):
     values = sorted(float(kv.value) for kv in fps if kv.key == key)
     if values:
         print("  %-12s median %.1f ms" % (key, values[len(values) // 2]))

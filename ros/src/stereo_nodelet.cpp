@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <sstream>
 
 #include "msstereo/config_file.hpp"
@@ -24,6 +25,14 @@ double wallNow() {
 
 double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// CPU time of the calling thread, ms: what publishing costs, which other load does not inflate
+// as it does the wall time.
+double threadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
 }
 
 void addText(diagnostic_msgs::DiagnosticStatus& s, const std::string& key, const std::string& v) {
@@ -428,6 +437,7 @@ void StereoNodelet::publishOutput(Output& out) {
     // This runs in its own thread, beside the next frame's pipeline, whose single-threaded
     // stages (mean shift) leave a core free.
     const auto t2 = std::chrono::steady_clock::now();
+    const double cpu_start = threadCpuMs();
     stereo_msgs::DisparityImagePtr disparity;
     sensor_msgs::PointCloud2Ptr cloud;
     sensor_msgs::ImagePtr depth, ndvi, classes;
@@ -462,10 +472,13 @@ void StereoNodelet::publishOutput(Output& out) {
             groundTransform(r.traversability.ground, header, ground_header.frame_id));
     }
     const double publish_ms = msSince(t3);
+    // Of this thread only; the cloud and depth conversions' parallel rows add a little elsewhere.
+    const double publish_cpu_ms = threadCpuMs() - cpu_start;
     for (const auto& t : r.timings) addValue(s, t.stage + "_ms", t.milliseconds);
     addValue(s, "pipeline_ms", out.pipeline_ms);
     addValue(s, "convert_ms", convert_ms);
     addValue(s, "publish_ms", publish_ms);
+    addValue(s, "convert_publish_cpu_ms", publish_cpu_ms);
     addValue(s, "valid_disparity", cv::countNonZero(r.disparity == r.disparity));
     addValue(s, "superpixels", r.superpixels);
     addText(s, "outputs", built);
