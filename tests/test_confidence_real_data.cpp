@@ -14,6 +14,7 @@
 #include "msstereo/matching.hpp"
 #include "msstereo/pipeline.hpp"
 #include "test_cost_volumes.hpp"
+#include "test_real_cases.hpp"
 
 namespace fs = std::filesystem;
 // ---- Real data: the confidence ranks pixels honestly ------------------------------------------
@@ -51,12 +52,9 @@ HalfRates halves(const msstereo::PipelineResult& r, const cv::Mat& gt, const cv:
 TEST(MatchingV2Confidence, MoreConfidentHalfHasClearlyFewerBadPixels) {
   for (const char* name : {"xspectral-middlebury/teddy", "xspectral-warped/epfl-0044"}) {
     const fs::path dir = kData / name;
-    if (!fs::exists(dir / "gt.pfm")) GTEST_SKIP() << "data missing: " << dir;
-    const cv::Mat rgb = cv::imread((dir / "rgb.png").string(), cv::IMREAD_COLOR);
-    const cv::Mat nir = cv::imread((dir / "nir.png").string(), cv::IMREAD_GRAYSCALE);
-    const cv::Mat gt = msstereo::readDisparityMap((dir / "gt.pfm").string(), {}, "gt");
-    cv::Mat mask;
-    if (fs::exists(dir / "nonocc.png")) mask = cv::imread((dir / "nonocc.png").string(), 0);
+    msstereo::test::RealCase real;
+    if (!msstereo::test::readRealCase(dir, real)) GTEST_SKIP() << "data missing: " << dir;
+    const cv::Mat &rgb = real.rgb, &nir = real.nir, &gt = real.gt, &mask = real.nonocc;
     msstereo::Config config;
     config.max_disparity = 64;
     const msstereo::PipelineResult r = msstereo::runPipeline(rgb, nir, config, true);

@@ -78,6 +78,12 @@ void visitConfig(C& c, V& v) {
   v.field("plane_min_pixels", c.pixel.plane_min_pixels, 3, 1000000,
           "reliable pixels needed for a plane");
   v.field("plane_inlier", c.pixel.plane_inlier, 0.01, 64.0, "RANSAC inlier distance (px)");
+  v.field("speckle_size", c.pixel.speckle_size, 0, 1000000,
+          "with fill_holes: smaller islands (steps <= 1 px) are removed, 0 = off");
+  v.field("fill_holes", c.pixel.fill_holes,
+          "still empty pixels (border, holes; not sky) take the neighbours' median");
+  v.field("fill_occluded", c.pixel.fill_occluded,
+          "with fill_holes: occluded rejected pixels take the background side");
   v.field("min_confidence", c.pixel.min_confidence, 0.0, 1.0,
           "drop disparities below this confidence");
   v.section("segmentation", "mean-shift superpixels");

@@ -81,4 +81,20 @@ cv::Mat leftRightConsistent(const PixelWinners& winners, bool rgb_is_left, int t
   return out;
 }
 
+cv::Mat occludedInOtherView(const PixelWinners& winners, bool rgb_is_left, int tolerance) {
+  const int w = winners.disparity.cols, h = winners.disparity.rows;
+  cv::Mat out = cv::Mat::zeros(h, w, CV_8UC1);
+  for (int y = 0; y < h; ++y) {
+    const short* d = winners.disparity.ptr<short>(y);
+    const short* o = winners.other_disparity.ptr<short>(y);
+    std::uint8_t* m = out.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) {
+      if (d[x] < 0) continue;
+      const int xo = rgb_is_left ? x - d[x] : x + d[x];
+      if (xo >= 0 && xo < w && o[xo] > d[x] + tolerance) m[x] = 255;
+    }
+  }
+  return out;
+}
+
 }  // namespace msstereo

@@ -47,6 +47,12 @@ void dropUnconfident(cv::Mat& disparity, cv::Mat& confidence, float min_confiden
   }
 }
 
+// Highest confidence of a guessed (filled) pixel: below the superpixel value's 0.1 * support.
+constexpr float kFilledConfidence = 0.05f;
+// Neighbours this close (px) belong to one surface for the speckle test; the left-right check's
+// default tolerance.
+constexpr float kSpeckleStep = 1.f;
+
 }  // namespace
 
 struct Pipeline::Workspace {
@@ -195,7 +201,7 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   r.disparity_stage1 = paintSuperpixelDisparity(voted, sp, invalid);
   clock.lap("refine_vote");
   const SuperpixelDisparity clustered = refineClusters(voted, stats, config.refine_cluster);
-  cv::Mat coarse;
+  cv::Mat coarse, occluded;
   if (config.pixel.enabled) {
     clock.lap("refine_clusters");
     // Matcher v2: each pixel's own winner where reliable, superpixel planes elsewhere.
@@ -203,6 +209,15 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
     const cv::Mat consistent = leftRightConsistent(winners, rgb_is_left, config.pixel.lr_tolerance);
     clock.lap("pixel_winners");
     FusedDisparity fused = fuseDisparity(winners, consistent, sp, clustered, invalid, config.pixel);
+    if (config.pixel.fill_holes && config.pixel.fill_occluded) {
+      // Rejected pixels occluded in the NIR view: their plane belongs to whichever surface the
+      // superpixel's reliable pixels lie on; emptied, they are filled from the far side below,
+      // and the speckle test sees the islands they bound.
+      occluded = occludedInOtherView(winners, rgb_is_left, config.pixel.lr_tolerance);
+      occluded.setTo(0, fused.own);
+      fused.disparity.setTo(std::numeric_limits<float>::quiet_NaN(), occluded);
+      fused.confidence.setTo(std::numeric_limits<float>::quiet_NaN(), occluded);
+    }
     coarse = fused.disparity;
     r.confidence = fused.confidence;
     clock.lap("fuse_planes");
@@ -218,8 +233,20 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   // The integer search runs on the backend, the parabola on the host (subpixelDisparity's halves).
   backend.parabolaInputs(coarse, costs, config.subpixel.search_radius, ws.parabola);
   r.disparity = subpixelFromParabola(ws.parabola, costs.disparities);
-  dropUnconfident(r.disparity, r.confidence, static_cast<float>(config.pixel.min_confidence));
   clock.lap("subpixel");
+  if (config.pixel.enabled && config.pixel.fill_holes) {
+    // Sky and the gray card stay empty; the descriptor border and every other hole is guessed
+    // from its neighbours, with a confidence below every matched pixel's.
+    cv::Mat fillable =
+        exclusionMask(rgb.size(), config.exclusion.gray_card_rows, 0, 0, rgb_is_left);
+    cv::bitwise_or(fillable, r.sky, fillable);
+    cv::bitwise_not(fillable, fillable);
+    if (config.pixel.speckle_size > 0)
+      removeSpeckles(r.disparity, r.confidence, config.pixel.speckle_size, kSpeckleStep);
+    fillMissingDisparity(r.disparity, r.confidence, fillable, occluded, kFilledConfidence);
+  }
+  dropUnconfident(r.disparity, r.confidence, static_cast<float>(config.pixel.min_confidence));
+  clock.lap("fill_holes");
 
   r.ndvi = computeNdviFromImages(r.disparity, rgb, nir, rgb_is_left, config.ndvi.min_signal);
   r.classes = classifyVegetation(r.ndvi, r.sky, config.ndvi.threshold);

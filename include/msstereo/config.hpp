@@ -162,6 +162,14 @@ struct PixelMatchConfig {
   std::string fill = "plane";   ///< unreliable pixels: "plane" (superpixel plane) | "none" (NaN)
   int plane_min_pixels = 12;    ///< reliable pixels a superpixel needs for a plane
   double plane_inlier = 1.0;    ///< RANSAC inlier distance (px)
+  int speckle_size = 50;        ///< with fill_holes: regions of fewer pixels (4-connected, steps
+                                ///< <= 1 px) are removed and filled from around; 0 = off
+  bool fill_holes = true;       ///< pixels still empty after the subpixel stage (the border,
+                                ///< planeless holes) take their neighbours' median, confidence
+                                ///< at most 0.05 (fillMissingDisparity); sky stays empty
+  bool fill_occluded = true;    ///< with fill_holes: a rejected pixel whose match in the other
+                                ///< view sees something nearer (occluded there) is emptied and
+                                ///< filled from the background side instead of the plane
   double min_confidence = 0.0;  ///< output: disparities of lower confidence are dropped (NaN);
                                 ///< applies to the paper's path too (its superpixel confidence)
 };

@@ -289,6 +289,26 @@ FusedDisparity fuseDisparity(const PixelWinners& winners, const cv::Mat& consist
                              const Superpixels& superpixels, const SuperpixelDisparity& fallback,
                              const cv::Mat& invalid_mask, const PixelMatchConfig& config);
 
+/// Fills pixels without a disparity (NaN) where fillable != 0 (CV_8UC1; 0 = must stay empty:
+/// sky, gray card) with the median of the nearest disparities met along the 8 directions (a walk
+/// stops at a pixel that must stay empty or at the image edge); pixels that meet none stay NaN.
+/// Where background != 0 (CV_8UC1, or empty = nowhere: occluded pixels) the second lowest of
+/// them instead, the farther surface. A filled pixel's confidence is max_confidence * (directions
+/// within 1 px of the chosen value) / 8 (README "Matcher v2").
+void fillMissingDisparity(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& fillable,
+                          const cv::Mat& background, float max_confidence);
+
+/// CV_8UC1, 255 where the reference winner's match in the other view has a winner larger than
+/// it by more than `tolerance` px: that view sees something nearer there, so the reference pixel
+/// is likely occluded in it (the left-right check's occlusion case, not a mismatch).
+cv::Mat occludedInOtherView(const PixelWinners& winners, bool rgb_is_left, int tolerance);
+
+/// Removes (sets disparity and confidence to NaN) every 4-connected region of finite disparities
+/// whose neighbours step by at most max_step px and that has fewer than max_size pixels: small
+/// islands unlike their surroundings are wrong matches far more often than small objects.
+/// Returns the number of pixels removed.
+int removeSpeckles(cv::Mat& disparity, cv::Mat& confidence, int max_size, float max_step);
+
 // ---- Subpixel ----------------------------------------------------------------------------
 
 /// The integer half of subpixelDisparity, which the compute backends also run: per pixel of a
