@@ -142,18 +142,23 @@ TEST(PipelineProperty, ShiftedCopyYieldsTheShift) {
     c.max_disparity = 24;
     c.sky.enabled = false;
     const auto r = runPipeline(rgb, nir, c, true);
-    long valid = 0, right = 0;
+    long valid = 0, matched = 0, right = 0;
     for (int y = 0; y < r.disparity.rows; ++y)
       for (int x = 0; x < r.disparity.cols; ++x) {
         const float d = r.disparity.at<float>(y, x);
         if (std::isnan(d)) continue;
         ++valid;
+        // Guesses of the filling step (confidence <= 0.05) are left out: most of them lie in the
+        // band x < shift that the NIR image does not show, where nothing can be matched.
+        if (r.confidence.at<float>(y, x) <= 0.05f) continue;
+        ++matched;
         right += std::fabs(d - shift) <= 0.5f;
       }
     EXPECT_GT(valid, 0.6 * r.disparity.total()) << "shift " << shift;
+    EXPECT_GT(matched, 0.6 * r.disparity.total()) << "shift " << shift;
     // 0.94: measured 94.7 % for shift 4 since the self-similarity second cost joined the default
     // (its 5x5 boxes blur the cost near the blobs' borders); 0.95 held before.
-    EXPECT_GE(right, 0.94 * valid) << "shift " << shift;
+    EXPECT_GE(right, 0.94 * matched) << "shift " << shift;
   }
 }
 
