@@ -35,6 +35,11 @@ void expectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.sky.grey_saturation_max, b.sky.grey_saturation_max);
   EXPECT_EQ(a.sky.value_min, b.sky.value_min);
   EXPECT_DOUBLE_EQ(a.sky.never_sky_below, b.sky.never_sky_below);
+  EXPECT_EQ(a.sky.texture_max, b.sky.texture_max);
+  EXPECT_DOUBLE_EQ(a.sky.blue_nir_ratio_max, b.sky.blue_nir_ratio_max);
+  EXPECT_EQ(a.sky.find_gray_card, b.sky.find_gray_card);
+  EXPECT_DOUBLE_EQ(a.sky.matched_share_max, b.sky.matched_share_max);
+  EXPECT_EQ(a.sky.matched_min_disparity, b.sky.matched_min_disparity);
   EXPECT_EQ(a.sky.connected_to_top, b.sky.connected_to_top);
   EXPECT_EQ(a.sky.edge_max, b.sky.edge_max);
   EXPECT_DOUBLE_EQ(a.enhance.clahe_clip, b.enhance.clahe_clip);
@@ -202,6 +207,11 @@ TEST_F(ConfigYaml, EveryDocumentedKeyLoadsByItsName) {
                                     "  value_min: 120\n"
                                     "  never_sky_below: 0.5\n"
                                     "  connected_to_top: false\n"
+                                    "  texture_max: 12\n"
+                                    "  blue_nir_ratio_max: 0.6\n"
+                                    "  find_gray_card: false\n"
+                                    "  matched_share_max: 0.5\n"
+                                    "  matched_min_disparity: 3\n"
                                     "enhance:\n"
                                     "  clahe_clip: 3.0\n"
                                     "  clahe_tiles: 6\n"
@@ -263,6 +273,11 @@ TEST_F(ConfigYaml, EveryDocumentedKeyLoadsByItsName) {
   e.sky.value_min = 120;
   e.sky.never_sky_below = 0.5;
   e.sky.connected_to_top = false;
+  e.sky.texture_max = 12;
+  e.sky.blue_nir_ratio_max = 0.6;
+  e.sky.find_gray_card = false;
+  e.sky.matched_share_max = 0.5;
+  e.sky.matched_min_disparity = 3;
   e.enhance.clahe_clip = 3.0;
   e.enhance.clahe_tiles = 6;
   e.enhance.median_kernel = 5;

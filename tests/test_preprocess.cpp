@@ -92,11 +92,13 @@ TEST(PreprocessSky, TopBandIsSkyGroundIsNot) {
 }
 
 // A dark gray card across the top rows (as the paper mounts it) hides the sky's connection to the
-// top edge: flooding starts below the card, and the card's rows are never sky.
+// top edge: flooding starts below the card, and the card's rows are never sky. Given here as
+// first_row; tests/test_sky_mask.cpp has the card found in the image (sky.find_gray_card).
 TEST(PreprocessSky, FloodStartsBelowTheGrayCard) {
   cv::Mat img = skyScene(120, 160, 40);
   img.rowRange(0, 10).setTo(cv::Scalar(40, 40, 40));
-  const SkyConfig config;
+  SkyConfig config;
+  config.find_gray_card = false;
   EXPECT_EQ(countNonZeroRows(computeSkyMask(img, config), 0, 120), 0) << "no sky on the top row";
   const cv::Mat sky = computeSkyMask(img, config, 10);
   EXPECT_EQ(countNonZeroRows(sky, 0, 10), 0) << "the card is not sky";
@@ -112,6 +114,7 @@ TEST(PreprocessSky, ThinRodAgainstTheSkyIsNotSky) {
   img(cv::Rect(80, 0, 3, 120)).setTo(cv::Scalar(150, 150, 150));
   SkyConfig config;
   config.edge_max = 0;
+  config.texture_max = 0;  // the small image's texture test marks the rod's column, too
   EXPECT_GT(cv::countNonZero(computeSkyMask(img, config)(cv::Rect(80, 0, 3, 30))), 60)
       << "without the edge test the rod's top is sky";
   config.edge_max = SkyConfig{}.edge_max;

@@ -38,6 +38,17 @@ void visitConfig(C& c, V& v) {
   v.field("connected_to_top", c.sky.connected_to_top, "keep only sky regions touching the top");
   v.field("edge_max", c.sky.edge_max, 0, 255,
           "no sky within 2 px of an edge stronger than this, 0 = off");
+  v.field("texture_max", c.sky.texture_max, 0, 255,
+          "no sky where the RGB texture (small image; NIR: most of a superpixel) exceeds this, 0 = "
+          "off");
+  v.field("blue_nir_ratio_max", c.sky.blue_nir_ratio_max, 0.0, 10.0,
+          "bluish sky only where NIR <= this x blue (clear sky is dark in NIR)");
+  v.field("find_gray_card", c.sky.find_gray_card,
+          "flood from below a uniform dark band across the top (the gray card)");
+  v.field("matched_share_max", c.sky.matched_share_max, 0.0, 1.0,
+          "a sky superpixel with more reliable near matches than this share is a surface, 1 = off");
+  v.field("matched_min_disparity", c.sky.matched_min_disparity, 0, 4096,
+          "a reliable match at this disparity or more is nearer than the sky");
   v.section("enhance", "enhanceImage: CLAHE and median filter");
   v.field("clahe_clip", c.enhance.clahe_clip, 0.01, 256.0, "CLAHE clip limit");
   v.field("clahe_tiles", c.enhance.clahe_tiles, 1, 64, "CLAHE tiles per side");

@@ -93,7 +93,8 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   r.rgb8 = to8Bit(rgb);
   const cv::Mat nir8 = to8Bit(nir);
 
-  r.sky = computeSkyMask(r.rgb8, config.sky, config.exclusion.gray_card_rows);
+  cv::Mat nir_textured;
+  r.sky = computeSkyMask(r.rgb8, nir8, config.sky, config.exclusion.gray_card_rows, &nir_textured);
   clock.lap("sky_mask");
 
   // enhanceImage in its two halves: CLAHE on the host, the median filter on the backend.
@@ -134,6 +135,7 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
     aggregateCosts(ws.raw, ag.box_radius, ws.boxed);
     current = &ws.boxed;
   }
+  const CostVolume& local_costs = *current;  // before the semi-global smoothing
   if (ag.method == "sgm") {
     SemiGlobalParams sg;
     sg.p1 = ag.sgm_p1;
@@ -154,6 +156,14 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   clock.lap("mean_shift");
   const SuperpixelStats stats = computeSuperpixelStats(sp, r.rgb8);
   clock.lap("superpixel_stats");
+
+  // The sky is at infinity: a sky-coloured, smooth region that still matches reliably nearer, or
+  // shows NIR texture, is a surface (a white wall, a van, a sheet of paper) and gets its depth
+  // back. Tested on the costs
+  // before the semi-global smoothing, which spreads a confident value into any plain region.
+  r.sky = removeMatchedSky(r.sky, nir_textured, sp, local_costs, rgb_is_left, config.sky,
+                           config.pixel.uniqueness, config.pixel.lr_tolerance);
+  clock.lap("sky_matched");
 
   const int border = std::max(dc.local_radius, dc.area_radius);
   // -1: the paper's band of max-disparity columns for the superpixel path; matcher v2 needs no

@@ -34,6 +34,8 @@ constexpr MaterialEntry kMaterials[] = {
     {"concrete", {0.40f, 0.40f, 0.38f, 0.42f}, kClassNonVegetation},
     {"solar_glass", {0.05f, 0.06f, 0.10f, 0.06f}, kClassNonVegetation},
     {"gray_card", {0.18f, 0.18f, 0.18f, 0.18f}, kClassUnknown},
+    // White paint: titanium white reflects the NIR as well as the visible.
+    {"white_paint", {0.72f, 0.72f, 0.70f, 0.74f}, kClassNonVegetation},
 };
 static_assert(std::size(kMaterials) == static_cast<size_t>(SceneMaterial::kCount),
               "one entry per SceneMaterial");

@@ -27,6 +27,7 @@ constexpr std::uint32_t kSaltZinc = 0x7a3b9c4du;
 constexpr std::uint32_t kSaltMetal = 0x3c6ef35fu;
 constexpr std::uint32_t kSaltPanel = 0x4f1bbcdcu;
 constexpr std::uint32_t kSaltBlossom = 0x6b43a9b5u;
+constexpr std::uint32_t kSaltWhitePaint = 0x8f1bbcd7u;
 
 float clampf(float v, float lo, float hi) {
   return std::min(hi, std::max(lo, v));
@@ -123,6 +124,16 @@ Spectrum wallMaterial(float u, float y, float footprint, std::uint32_t seed) {
   const float speckle = fractalNoise(u, y, 12.0f, 4, footprint, seed ^ kSaltWall);
   const Spectrum concrete{0.40f, 0.40f, 0.38f, 0.42f};
   return concrete * ((0.8f + 0.4f * tone) * mortar * contrast(speckle, 2.0f));
+}
+
+Spectrum whitePaintMaterial(float u, float y, float footprint, std::uint32_t seed) {
+  // Render or sheet metal under white paint: a fine grain of a few per cent and faint, broad
+  // weathering; no joints or blocks, so the surface is nearly as plain as an overcast sky.
+  const float grain = fractalNoise(u, y, 25.0f, 3, footprint, seed ^ kSaltWhitePaint);
+  const float weather =
+      fractalNoise(u, y, 2.0f, 2, footprint, seed ^ kSaltWhitePaint ^ 0x1c8e5a3bu);
+  const Spectrum paint{0.72f, 0.72f, 0.70f, 0.74f};
+  return paint * (contrast(grain, 0.8f) * contrast(weather, 0.5f));
 }
 
 Spectrum hedgeMaterial(float x, float y, float footprint, std::uint32_t seed) {

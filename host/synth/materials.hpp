@@ -37,6 +37,9 @@ Spectrum postMaterial(float u, float y, float footprint, std::uint32_t seed);
 /// Concrete block wall; `u` across, `y` up.
 Spectrum wallMaterial(float u, float y, float footprint, std::uint32_t seed);
 
+/// White paint on a rendered wall or a van body; `u` across, `y` up.
+Spectrum whitePaintMaterial(float u, float y, float footprint, std::uint32_t seed);
+
 /// Leafy hedge face at (x, y).
 Spectrum hedgeMaterial(float x, float y, float footprint, std::uint32_t seed);
 

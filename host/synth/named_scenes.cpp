@@ -242,6 +242,24 @@ SceneSpec crossSlope() {
   return s;
 }
 
+// The sky mask's hard case: bright, plain white surfaces that reach into the sky rows, under a
+// grey overcast sky of about their brightness, behind the rig's gray card.
+SceneSpec whiteWallOvercast() {
+  SceneSpec s;
+  s.name = "white-wall-overcast";
+  s.description = "sky test: a white wall at 9 m and a white van at 6 m under an overcast sky";
+  s.clouds = 1.0;
+  s.ambient = 0.75;  // overcast: the light is mostly diffuse
+  s.lawn_cover = 0.5;
+  s.objects.push_back(
+      box("white_wall", SceneMaterial::kWhitePaint, -3.0, 0.8, 9.0, 9.3, 2.2, false));
+  s.objects.push_back(
+      box("white_van", SceneMaterial::kWhitePaint, 1.6, 3.4, 6.0, 10.5, 2.0, false));
+  s.objects.push_back(hedge(-8, 8, 12.0, 1.4));
+  addTufts(s, 4);
+  return s;
+}
+
 const std::map<std::string, std::function<SceneSpec()>>& registry() {
   static const std::map<std::string, std::function<SceneSpec()>> scenes = {
       {"trunk-grass", trunkGrass},
@@ -257,6 +275,7 @@ const std::map<std::string, std::function<SceneSpec()>>& registry() {
       {"blossoms-dry-grass", blossomsDryGrass},
       {"slope", slope},
       {"cross-slope", crossSlope},
+      {"white-wall-overcast", whiteWallOvercast},
   };
   return scenes;
 }
@@ -265,9 +284,10 @@ const std::map<std::string, std::function<SceneSpec()>>& registry() {
 
 std::vector<std::string> namedSceneNames() {
   // The paper's four first, then the harder ones.
-  return {"trunk-grass",          "tall-vegetation", "post-hedge", "rod-hedge", "rod-3m",
-          "tall-grass-occlusion", "solar-panel",     "posts-1-4m", "rods-1-4m", "rod-in-tall-grass",
-          "blossoms-dry-grass",   "slope",           "cross-slope"};
+  return {"trunk-grass", "tall-vegetation",      "post-hedge",         "rod-hedge",
+          "rod-3m",      "tall-grass-occlusion", "solar-panel",        "posts-1-4m",
+          "rods-1-4m",   "rod-in-tall-grass",    "blossoms-dry-grass", "slope",
+          "cross-slope", "white-wall-overcast"};
 }
 
 SceneSpec namedScene(const std::string& name) {

@@ -257,6 +257,8 @@ Spectrum solidTexture(const World& w, const Solid& s, float u, float v, float fp
       return synth::galvanisedMaterial(u, v, fp, seed);
     case SceneMaterial::kConcrete:
       return synth::wallMaterial(u, v, fp, seed);
+    case SceneMaterial::kWhitePaint:
+      return synth::whitePaintMaterial(u, v, fp, seed);
     case SceneMaterial::kSolarGlass:
       return synth::solarGlassMaterial(u, v, fp, seed);
     case SceneMaterial::kHedge:

@@ -217,6 +217,19 @@ PixelWinners pixelWinners(const CostVolume& costs, bool rgb_is_left);
 /// at the matched pixel is within `tolerance` px of it. 0 where it fails or there is no winner.
 cv::Mat leftRightConsistent(const PixelWinners& winners, bool rgb_is_left, int tolerance);
 
+/// The sky mask `sky` (CV_8UC1, 255 = sky) less every superpixel in which more than
+/// config.matched_share_max of its sky pixels match reliably at config.matched_min_disparity or
+/// more: winner of `costs` with margin >= `uniqueness` (as pixelWinners) that passes the
+/// left-right check within `lr_tolerance`. The sky is at infinity; a region that matches nearer
+/// is a surface. Also less every superpixel most of whose sky pixels are set in `nir_textured`
+/// (computeSkyMask's NIR texture; empty = none): the sky is smooth in both bands. `costs`: the
+/// local costs (pre-match or box), not the semi-global ones, which carry a neighbour's disparity
+/// into plain regions. Tests every second pixel of every second row. Returns a new mask;
+/// matched_share_max >= 1 returns a copy.
+cv::Mat removeMatchedSky(const cv::Mat& sky, const cv::Mat& nir_textured,
+                         const Superpixels& superpixels, const CostVolume& costs, bool rgb_is_left,
+                         const SkyConfig& config, double uniqueness, int lr_tolerance);
+
 /// The matcher v2 result before the subpixel stage.
 struct FusedDisparity {
   cv::Mat disparity;   ///< CV_32FC1 coarse disparity, NaN = none

@@ -12,7 +12,17 @@ namespace msstereo {
 /// Sky mask of a BGR image (8-bit): CV_8UC1, 255 = sky, same size as the input. `first_row`: the
 /// first image row that can see the scene (below a gray card across the top, as the paper mounts
 /// it); with connected_to_top the sky is flooded from that row, and rows above it are never sky.
+/// Without the NIR view: the texture and NIR tests use the RGB image only.
 cv::Mat computeSkyMask(const cv::Mat& rgb8, const SkyConfig& config, int first_row = 0);
+
+/// With the (rectified) NIR view `nir8` (CV_8UC1, the RGB image's size, or empty): a bluish sky
+/// pixel is dark in the NIR (config.blue_nir_ratio_max); the sky is at infinity, so the NIR pixel
+/// at the same coordinates sees the same sky. `nir_textured` (optional) receives CV_8UC1, 255
+/// where the NIR view has texture above config.texture_max, for removeMatchedSky's per-superpixel
+/// test. With config.find_gray_card a uniform dark band across the top (the rig's gray card) is
+/// found in the image and treated like first_row.
+cv::Mat computeSkyMask(const cv::Mat& rgb8, const cv::Mat& nir8, const SkyConfig& config,
+                       int first_row = 0, cv::Mat* nir_textured = nullptr);
 
 /// Contrast enhancement (CLAHE; on the L channel for colour) followed by a median filter.
 /// Input 8-bit, 1 or 3 channels; output the same type. = medianFilter(enhanceContrast(...)).

@@ -36,6 +36,7 @@ enum class SceneMaterial : std::uint8_t {
   kConcrete,
   kSolarGlass,  ///< solar-panel front
   kGrayCard,    ///< the 18 % card at the top of the view
+  kWhitePaint,  ///< white-rendered wall, white van body (after kGrayCard: older files keep values)
   kCount
 };
 
