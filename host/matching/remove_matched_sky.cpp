@@ -87,17 +87,30 @@ cv::Mat removeMatchedSky(const cv::Mat& sky, const cv::Mat& nir_textured,
   });
   std::vector<int> tested(superpixels.count, 0), matched(superpixels.count, 0);
   std::vector<int> in_sky(superpixels.count, 0), textured(superpixels.count, 0);
-  if (!nir_textured.empty())
+  if (!nir_textured.empty()) {
+    // The NIR pixel at x shows a reference pixel from x to x + max disparity (RGB left) or x - max
+    // (RGB right); its texture counts only where that whole range is in the mask, so that it
+    // cannot be an object outside the mask (a post beside the sky) seen by the NIR camera there.
+    const int reach = costs.disparities - 1;
+    std::vector<int> clear(sky.cols);
     for (int y = 0; y < sky.rows; ++y) {
       const std::uint8_t* s = sky.ptr<std::uint8_t>(y);
       const std::uint8_t* t = nir_textured.ptr<std::uint8_t>(y);
       const int* label = superpixels.labels.ptr<int>(y);
+      // clear[x]: how many pixels from x on, towards the reference pixels it may show, are sky.
+      for (int i = 0; i < sky.cols; ++i) {
+        const int x = rgb_is_left ? sky.cols - 1 - i : i;
+        const int prev = i == 0 ? 0 : clear[rgb_is_left ? x + 1 : x - 1];
+        clear[x] = s[x] ? prev + 1 : 0;
+      }
       for (int x = 0; x < sky.cols; ++x) {
         if (!s[x] || label[x] < 0 || label[x] >= superpixels.count) continue;
         ++in_sky[label[x]];
-        if (t[x]) ++textured[label[x]];
+        const int edge = rgb_is_left ? sky.cols - x : x + 1;  // pixels to the image border
+        if (t[x] && clear[x] >= std::min(reach + 1, edge)) ++textured[label[x]];
       }
     }
+  }
   for (int r = 0; r < rows; ++r) {
     const std::uint8_t* v = verdict.ptr<std::uint8_t>(r);
     const int* label = superpixels.labels.ptr<int>(r * kStride);
