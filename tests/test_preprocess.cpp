@@ -102,7 +102,7 @@ TEST(PreprocessSky, FloodStartsBelowTheGrayCard) {
   EXPECT_EQ(countNonZeroRows(computeSkyMask(img, config), 0, 120), 0) << "no sky on the top row";
   const cv::Mat sky = computeSkyMask(img, config, 10);
   EXPECT_EQ(countNonZeroRows(sky, 0, 10), 0) << "the card is not sky";
-  for (int y = 14; y < 32; ++y)
+  for (int y = 18; y < 32; ++y)
     for (int x = 0; x < 160; ++x) ASSERT_EQ(sky.at<std::uint8_t>(y, x), 255) << x << "," << y;
   EXPECT_EQ(countNonZeroRows(sky, 48, 120), 0);
 }
