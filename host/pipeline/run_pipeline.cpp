@@ -56,13 +56,14 @@ struct Pipeline::Workspace {
   CostVolume raw, boxed, costs;
   LargeBuffer<std::uint16_t> path_sums;
   // Reused too: on host-unified OpenCL devices the kernels write and read them in place.
-  DescriptorImage loc_rgb, loc_nir, area_rgb, area_nir;
+  DescriptorImage loc_rgb, loc_nir, area_rgb, area_nir, second_rgb, second_nir;
   cv::Mat parabola;  // CV_16SC4 parabola inputs
 };
 
 Pipeline::Pipeline(Config config) : config_(std::move(config)), workspace_(new Workspace) {
+  // Every caller's check (the CLI's, Python's, the ROS node's): see pipeline.hpp.
   validateConfig(config_);
-  workspace_->backend = createBackend(config_.backend, config_.device);
+  workspace_->backend = createBackend(toString(config_.backend), config_.device);
 }
 Pipeline::~Pipeline() = default;
 Pipeline::Pipeline(Pipeline&&) noexcept = default;
@@ -103,40 +104,60 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   cv::Mat en_nir = enhanceContrast(nir8, config.enhance);
   if (config.enhance.median_kernel > 1) {
     cv::Mat filtered;
-    backend.median(en_rgb, config.enhance.median_kernel | 1, filtered);
+    backend.medianFilter(en_rgb, config.enhance.median_kernel | 1, filtered);
     en_rgb = filtered;
     filtered = cv::Mat();
-    backend.median(en_nir, config.enhance.median_kernel | 1, filtered);
+    backend.medianFilter(en_nir, config.enhance.median_kernel | 1, filtered);
     en_nir = filtered;
   }
   clock.lap("enhance");
 
   const cv::Mat gray_rgb = toGray(en_rgb);
   cv::Mat lap_rgb, rob_rgb, lap_nir, rob_nir;
-  backend.edges(gray_rgb, lap_rgb, rob_rgb);
-  backend.edges(en_nir, lap_nir, rob_nir);
+  backend.laplaceEdges(gray_rgb, lap_rgb);
+  backend.robinsonEdges(gray_rgb, rob_rgb);
+  backend.laplaceEdges(en_nir, lap_nir);
+  backend.robinsonEdges(en_nir, rob_nir);
   clock.lap("edges");
 
   const DescriptorConfig& dc = config.descriptor;
   const SamplingPattern lp = localPattern(dc.local_radius, dc.local_sigma);
   const SamplingPattern ap = areaPattern(dc.area_radius, dc.area_sigma);
-  backend.descriptors(lap_rgb, lp, ws.loc_rgb);
-  backend.descriptors(lap_nir, lp, ws.loc_nir);
-  backend.descriptors(rob_rgb, ap, ws.area_rgb);
-  backend.descriptors(rob_nir, ap, ws.area_nir);
+  backend.computeDescriptors(lap_rgb, lp, ws.loc_rgb);
+  backend.computeDescriptors(lap_nir, lp, ws.loc_nir);
+  backend.computeDescriptors(rob_rgb, ap, ws.area_rgb);
+  backend.computeDescriptors(rob_nir, ap, ws.area_nir);
   clock.lap("descriptors");
 
-  backend.prematch(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, config.max_disparity,
-                   dc.local_weight, rgb_is_left, ws.raw);
+  backend.prematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, config.max_disparity,
+                        dc.local_weight, rgb_is_left, ws.raw);
   clock.lap("prematch");
   const AggregationConfig& ag = config.aggregation;
+  const SecondCostConfig& sc = config.second_cost;
+  if (sc.enabled && ag.method != AggregationMethod::kNone) {
+    // The second cost, on the host after the backend's pre-matching (README, "Matcher v2").
+    int bits = 64;
+    if (sc.method == "self_similarity") {
+      selfSimilarityDescriptors(gray_rgb, sc.ss_radius, sc.ss_box_radius, ws.second_rgb);
+      selfSimilarityDescriptors(en_nir, sc.ss_radius, sc.ss_box_radius, ws.second_nir);
+    } else {
+      const bool grad = sc.method == "gradient_census";
+      censusTransform(grad ? gradientMagnitude(gray_rgb) : gray_rgb, sc.census_radius_x,
+                      sc.census_radius_y, ws.second_rgb);
+      censusTransform(grad ? gradientMagnitude(en_nir) : en_nir, sc.census_radius_x,
+                      sc.census_radius_y, ws.second_nir);
+      bits = censusBits(sc.census_radius_x, sc.census_radius_y);
+    }
+    fuseBinaryCosts(ws.second_rgb, ws.second_nir, bits, sc.weight, rgb_is_left, ws.raw);
+    clock.lap("second_cost");
+  }
   const CostVolume* current = &ws.raw;
-  if (ag.method != "none" && ag.box_radius > 0) {
+  if (ag.method != AggregationMethod::kNone && ag.box_radius > 0) {
     aggregateCosts(ws.raw, ag.box_radius, ws.boxed);
     current = &ws.boxed;
   }
   const CostVolume& local_costs = *current;  // before the semi-global smoothing
-  if (ag.method == "sgm") {
+  if (ag.method == AggregationMethod::kSgm) {
     SemiGlobalParams sg;
     sg.p1 = ag.sgm_p1;
     sg.p2 = ag.sgm_p2;
@@ -205,7 +226,7 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   }
 
   // The integer search runs on the backend, the parabola on the host (subpixelDisparity's halves).
-  backend.parabolaInputs(costs, coarse, config.subpixel.search_radius, ws.parabola);
+  backend.parabolaInputs(coarse, costs, config.subpixel.search_radius, ws.parabola);
   r.disparity = subpixelFromParabola(ws.parabola, costs.disparities);
   dropUnconfident(r.disparity, r.confidence, static_cast<float>(config.pixel.min_confidence));
   clock.lap("subpixel");
