@@ -78,6 +78,29 @@ TEST(SkyMask, TexturedBrightSurfaceIsNotSky) {
   EXPECT_EQ(skyIn(sky, cv::Rect(0, 0, 100, 52)), 100 * 52) << "the plain sky beside it is not";
 }
 
+// The sky beside a textured object and in the corner between two is sky: its texture is that of
+// its own side of the boundary (a window with the pixel as a corner), not of a window centred on
+// it, which holds the object (measured on the scenes: half the sky 3-6 px from an edge was lost).
+// The object's own boundary stays textured.
+TEST(SkyMask, SkyBesideAndBetweenTexturedObjectsIsSky) {
+  cv::Mat rgb, nir;
+  skyPair(160, 200, 60, rgb, nir);
+  const cv::Rect block(100, 0, 100, 60), band(0, 44, 100, 16);  // a concave corner at (99, 43)
+  for (const cv::Rect& r : {block, band}) {
+    const cv::Mat tex = blockNoise(r.size(), 170, 230, static_cast<std::uint64_t>(r.x + 11));
+    cv::cvtColor(tex, rgb(r), cv::COLOR_GRAY2BGR);
+    tex.copyTo(nir(r));
+  }
+  SkyConfig config;
+  config.edge_max = 0;  // the texture test alone
+  const cv::Mat sky = computeSkyMask(rgb, nir, config);
+  EXPECT_EQ(skyIn(sky, cv::Rect(92, 0, 8, 32)), 8 * 32) << "the 8 px beside the block";
+  EXPECT_EQ(skyIn(sky, cv::Rect(0, 36, 88, 8)), 88 * 8) << "the 8 px above the band";
+  EXPECT_EQ(skyIn(sky, cv::Rect(88, 32, 8, 8)), 8 * 8) << "beside the corner";
+  EXPECT_EQ(skyIn(sky, cv::Rect(100, 0, 100, 60)), 0) << "the block";
+  EXPECT_EQ(skyIn(sky, cv::Rect(0, 44, 100, 16)), 0) << "the band";
+}
+
 // Texture the NIR view alone shows (a surface nearer than the sky sees other detail there) makes
 // a superpixel a surface when most of its pixels have it; a narrow band of it (sky beside a near
 // object, which the NIR camera sees in front of that sky) leaves the sky alone.
@@ -240,15 +263,17 @@ void expectObjectKeepsDepth(const msstereo::RenderedScene& scene, const SkyRun& 
 }  // namespace
 
 // Before this test existed the flood started at row 0, on the card, and found no sky at all in
-// any scene (sky IoU 0 %) unless exclusion.gray_card_rows was set.
-// KNOWN FAILURE, disabled: at this half size the sky IoU is 73.3 / 61.9 / 65.9 % (measured
-// 2026-12-15); the full-size CLI runs gave 88.5 (trunk-grass) and 83.5 % (post-hedge) before the
-// last removeMatchedSky change. The texture tests work on the 1/4 image, which at half size is
-// twice as coarse on the scene.
-TEST(SkyScenes, DISABLED_RealSkyFoundBelowTheGrayCardWithDefaultSettings) {
+// any scene (sky IoU 0 %) unless exclusion.gray_card_rows was set. At the rig's full size, as the
+// ScenePipeline floors (85 %, measured there with the card rows given: 88.7-92.2 % on these
+// scenes); here no card rows are given and the card is found in the image. Measured on
+// 2026-12-15: 92.1 / 88.6 / 88.1 % (main with the card rows: 92.2 / 88.7 / 89.6 %). At half size
+// the 2 px band that sky.edge_max keeps along every edge is alone 13-19 % of the sky, and even
+// main with the card rows measured 84.4 / 77.5 / 79.6 %, so half size cannot judge an 80 % bound.
+TEST(SkyScenes, RealSkyFoundBelowTheGrayCardWithDefaultSettings) {
   for (const char* name : {"trunk-grass", "post-hedge", "solar-panel"}) {
-    const SkyRun r = processScene(name, renderHalfSize(name), halfSizeConfig());
-    EXPECT_GE(r.scores.iou_sky, 80.0) << name;
+    const msstereo::RenderedScene scene = msstereo::renderScene(msstereo::namedScene(name));
+    const SkyRun r = processScene(name, scene, msstereo::Config{});  // the rig's 100 disparities
+    EXPECT_GE(r.scores.iou_sky, 85.0) << name;
   }
 }
 

@@ -30,6 +30,23 @@ cv::Mat textureOf(const cv::Mat& small_gray) {
   return tex;
 }
 
+// The texture of a pixel's own side of a boundary: the least texture (3x3 median of the 3x3 max -
+// min) of the four 3x3 windows that have the pixel as a corner. A sky pixel beside a trunk, the
+// skyline or in a corner between them has one such window in the sky, where the centred window
+// holds the object's pixels (measured: half the sky within 3-6 px of an edge, a tenth within 6-12
+// px, was lost this way). An object's boundary pixel keeps its texture: each of its windows holds
+// the object and the edge.
+cv::Mat ownSideTexture(const cv::Mat& small_gray) {
+  cv::Mat grad, med;
+  cv::morphologyEx(small_gray, grad, cv::MORPH_GRADIENT, cv::Mat());
+  cv::medianBlur(grad, med, 3);
+  // The windows with the pixel as a corner are centred on its diagonal neighbours.
+  const cv::Mat corners = (cv::Mat_<std::uint8_t>(3, 3) << 1, 0, 1, 0, 0, 0, 1, 0, 1);
+  cv::Mat out;
+  cv::erode(med, out, corners);
+  return out;
+}
+
 // Rows of the small image covered by a uniform band across the top (the rig's gray card): every
 // pixel without texture (at most texture_max, the sky's own bound) and none a sky candidate (an 18
 // % card is far darker than the sky). A band that leaves nothing below it is not a card.
@@ -111,11 +128,13 @@ cv::Mat computeSkyMask(const cv::Mat& rgb8, const cv::Mat& nir8, const SkyConfig
     }
   }
 
+  // The card search above keeps the plain texture: the card's own lower edge must stop it.
+  const cv::Mat tex_sky = ownSideTexture(small_gray);
   cv::Mat sky = cv::Mat::zeros(small.size(), CV_8UC1);
   for (int y = seed_row; y < last_row; ++y) {
     const std::uint8_t* c = colour.ptr<std::uint8_t>(y);
     const cv::Vec3b* bgr = small.ptr<cv::Vec3b>(y);
-    const std::uint8_t* tr = tex_rgb.ptr<std::uint8_t>(y);
+    const std::uint8_t* tr = tex_sky.ptr<std::uint8_t>(y);
     const std::uint8_t* n = small_nir.empty() ? nullptr : small_nir.ptr<std::uint8_t>(y);
     std::uint8_t* out = sky.ptr<std::uint8_t>(y);
     for (int x = 0; x < small.cols; ++x) {
