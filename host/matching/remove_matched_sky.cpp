@@ -13,7 +13,6 @@
 // pixel of every second row is tested (a share needs no more), and only inside the mask, which
 // keeps the stage at a few milliseconds.
 #include <opencv2/core/utility.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cstdlib>
@@ -56,30 +55,20 @@ int otherWinnerAt(const CostVolume& costs, int xo, int y, bool rgb_is_left) {
 
 cv::Mat removeMatchedSky(const cv::Mat& sky, const cv::Mat& nir_textured,
                          const Superpixels& superpixels, const CostVolume& costs, bool rgb_is_left,
-                         const SkyConfig& config, double uniqueness, int lr_tolerance,
-                         int window_radius) {
+                         const SkyConfig& config, double uniqueness, int lr_tolerance) {
   CV_Assert(sky.type() == CV_8UC1 && superpixels.labels.size() == sky.size());
   CV_Assert(nir_textured.empty() || nir_textured.size() == sky.size());
   CV_Assert(costs.width == sky.cols && costs.height == sky.rows);
   cv::Mat out = sky.clone();
   if (config.matched_share_max >= 1.0 || superpixels.count <= 0 || cv::countNonZero(sky) == 0)
     return out;
-  // A pixel whose cost window reaches out of the mask can match at the disparity of the object
-  // beside it (its edge is in the window; foreground fattening): the sky beside a post matched
-  // at the post's disparity and a block of it was lost. Only pixels whose whole window lies in the
-  // mask are tested; the image border is no object (erosion's default border keeps them).
-  cv::Mat testable = sky;
-  if (window_radius > 0)
-    cv::erode(sky, testable,
-              cv::getStructuringElement(cv::MORPH_RECT,
-                                        cv::Size(2 * window_radius + 1, 2 * window_radius + 1)));
   // Per sampled pixel, in parallel: 0 = not tested, 1 = tested, 2 = matched reliably nearer.
   const int rows = (sky.rows + kStride - 1) / kStride, cols = (sky.cols + kStride - 1) / kStride;
   cv::Mat verdict(rows, cols, CV_8UC1);
   cv::parallel_for_(cv::Range(0, rows), [&](const cv::Range& range) {
     for (int r = range.start; r < range.end; ++r) {
       const int y = r * kStride;
-      const std::uint8_t* s = testable.ptr<std::uint8_t>(y);
+      const std::uint8_t* s = sky.ptr<std::uint8_t>(y);
       std::uint8_t* v = verdict.ptr<std::uint8_t>(r);
       for (int c = 0; c < cols; ++c) {
         const int x = c * kStride;

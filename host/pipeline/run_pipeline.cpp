@@ -182,16 +182,8 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   // shows NIR texture, is a surface (a white wall, a van, a sheet of paper) and gets its depth
   // back. Tested on the costs
   // before the semi-global smoothing, which spreads a confident value into any plain region.
-  // How far the local costs' window reaches: the descriptors (their edge filter's 3x3 adds one),
-  // the second cost's patch, then the box.
-  int cost_reach = std::max(dc.local_radius, dc.area_radius) + 1;
-  if (sc.enabled && ag.method != AggregationMethod::kNone)
-    cost_reach = std::max(cost_reach, sc.method == "self_similarity"
-                                          ? 2 * sc.ss_radius + sc.ss_box_radius
-                                          : std::max(sc.census_radius_x, sc.census_radius_y) + 1);
-  if (ag.method != AggregationMethod::kNone) cost_reach += ag.box_radius;
   r.sky = removeMatchedSky(r.sky, nir_textured, sp, local_costs, rgb_is_left, config.sky,
-                           config.pixel.uniqueness, config.pixel.lr_tolerance, cost_reach);
+                           config.pixel.uniqueness, config.pixel.lr_tolerance);
   clock.lap("sky_matched");
 
   const int border = std::max(dc.local_radius, dc.area_radius);

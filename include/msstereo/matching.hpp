@@ -276,13 +276,10 @@ cv::Mat leftRightConsistent(const PixelWinners& winners, bool rgb_is_left, int t
 /// (computeSkyMask's NIR texture; empty = none): the sky is smooth in both bands. `costs`: the
 /// local costs (pre-match or box), not the semi-global ones, which carry a neighbour's disparity
 /// into plain regions. Tests every second pixel of every second row. Returns a new mask;
-/// matched_share_max >= 1 returns a copy. `window_radius`: how far the cost window of `costs`
-/// reaches from its pixel; only pixels whose whole window lies in the mask are tested (nearer to
-/// the mask's edge the window holds the object beside the sky and matches at its disparity).
+/// matched_share_max >= 1 returns a copy.
 cv::Mat removeMatchedSky(const cv::Mat& sky, const cv::Mat& nir_textured,
                          const Superpixels& superpixels, const CostVolume& costs, bool rgb_is_left,
-                         const SkyConfig& config, double uniqueness, int lr_tolerance,
-                         int window_radius = 0);
+                         const SkyConfig& config, double uniqueness, int lr_tolerance);
 
 /// The matcher v2 result before the subpixel stage.
 struct FusedDisparity {
