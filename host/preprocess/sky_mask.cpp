@@ -120,11 +120,14 @@ cv::Mat computeSkyMask(const cv::Mat& rgb8, const cv::Mat& nir8, const SkyConfig
   first_row = std::max(0, std::min(first_row, rgb8.rows));
   int seed_row = std::min(small.rows, (first_row + factor - 1) / factor);
   if (config.find_gray_card && config.texture_max > 0) {
-    // Below a card the scene starts one (mixed) small row further down.
+    // The first small row below the card may mix card and scene: the flood seeds from three rows
+    // and the full-resolution edge test carves the card's edge, so it may stay a candidate (it
+    // was cut before, which cost a full row of sky below the card: 1.4 points of sky IoU on
+    // solar-panel).
     const int card = uniformTopRows(tex_rgb, colour, config.texture_max, last_row);
     if (card > 0) {
-      seed_row = std::max(seed_row, card + 1);
-      first_row = std::max(first_row, std::min(rgb8.rows, (card + 1) * factor));
+      seed_row = std::max(seed_row, card);
+      first_row = std::max(first_row, std::min(rgb8.rows, card * factor));
     }
   }
 
