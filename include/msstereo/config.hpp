@@ -49,10 +49,12 @@ struct SkyConfig {
   int edge_max =
       40;  ///< pixels within 2 px of a full-resolution edge stronger than this (3x3
            ///< gray max - min) are not sky: keeps rods and posts against the sky; 0 = off
-  int texture_max = 8;  ///< sky is smooth in both bands: a pixel whose texture (5x5 median of the
-                        ///< 3x3 max - min of the small image, gray RGB and NIR) exceeds this is
-                        ///< not sky; 0 = off. Sensor noise averaged over the downscale block and
-                        ///< the sky's gradients stay at 2-6, print, plaster and foliage above it
+  int texture_max = 8;  ///< sky is smooth in both bands: a pixel whose texture (median of the
+                        ///< 3x3 max - min of the small image, gray RGB and NIR; RGB: the least of
+                        ///< the four 3x3 windows with the pixel as a corner, NIR: 5x5 centred)
+                        ///< exceeds this is not sky; 0 = off. Sensor noise averaged over the
+                        ///< downscale block and the sky's gradients stay at 2-6, print, plaster
+                        ///< and foliage above it
   double blue_nir_ratio_max = 0.8;  ///< a bluish pixel is sky only where NIR <= this x blue: a
                                     ///< clear sky is dark in the NIR (measured 0.4-0.55), paint
                                     ///< and pigments are not (about 1)
