@@ -74,7 +74,9 @@ TEST(PipelineDemoScene, DisparityAndClassesMeetRecordedFloors) {
         sky_found += r.sky.at<std::uint8_t>(y, x) != 0;
         if (r.sky.at<std::uint8_t>(y, x)) EXPECT_TRUE(std::isnan(r.disparity.at<float>(y, x)));
       }
-  EXPECT_GE(sky_found, 0.9 * sky_truth);
+  // 0.85: the sky mask that keeps bright solid objects (2026-12-15) loses a band of about 2 px
+  // along every edge at this size (measured 88.3 % of the sky's pixels; 0.9 before it).
+  EXPECT_GE(sky_found, 0.85 * sky_truth);
 }
 
 // The RGB camera on the right: mirroring both views turns the left/right pair into a right/left

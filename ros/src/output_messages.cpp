@@ -69,11 +69,13 @@ stereo_msgs::DisparityImagePtr disparityMessage(const msstereo::PipelineResult& 
   msg->max_disparity = static_cast<float>(max_disparity);
   msg->delta_d = static_cast<float>(delta_d);
   // stereo_image_proc reports the window outside which its matcher cannot give a disparity;
-  // here that is everything outside the exclusion zones (borders, no-overlap band, gray card).
+  // here that is everything outside the exclusion zones (borders, no-overlap band, gray card),
+  // widened to every pixel that has one: the fill stage also gives the border pixels a guess.
   cv::Rect window(0, 0, result.disparity.cols, result.disparity.rows);
   if (!result.excluded.empty()) {
-    cv::Mat free_pixels = result.excluded == 0;
-    window = cv::countNonZero(free_pixels) > 0 ? cv::boundingRect(free_pixels) : cv::Rect();
+    cv::Mat possible = result.excluded == 0;
+    cv::bitwise_or(possible, result.disparity == result.disparity, possible);
+    window = cv::countNonZero(possible) > 0 ? cv::boundingRect(possible) : cv::Rect();
   }
   msg->valid_window.x_offset = static_cast<std::uint32_t>(window.x);
   msg->valid_window.y_offset = static_cast<std::uint32_t>(window.y);

@@ -217,10 +217,12 @@ TEST_F(RosNode, OutputsEqualProcessWithRemappedTopics) {
   EXPECT_EQ(d->min_disparity, 0.0f);
   EXPECT_EQ(d->max_disparity, 32.0f);
   EXPECT_GT(d->delta_d, 0.0f);
-  // Every disparity lies inside the valid window, which is smaller than the image (borders).
+  // Every disparity lies inside the valid window, and the window inside the image (the fill
+  // stage gives the matcher's border pixels a guess, so the window may reach the image edges).
   const auto& w = d->valid_window;
-  EXPECT_GT(w.x_offset, 0u);
-  EXPECT_LT(w.width, d->image.width);
+  EXPECT_GT(w.width, 0u);
+  EXPECT_LE(w.x_offset + w.width, d->image.width);
+  EXPECT_LE(w.y_offset + w.height, d->image.height);
   for (int y = 0; y < expected.rows; ++y)
     for (int x = 0; x < expected.cols; ++x)
       if (std::isfinite(got.at<float>(y, x))) {
