@@ -245,7 +245,8 @@ if(MSSTEREO_BUILD_FUZZ)
     common/advise_huge_pages config/config_choices config/config_yaml config/validate_config
     eval/read_disparity_map eval/score_disparity eval/score_point_matches io/atomic_write io/disparity16 io/pfm
     io/read_image io/regular_file io/yaml_file matching/compute_descriptors
-    matching/prematch_costs matching/subpixel_disparity preprocess/enhance_image
+    matching/fuse_binary_costs matching/fused_prematch_costs matching/prematch_costs
+    matching/subpixel_disparity preprocess/enhance_image
     preprocess/laplace_edges preprocess/robinson_edges synth/material_table
     synth/scene_spec_yaml)
   list(TRANSFORM MSSTEREO_FUZZ_CORE PREPEND ${CMAKE_SOURCE_DIR}/host/)
