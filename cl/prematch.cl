@@ -1,4 +1,5 @@
-// prematchCosts (host/matching/prematch_costs.cpp) as a kernel: one work-item per pixel writes its
+// prematchCosts (host/matching/prematch_costs.cpp) and fusedPrematchCosts
+// (host/matching/fused_prematch_costs.cpp) as kernels: one work-item per pixel writes its
 // disparities 0..D-1, the [y][x][d] layout's contiguous run. The run is split at the last
 // disparity whose match is inside the other image (as the reference does), so the loops have no
 // per-element branch; combinedCost's division by 16384 is a
@@ -13,16 +14,26 @@ ulong8 popcount8(ulong8 v) {
   return (v * (ulong8)(0x0101010101010101UL)) >> 56;
 }
 
-__kernel void prematch(__global const ulong* ref_local, __global const ulong* ref_area,
-                       __global const ulong* other_local, __global const ulong* other_area,
-                       int width, int disparities, int weight, int rgb_is_left, int first_row,
-                       __global uchar* dst) {
-  const int x = get_global_id(0);
-  const int row = get_global_id(1);
-  if (x >= width) return;  // the global size is rounded up to whole work-groups
-  const size_t p = (size_t)(first_row + row) * width;
+// fusedBinaryCost (include/msstereo/matching.hpp) of descriptor costs c and second-cost Hamming
+// distances h: min(254, (df * c + sf * h + 2^15) >> 16). The sum stays below 2^31 (c <= 255,
+// h <= 64, df <= 2^16, sf <= 2^24), so 64-bit lanes give the reference's 32-bit result.
+ulong8 fused8(ulong8 c, ulong8 h, uint df, uint sf) {
+  return min(((ulong8)(df) * c + (ulong8)(sf) * h + (ulong8)(32768UL)) >> 16, (ulong8)(254UL));
+}
+uchar fused1(uint c, uint h, uint df, uint sf) {
+  return (uchar)min((df * c + sf * h + 32768u) >> 16, 254u);
+}
+
+// One pixel's disparities, shared by both kernels: `fused` is a constant at each call, so the
+// compiler drops the second cost from the plain kernel after inlining. The other view's pixel of
+// disparity d is at x - d (rgb_is_left) or x + d, i.e. at o + sign * d with o = p + x.
+inline void prematch_pixel(__global const ulong* ref_local, __global const ulong* ref_area,
+                           __global const ulong* other_local, __global const ulong* other_area,
+                           __global const ulong* ref_second, __global const ulong* other_second,
+                           int fused, uint df, uint sf, int width, int disparities, int weight,
+                           int rgb_is_left, size_t p, int x, __global uchar* out) {
   const ulong l = ref_local[p + x], a = ref_area[p + x];
-  __global uchar* out = dst + ((size_t)row * width + x) * disparities;
+  const ulong s = fused ? ref_second[p + x] : 0;
   const int last = min(disparities - 1, rgb_is_left ? x : width - 1 - x);
   const int wl = weight * 255, wa = (256 - weight) * 255;
   const ulong8 wl8 = (ulong8)(wl), wa8 = (ulong8)(wa);
@@ -33,22 +44,60 @@ __kernel void prematch(__global const ulong* ref_local, __global const ulong* re
     for (; d + 7 <= last; d += 8) {
       const ulong8 ol = vload8(0, other_local + p + x - d - 7).s76543210;
       const ulong8 oa = vload8(0, other_area + p + x - d - 7).s76543210;
-      const ulong8 c = (wl8 * popcount8(ol ^ (ulong8)(l)) + wa8 * popcount8(oa ^ (ulong8)(a))) >> 14;
+      ulong8 c = (wl8 * popcount8(ol ^ (ulong8)(l)) + wa8 * popcount8(oa ^ (ulong8)(a))) >> 14;
+      if (fused)
+        c = fused8(c, popcount8(vload8(0, other_second + p + x - d - 7).s76543210 ^ (ulong8)(s)),
+                   df, sf);
       vstore8(convert_uchar8(c), 0, out + d);
     }
-    for (; d <= last; ++d)
-      out[d] = (uchar)((wl * (int)popcount(l ^ other_local[p + x - d]) +
-                        wa * (int)popcount(a ^ other_area[p + x - d])) >> 14);
+    for (; d <= last; ++d) {
+      const size_t o = p + x - d;
+      const uint c = (wl * (int)popcount(l ^ other_local[o]) +
+                      wa * (int)popcount(a ^ other_area[o])) >> 14;
+      out[d] = fused ? fused1(c, (uint)popcount(s ^ other_second[o]), df, sf) : (uchar)c;
+    }
   } else {
     for (; d + 7 <= last; d += 8) {
       const ulong8 ol = vload8(0, other_local + p + x + d);
       const ulong8 oa = vload8(0, other_area + p + x + d);
-      const ulong8 c = (wl8 * popcount8(ol ^ (ulong8)(l)) + wa8 * popcount8(oa ^ (ulong8)(a))) >> 14;
+      ulong8 c = (wl8 * popcount8(ol ^ (ulong8)(l)) + wa8 * popcount8(oa ^ (ulong8)(a))) >> 14;
+      if (fused)
+        c = fused8(c, popcount8(vload8(0, other_second + p + x + d) ^ (ulong8)(s)), df, sf);
       vstore8(convert_uchar8(c), 0, out + d);
     }
-    for (; d <= last; ++d)
-      out[d] = (uchar)((wl * (int)popcount(l ^ other_local[p + x + d]) +
-                        wa * (int)popcount(a ^ other_area[p + x + d])) >> 14);
+    for (; d <= last; ++d) {
+      const size_t o = p + x + d;
+      const uint c = (wl * (int)popcount(l ^ other_local[o]) +
+                      wa * (int)popcount(a ^ other_area[o])) >> 14;
+      out[d] = fused ? fused1(c, (uint)popcount(s ^ other_second[o]), df, sf) : (uchar)c;
+    }
   }
   for (int d = last + 1; d < disparities; ++d) out[d] = 255;  // CostVolume::kMaxCost: outside
+}
+
+__kernel void prematch(__global const ulong* ref_local, __global const ulong* ref_area,
+                       __global const ulong* other_local, __global const ulong* other_area,
+                       int width, int disparities, int weight, int rgb_is_left, int first_row,
+                       __global uchar* dst) {
+  const int x = get_global_id(0);
+  const int row = get_global_id(1);
+  if (x >= width) return;  // the global size is rounded up to whole work-groups
+  prematch_pixel(ref_local, ref_area, other_local, other_area, 0, 0, 0, 0u, 0u, width,
+                 disparities, weight, rgb_is_left, (size_t)(first_row + row) * width, x,
+                 dst + ((size_t)row * width + x) * disparities);
+}
+
+// The descriptor cost with the second binary cost blended in (df, sf: binaryCostBlend's
+// descriptor_factor and second_factor), bit for bit prematch followed by fuseBinaryCosts.
+__kernel void fused_prematch(__global const ulong* ref_local, __global const ulong* ref_area,
+                             __global const ulong* other_local, __global const ulong* other_area,
+                             __global const ulong* ref_second, __global const ulong* other_second,
+                             uint df, uint sf, int width, int disparities, int weight,
+                             int rgb_is_left, int first_row, __global uchar* dst) {
+  const int x = get_global_id(0);
+  const int row = get_global_id(1);
+  if (x >= width) return;
+  prematch_pixel(ref_local, ref_area, other_local, other_area, ref_second, other_second, 1, df,
+                 sf, width, disparities, weight, rgb_is_left, (size_t)(first_row + row) * width, x,
+                 dst + ((size_t)row * width + x) * disparities);
 }

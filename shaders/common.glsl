@@ -19,6 +19,8 @@ layout(push_constant) uniform Params {
   int radius;       // parabola_inputs: search radius around the coarse disparity
   int channels;     // median: interleaved channels of the 8-bit image
   int ksize;        // median: window side (odd)
+  uint descriptor_factor;  // fused_prematch: binaryCostBlend's factors
+  uint second_factor;
 } pc;
 
 // Dispatches are 2D when one dimension would exceed maxComputeWorkGroupCount[0]; this is the

@@ -336,6 +336,96 @@ TEST_P(BackendParityKernels, PrematchOfRandomDescriptors) {
   }
 }
 
+// Every `bits` the pipeline can pass to the fused pre-matching: census windows rx 0..4, ry 0..3
+// (censusBits, where 1..64) and self-similarity's 64.
+std::vector<int> secondCostBits() {
+  std::vector<int> out{64};
+  for (int rx = 0; rx <= 4; ++rx)
+    for (int ry = 0; ry <= 3; ++ry) {
+      const int b = censusBits(rx, ry);
+      if (b >= 1 && b <= 64 && std::find(out.begin(), out.end(), b) == out.end()) out.push_back(b);
+    }
+  return out;
+}
+
+// A random second-cost pair with only its low `bits` bits set, as census and self-similarity
+// descriptors are (Hamming distances then stay within 0..bits).
+void randomSecondPair(int w, int h, int bits, unsigned seed, DescriptorImage& ref,
+                      DescriptorImage& other) {
+  randomDescriptorPair(w, h, seed, ref, other);
+  const std::uint64_t mask = bits >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << bits) - 1;
+  for (auto& b : ref.bits) b &= mask;
+  for (auto& b : other.bits) b &= mask;
+}
+
+// fusedPrematchCosts against the CPU one-pass reference: every bits value, weights 0, 1 and in
+// between, max disparity 0, 1, 64, 100 and beyond the width, both sides. Small sizes take every
+// combination; the large one cycles through bits and weights to stay affordable.
+TEST_P(BackendParityKernels, FusedPrematchOfRandomDescriptors) {
+  BACKEND_OR_RETURN(backend, GetParam());
+  const std::vector<int> all_bits = secondCostBits();
+  const double weights[] = {0.5, 0.0, 1.0, 0.3};
+  unsigned seed = 700;
+  std::size_t cycle = 0;
+  CostVolume expected, reused;  // one output across sizes: reallocation and reuse both happen
+  for (const cv::Size s : kOddSizes) {
+    DescriptorImage rl, ol, ra, oa;
+    randomDescriptorPair(s.width, s.height, seed++, rl, ol);
+    randomDescriptorPair(s.width, s.height, seed++, ra, oa);
+    const bool large = s.area() > 10000;
+    for (const int max_d : {0, 1, 64, 100, s.width + 3}) {
+      // Beyond the width: width + 3 on the small sizes only (the large one would make a 190 MB
+      // volume); 0 and 1 everywhere.
+      if (max_d > 1 && max_d >= s.width && (large || max_d != s.width + 3)) continue;
+      for (const bool rgb_is_left : {true, false}) {
+        const std::size_t combinations = large ? 2 : std::size(weights) * all_bits.size();
+        for (std::size_t c = 0; c < combinations; ++c, ++cycle) {
+          const std::size_t k = large ? cycle : c;
+          const double weight = weights[k % std::size(weights)];
+          const int bits = all_bits[(k / (large ? 1 : std::size(weights))) % all_bits.size()];
+          DescriptorImage rs, os;
+          randomSecondPair(s.width, s.height, bits, seed++, rs, os);
+          fusedPrematchCosts(rl, ra, ol, oa, rs, os, bits, weight, max_d, 0.4, rgb_is_left,
+                             expected);
+          backend->fusedPrematchCosts(rl, ra, ol, oa, rs, os, bits, weight, max_d, 0.4, rgb_is_left,
+                                      reused);
+          ASSERT_EQ(firstDifference(expected, reused), "")
+              << s << " max disparity " << max_d << (rgb_is_left ? " rgb left" : " rgb right")
+              << " weight " << weight << " bits " << bits;
+        }
+      }
+    }
+  }
+  // Second descriptors with bits beyond `bits` (distances up to 64): the 32-bit blend must not
+  // wrap on any backend either.
+  DescriptorImage rl, ol, rs, os;
+  randomDescriptorPair(45, 13, seed++, rl, ol);
+  randomDescriptorPair(45, 13, seed++, rs, os);
+  fusedPrematchCosts(rl, rl, ol, ol, rs, os, 1, 1.0, 50, 0.4, true, expected);
+  backend->fusedPrematchCosts(rl, rl, ol, ol, rs, os, 1, 1.0, 50, 0.4, true, reused);
+  EXPECT_EQ(firstDifference(expected, reused), "") << "unmasked second descriptors, bits 1";
+}
+
+// Bad arguments are refused as the reference refuses them (std::invalid_argument), before any
+// device work.
+TEST_P(BackendParityKernels, FusedPrematchRejectsWhatTheReferenceRejects) {
+  BACKEND_OR_RETURN(backend, GetParam());
+  DescriptorImage a, b, small, unused;
+  randomDescriptorPair(21, 5, 1, a, b);
+  randomDescriptorPair(20, 5, 2, small, unused);
+  CostVolume out;
+  for (const int bits : {0, 65})
+    EXPECT_THROW(backend->fusedPrematchCosts(a, a, b, b, a, b, bits, 0.5, 8, 0.4, true, out),
+                 std::invalid_argument)
+        << "bits " << bits;
+  EXPECT_THROW(backend->fusedPrematchCosts(a, a, b, b, a, b, 64, 0.5, -1, 0.4, true, out),
+               std::invalid_argument);
+  EXPECT_THROW(backend->fusedPrematchCosts(a, a, b, b, a, small, 64, 0.5, 8, 0.4, true, out),
+               std::invalid_argument);
+  EXPECT_THROW(backend->fusedPrematchCosts(a, a, b, b, small, b, 64, 0.5, 8, 0.4, true, out),
+               std::invalid_argument);
+}
+
 TEST_P(BackendParityKernels, ParabolaInputsOfRandomVolumes) {
   BACKEND_OR_RETURN(backend, GetParam());
   unsigned seed = 300;
@@ -416,6 +506,18 @@ TEST_P(BackendParityKernels, OutputsReusedInPlaceFollowHostChanges) {
     ra.bits[round] = ~ra.bits[round];
     std::fill(out.cost.begin(), out.cost.end(), std::uint8_t{7});
   }
+  // The fused pre-matching reads two more images from the caller's storage.
+  DescriptorImage rs, os;
+  randomSecondPair(63, 21, 48, 9, rs, os);
+  for (int round = 0; round < 3; ++round) {
+    backend->fusedPrematchCosts(rl, ra, ol, oa, rs, os, 48, 0.5, 20, 0.4, false, out);
+    CostVolume expected;
+    fusedPrematchCosts(rl, ra, ol, oa, rs, os, 48, 0.5, 20, 0.4, false, expected);
+    ASSERT_EQ(firstDifference(expected, out), "") << "fused, round " << round;
+    for (std::size_t i = round; i < os.bits.size(); i += 3) os.bits[i] ^= 0x0000f0f0f0f0ull;
+    rs.bits[round] = ~rs.bits[round] & 0xffffffffffffull;
+    std::fill(out.cost.begin(), out.cost.end(), std::uint8_t{7});
+  }
 }
 
 // The front of the pipeline on real pairs: enhance (CPU), then every backend stage compared.
@@ -470,6 +572,58 @@ TEST_P(BackendParityKernels, RealPairsEveryStage) {
   EXPECT_GT(scenes, 0) << "no teddy/cones pair in " << folder;
 }
 
+// The fused pre-matching on a real pair, through the pipeline's own path (run_pipeline.cpp):
+// enhanced views, edge images, both descriptors, then each second cost the config offers
+// (self-similarity, census, census of the gradient) with its `bits`, both sides.
+TEST_P(BackendParityKernels, FusedPrematchOfRealPair) {
+  const fs::path dir = kDataDir / "xspectral-middlebury" / "teddy";
+  if (!fs::exists(dir / "rgb.png")) {
+    if (std::getenv("CI") != nullptr) FAIL() << "teddy pair missing in " << dir;
+    GTEST_SKIP() << "teddy pair missing in " << dir;
+  }
+  BACKEND_OR_RETURN(backend, GetParam());
+  const cv::Mat rgb = cv::imread((dir / "rgb.png").string(), cv::IMREAD_COLOR);
+  const cv::Mat nir = cv::imread((dir / "nir.png").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(rgb.empty());
+  ASSERT_FALSE(nir.empty());
+  const Config config;
+  const DescriptorConfig& dc = config.descriptor;
+  const SecondCostConfig& sc = config.second_cost;
+  const cv::Mat gray[2] = {toGray(enhanceImage(rgb, config.enhance)),
+                           enhanceImage(nir, config.enhance)};
+  DescriptorImage local[2], area[2], second[2];
+  for (int v = 0; v < 2; ++v) {
+    computeDescriptors(laplaceEdges(gray[v]), localPattern(dc.local_radius, dc.local_sigma),
+                       local[v]);
+    computeDescriptors(robinsonEdges(gray[v]), areaPattern(dc.area_radius, dc.area_sigma), area[v]);
+  }
+  CostVolume expected, out;
+  for (const char* method : {"self_similarity", "census", "gradient_census"}) {
+    int bits = 64;
+    for (int v = 0; v < 2; ++v) {
+      if (std::string(method) == "self_similarity") {
+        selfSimilarityDescriptors(gray[v], sc.ss_radius, sc.ss_box_radius, second[v]);
+      } else {
+        const bool grad = std::string(method) == "gradient_census";
+        censusTransform(grad ? gradientMagnitude(gray[v]) : gray[v], sc.census_radius_x,
+                        sc.census_radius_y, second[v]);
+        bits = censusBits(sc.census_radius_x, sc.census_radius_y);
+      }
+    }
+    for (const int max_d : {0, 64})
+      for (const bool rgb_is_left : {true, false})
+        for (const double weight : {sc.weight, 0.2}) {
+          fusedPrematchCosts(local[0], area[0], local[1], area[1], second[0], second[1], bits,
+                             weight, max_d, dc.local_weight, rgb_is_left, expected);
+          backend->fusedPrematchCosts(local[0], area[0], local[1], area[1], second[0], second[1],
+                                      bits, weight, max_d, dc.local_weight, rgb_is_left, out);
+          ASSERT_EQ(firstDifference(expected, out), "")
+              << method << " max disparity " << max_d << (rgb_is_left ? " rgb left" : " rgb right")
+              << " weight " << weight;
+        }
+  }
+}
+
 // The library pipeline with the median filter on (off by default, so the CLI test above does not
 // reach it) and two frames through one Pipeline: every backend gives the cpu's disparity, bit for
 // bit (NaN where the cpu has NaN), on the first and on the reused second frame.
@@ -500,6 +654,40 @@ TEST_P(BackendParityKernels, PipelineWithMedianEqualsCpu) {
   }
 }
 
+// The default second cost (self-similarity) goes through the pipeline tests above and the CLI
+// test below; here the census ones, each with its own `bits`, on a crop of teddy with the NIR on
+// either side: every backend gives the cpu's disparity bit for bit.
+TEST_P(BackendParityKernels, PipelineWithCensusCostsEqualsCpu) {
+  const fs::path dir = kDataDir / "xspectral-middlebury" / "teddy";
+  if (!fs::exists(dir / "rgb.png")) {
+    if (std::getenv("CI") != nullptr) FAIL() << "teddy pair missing in " << dir;
+    GTEST_SKIP() << "teddy pair missing in " << dir;
+  }
+  BACKEND_OR_RETURN(probe, GetParam());
+  const cv::Rect crop(40, 60, 241, 181);
+  const cv::Mat rgb = cv::imread((dir / "rgb.png").string(), cv::IMREAD_COLOR)(crop).clone();
+  const cv::Mat nir = cv::imread((dir / "nir.png").string(), cv::IMREAD_GRAYSCALE)(crop).clone();
+  for (const char* method : {"census", "gradient_census"})
+    for (const bool rgb_is_left : {true, false}) {
+      Config config;
+      config.max_disparity = 48;
+      config.sky.enabled = false;
+      config.second_cost.method = method;
+      config.second_cost.census_radius_x = rgb_is_left ? 4 : 2;
+      config.second_cost.census_radius_y = rgb_is_left ? 3 : 1;
+      const cv::Mat expected = Pipeline(config).run(rgb, nir, rgb_is_left).disparity;
+      if (GetParam() == "opencl-copy") setenv("MSSTEREO_OPENCL_ZERO_COPY", "0", 1);
+      msstereo::parseChoice(GetParam() == "opencl-copy" ? "opencl" : GetParam(), config.backend);
+      Pipeline pipeline(config);
+      unsetenv("MSSTEREO_OPENCL_ZERO_COPY");
+      const cv::Mat actual = pipeline.run(rgb, nir, rgb_is_left).disparity;
+      ASSERT_EQ(actual.size(), expected.size());
+      ASSERT_EQ(actual.type(), CV_32FC1);
+      EXPECT_EQ(std::memcmp(actual.data, expected.data, expected.total() * sizeof(float)), 0)
+          << method << (rgb_is_left ? " rgb left" : " rgb right");
+    }
+}
+
 // The cost volume of the pipeline's default size (1280x1024, 101 disparities: 132 MB, more than
 // one 64 MiB tile) comes out whole and equal.
 TEST_P(BackendParityKernels, FullSizeVolumeInTiles) {
@@ -516,6 +704,13 @@ TEST_P(BackendParityKernels, FullSizeVolumeInTiles) {
   parabolaInputs(coarse, out, 2, expected);
   backend->parabolaInputs(coarse, out, 2, actual);
   EXPECT_EQ(firstParabolaDifference(expected, actual), "");
+  // The fused pre-matching in the same tiles (self-similarity's 64 bits, the default weight).
+  DescriptorImage rs, os;
+  randomSecondPair(1280, 1024, 64, 10, rs, os);
+  CostVolume fused;
+  backend->fusedPrematchCosts(rl, ra, ol, oa, rs, os, 64, 0.5, 100, 0.4, true, out);
+  fusedPrematchCosts(rl, ra, ol, oa, rs, os, 64, 0.5, 100, 0.4, true, fused);
+  EXPECT_EQ(firstDifference(fused, out), "") << "fused";
 }
 
 INSTANTIATE_TEST_SUITE_P(BackendParity, BackendParityKernels, ::testing::ValuesIn(kernelBackends()),

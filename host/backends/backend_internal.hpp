@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -37,18 +38,19 @@ void listVulkanDevices(std::vector<DeviceInfo>& out, std::vector<std::string>* p
 #endif
 
 /// The kernels of the device backends, one per reference function (laplaceEdges, robinsonEdges,
-/// computeDescriptors, prematchCosts, parabolaInputs, medianFilter). Each device backend has a
-/// kernel table indexed by it: the kernel's name and code, its buffers and parameters; the table
-/// drives the kernels' creation and teardown.
+/// computeDescriptors, prematchCosts, parabolaInputs, medianFilter, fusedPrematchCosts). Each
+/// device backend has a kernel table indexed by it: the kernel's name and code, its buffers and
+/// parameters; the table drives the kernels' creation and teardown.
 enum class KernelId : int {
   kLaplace,
   kRobinson,
   kDescriptors,
   kPrematch,
   kParabolaInputs,
-  kMedian
+  kMedian,
+  kFusedPrematch
 };
-constexpr int kKernelCount = 6;
+constexpr int kKernelCount = 7;
 constexpr int kernelIndex(KernelId id) {
   return static_cast<int>(id);
 }
@@ -105,6 +107,26 @@ inline std::size_t preparePrematchCosts(const DescriptorImage* const (&inputs)[4
   return n;
 }
 
+/// Sizes `v` for a fusedPrematchCosts call and checks its arguments as the reference does (the
+/// same std::invalid_argument): inputs ref_local, ref_area, other_local, other_area, ref_second,
+/// other_second of one size, max_disparity >= 0, second_bits 1..64. Returns the blend's factors.
+inline BinaryCostBlend prepareFusedPrematchCosts(const DescriptorImage* const (&inputs)[6],
+                                                 int second_bits, double second_weight,
+                                                 int max_disparity, CostVolume& v) {
+  if (max_disparity < 0) throw std::invalid_argument("fusedPrematchCosts: max_disparity < 0");
+  const DescriptorImage& r = *inputs[0];
+  for (const DescriptorImage* d : inputs)
+    if (d->width != r.width || d->height != r.height ||
+        d->bits.size() != static_cast<std::size_t>(d->width) * d->height)
+      throw std::invalid_argument("fusedPrematchCosts: the six descriptor images differ in size");
+  const BinaryCostBlend blend = binaryCostBlend(second_weight, second_bits);  // checks the bits
+  v.width = r.width;
+  v.height = r.height;
+  v.disparities = max_disparity + 1;
+  v.cost.resize(static_cast<std::size_t>(v.width) * v.height * v.disparities);
+  return blend;
+}
+
 /// Largest cost-volume tile in device memory: under lavapipe's 128 MiB maxStorageBufferRange with
 /// room to spare, small enough that device memory use does not grow with the frame and that the
 /// tests reach the multi-tile path at sizes they can afford.
@@ -143,9 +165,9 @@ inline std::vector<CostTile> costVolumeTiles(const CostVolume& v, std::uint64_t 
   return tiles;
 }
 
-/// The skeleton both device backends are built on: prematchCosts and parabolaInputs check their
-/// arguments and split the cost volume into tiles here, once; each backend supplies its tile
-/// limits and the transfers and launches over the tiles.
+/// The skeleton both device backends are built on: prematchCosts, fusedPrematchCosts and
+/// parabolaInputs check their arguments and split the cost volume into tiles here, once; each
+/// backend supplies its tile limits and the transfers and launches over the tiles.
 class DeviceBackend : public ComputeBackend {
  public:
   void prematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
@@ -155,7 +177,26 @@ class DeviceBackend : public ComputeBackend {
     const DescriptorImage* const inputs[4] = {&ref_local, &ref_area, &other_local, &other_area};
     const std::size_t n = preparePrematchCosts(inputs, max_disparity, out);
     if (n == 0) return;
-    prematchTiles(inputs, n, quantizedLocalWeight(local_weight), rgb_is_left ? 1 : 0,
+    const DescriptorImage* const all[6] = {&ref_local,  &ref_area, &other_local,
+                                           &other_area, nullptr,   nullptr};
+    prematchTiles(all, n, quantizedLocalWeight(local_weight), nullptr, rgb_is_left ? 1 : 0,
+                  costTiles(out), out);
+  }
+
+  // One kernel pass instead of the default's prematch kernel and host fuse (the 132 MB volume is
+  // written once, not written, read and written again).
+  void fusedPrematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
+                          const DescriptorImage& other_local, const DescriptorImage& other_area,
+                          const DescriptorImage& ref_second, const DescriptorImage& other_second,
+                          int second_bits, double second_weight, int max_disparity,
+                          double local_weight, bool rgb_is_left, CostVolume& out) final {
+    const DescriptorImage* const inputs[6] = {&ref_local,  &ref_area,   &other_local,
+                                              &other_area, &ref_second, &other_second};
+    const BinaryCostBlend blend =
+        prepareFusedPrematchCosts(inputs, second_bits, second_weight, max_disparity, out);
+    const std::size_t n = static_cast<std::size_t>(out.width) * out.height;
+    if (n == 0) return;
+    prematchTiles(inputs, n, quantizedLocalWeight(local_weight), &blend, rgb_is_left ? 1 : 0,
                   costTiles(out), out);
   }
 
@@ -169,11 +210,13 @@ class DeviceBackend : public ComputeBackend {
  protected:
   /// costVolumeTiles of `v` with the device's tile size and buffer limit.
   virtual std::vector<CostTile> costTiles(const CostVolume& v) const = 0;
-  /// The pre-matching of `n` pixels (inputs: ref_local, ref_area, other_local, other_area;
-  /// weight: quantizedLocalWeight) into `v`, already sized, tile by tile.
-  virtual void prematchTiles(const DescriptorImage* const (&inputs)[4], std::size_t n, int weight,
-                             int rgb_is_left, const std::vector<CostTile>& tiles,
-                             CostVolume& v) = 0;
+  /// The pre-matching of `n` pixels (inputs: ref_local, ref_area, other_local, other_area,
+  /// ref_second, other_second; weight: quantizedLocalWeight) into `v`, already sized, tile by
+  /// tile. blend == nullptr: prematchCosts (the two second images are null); otherwise
+  /// fusedPrematchCosts with these blend factors.
+  virtual void prematchTiles(const DescriptorImage* const (&inputs)[6], std::size_t n, int weight,
+                             const BinaryCostBlend* blend, int rgb_is_left,
+                             const std::vector<CostTile>& tiles, CostVolume& v) = 0;
   /// The parabola inputs around `coarse` (continuous, non-empty) into `out`, already sized, reading
   /// `v` tile by tile.
   virtual void parabolaTiles(const cv::Mat& coarse, const CostVolume& v, int radius,

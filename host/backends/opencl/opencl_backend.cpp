@@ -95,7 +95,7 @@ class HostBufferCache {
   }
 
  private:
-  static constexpr std::size_t kCapacity = 16;  // four descriptor images, cost tiles, spares
+  static constexpr std::size_t kCapacity = 16;  // six descriptor images, cost tiles, spares
   struct Entry {
     const void* ptr;
     std::size_t bytes;
@@ -138,6 +138,7 @@ constexpr KernelSpec kKernels[] = {
     {KernelId::kPrematch, "prematch", 10},
     {KernelId::kParabolaInputs, "parabola_inputs", 8},
     {KernelId::kMedian, "median", 6},
+    {KernelId::kFusedPrematch, "fused_prematch", 14},
 };
 static_assert(inKernelOrder(kKernels), "kKernels lists the kernels in KernelId order");
 
@@ -246,19 +247,27 @@ class OpenclBackend final : public DeviceBackend {
   }
 
  protected:
-  void prematchTiles(const DescriptorImage* const (&inputs)[4], std::size_t n, int weight,
-                     int rgb_is_left, const std::vector<CostTile>& tiles, CostVolume& v) override {
+  void prematchTiles(const DescriptorImage* const (&inputs)[6], std::size_t n, int weight,
+                     const BinaryCostBlend* blend, int rgb_is_left,
+                     const std::vector<CostTile>& tiles, CostVolume& v) override {
     try {
-      cl::Buffer in[4];  // held until the kernels have run
-      for (int i = 0; i < 4; ++i)
+      cl::Buffer in[6];  // held until the kernels have run
+      for (int i = 0; i < (blend ? 6 : 4); ++i)
         in[i] = input(in_[i], CL_MEM_READ_ONLY, inputs[i]->bits.data(), 8 * n);
       for (const CostTile& t : tiles) {
         std::uint8_t* dst = v.cost.data() + t.offset;
         // The first tile is the largest: the device buffer is sized once.
         const cl::Buffer tile = outputBuffer(cost_, CL_MEM_READ_WRITE, dst, t.bytes);
-        launch<KernelId::kPrematch>(v.width, t.rows, in[0], in[1], in[2], in[3], cl_int(v.width),
-                                    cl_int(v.disparities), cl_int(weight), cl_int(rgb_is_left),
-                                    cl_int(t.first_row), tile);
+        if (blend)
+          launch<KernelId::kFusedPrematch>(v.width, t.rows, in[0], in[1], in[2], in[3], in[4],
+                                           in[5], cl_uint(blend->descriptor_factor),
+                                           cl_uint(blend->second_factor), cl_int(v.width),
+                                           cl_int(v.disparities), cl_int(weight),
+                                           cl_int(rgb_is_left), cl_int(t.first_row), tile);
+        else
+          launch<KernelId::kPrematch>(v.width, t.rows, in[0], in[1], in[2], in[3], cl_int(v.width),
+                                      cl_int(v.disparities), cl_int(weight), cl_int(rgb_is_left),
+                                      cl_int(t.first_row), tile);
         output(tile, dst, t.bytes);
       }
       queue_.finish();
@@ -366,7 +375,7 @@ class OpenclBackend final : public DeviceBackend {
   bool host_unified_ = false;  ///< device memory is host memory: wrap instead of copying
   std::size_t group_ = 1;
   cv::Mat padded_;  // host-side padded edge image, reused
-  Buffer gray_, edge_, edges_, pattern_, desc_, in_[4], cost_, coarse_, parabola_out_, median_in_,
+  Buffer gray_, edge_, edges_, pattern_, desc_, in_[6], cost_, coarse_, parabola_out_, median_in_,
       median_out_;
   HostBufferCache wrapped_;  // host-unified devices: descriptor images and cost tiles
 };

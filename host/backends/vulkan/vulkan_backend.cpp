@@ -17,6 +17,7 @@
 #include "backends/backend_internal.hpp"
 #include "msstereo/types.hpp"
 #include "shaders/descriptors_spv.h"
+#include "shaders/fused_prematch_spv.h"
 #include "shaders/laplace_spv.h"
 #include "shaders/median_spv.h"
 #include "shaders/parabola_inputs_spv.h"
@@ -161,6 +162,7 @@ struct Params {
   std::uint32_t count = 0, bytes = 0;
   std::int32_t radius = 0;
   std::int32_t channels = 0, ksize = 0;
+  std::uint32_t descriptor_factor = 0, second_factor = 0;
 };
 
 struct Buffer {
@@ -190,6 +192,8 @@ constexpr KernelSpec kKernels[] = {
     {KernelId::kParabolaInputs, "parabola_inputs", kSpirv_parabola_inputs,
      sizeof(kSpirv_parabola_inputs), 3, sizeof(Params)},
     {KernelId::kMedian, "median", kSpirv_median, sizeof(kSpirv_median), 2, sizeof(Params)},
+    {KernelId::kFusedPrematch, "fused_prematch", kSpirv_fused_prematch,
+     sizeof(kSpirv_fused_prematch), 7, sizeof(Params)},
 };
 static_assert(inKernelOrder(kKernels), "kKernels lists the kernels in KernelId order");
 
@@ -278,10 +282,12 @@ class VulkanBackend final : public DeviceBackend {
   }
 
  protected:
-  void prematchTiles(const DescriptorImage* const (&inputs)[4], std::size_t n, int weight,
-                     int rgb_is_left, const std::vector<CostTile>& tiles, CostVolume& v) override {
+  void prematchTiles(const DescriptorImage* const (&inputs)[6], std::size_t n, int weight,
+                     const BinaryCostBlend* blend, int rgb_is_left,
+                     const std::vector<CostTile>& tiles, CostVolume& v) override {
     fitsOneBuffer(8 * n, "descriptor image");
-    for (int i = 0; i < 4; ++i) {
+    const int images = blend ? 6 : 4;
+    for (int i = 0; i < images; ++i) {
       reserve(in_[i], 8 * n);
       std::memcpy(in_[i].mapped, inputs[i]->bits.data(), 8 * n);
     }
@@ -292,11 +298,19 @@ class VulkanBackend final : public DeviceBackend {
     p.disparities = v.disparities;
     p.weight = weight;
     p.rgb_is_left = rgb_is_left;
+    if (blend) {
+      p.descriptor_factor = blend->descriptor_factor;
+      p.second_factor = blend->second_factor;
+    }
     for (const CostTile& t : tiles) {
       p.first_row = t.first_row;
       p.bytes = static_cast<std::uint32_t>(t.bytes);
       p.count = static_cast<std::uint32_t>((t.bytes + 15) / 16);  // 16 cost bytes per invocation
-      run(KernelId::kPrematch, {&in_[0], &in_[1], &in_[2], &in_[3], &cost_}, p, p.count);
+      if (blend)
+        run(KernelId::kFusedPrematch,
+            {&in_[0], &in_[1], &in_[2], &in_[3], &in_[4], &in_[5], &cost_}, p, p.count);
+      else
+        run(KernelId::kPrematch, {&in_[0], &in_[1], &in_[2], &in_[3], &cost_}, p, p.count);
       std::memcpy(v.cost.data() + t.offset, cost_.mapped, t.bytes);
     }
   }
@@ -572,8 +586,9 @@ class VulkanBackend final : public DeviceBackend {
   void tearDown() {
     if (device_) {
       vkDeviceWaitIdle(device_);
-      for (Buffer* b : {&gray_, &edge_, &edges_, &pattern_, &desc_, &in_[0], &in_[1], &in_[2],
-                        &in_[3], &cost_, &coarse_, &parabola_out_, &median_in_, &median_out_})
+      for (Buffer* b :
+           {&gray_, &edge_, &edges_, &pattern_, &desc_, &in_[0], &in_[1], &in_[2], &in_[3], &in_[4],
+            &in_[5], &cost_, &coarse_, &parabola_out_, &median_in_, &median_out_})
         release(*b);
       for (Kernel& k : kernels_) {  // the sets go with the pool
         if (k.pipeline) vkDestroyPipeline(device_, k.pipeline, nullptr);
@@ -607,7 +622,7 @@ class VulkanBackend final : public DeviceBackend {
   VkFence fence_ = VK_NULL_HANDLE;
   VkDescriptorPool descriptor_pool_ = VK_NULL_HANDLE;
   std::array<Kernel, kKernelCount> kernels_;  // indexed by KernelId, made from kKernels
-  Buffer gray_, edge_, edges_, pattern_, desc_, in_[4], cost_, coarse_, parabola_out_, median_in_,
+  Buffer gray_, edge_, edges_, pattern_, desc_, in_[6], cost_, coarse_, parabola_out_, median_in_,
       median_out_;
 };
 
