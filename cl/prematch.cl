@@ -15,10 +15,12 @@ ulong8 popcount8(ulong8 v) {
 }
 
 // fusedBinaryCost (include/msstereo/matching.hpp) of descriptor costs c and second-cost Hamming
-// distances h: min(254, (df * c + sf * h + 2^15) >> 16). The sum stays below 2^31 (c <= 255,
-// h <= 64, df <= 2^16, sf <= 2^24), so 64-bit lanes give the reference's 32-bit result.
-ulong8 fused8(ulong8 c, ulong8 h, uint df, uint sf) {
-  return min(((ulong8)(df) * c + (ulong8)(sf) * h + (ulong8)(32768UL)) >> 16, (ulong8)(254UL));
+// distances h: min(254, (df * c + sf * h + 2^15) >> 16), in 32-bit lanes as the reference
+// computes it (the sum stays below 2^31: c <= 255, h <= 64, df <= 2^16, sf <= 2^24).
+uint8 fused8(ulong8 c, ulong8 h, uint df, uint sf) {
+  return min(((uint8)(df) * convert_uint8(c) + (uint8)(sf) * convert_uint8(h) + (uint8)(32768u)) >>
+                 16,
+             (uint8)(254u));
 }
 uchar fused1(uint c, uint h, uint df, uint sf) {
   return (uchar)min((df * c + sf * h + 32768u) >> 16, 254u);
@@ -44,11 +46,15 @@ inline void prematch_pixel(__global const ulong* ref_local, __global const ulong
     for (; d + 7 <= last; d += 8) {
       const ulong8 ol = vload8(0, other_local + p + x - d - 7).s76543210;
       const ulong8 oa = vload8(0, other_area + p + x - d - 7).s76543210;
-      ulong8 c = (wl8 * popcount8(ol ^ (ulong8)(l)) + wa8 * popcount8(oa ^ (ulong8)(a))) >> 14;
+      const ulong8 c =
+          (wl8 * popcount8(ol ^ (ulong8)(l)) + wa8 * popcount8(oa ^ (ulong8)(a))) >> 14;
       if (fused)
-        c = fused8(c, popcount8(vload8(0, other_second + p + x - d - 7).s76543210 ^ (ulong8)(s)),
-                   df, sf);
-      vstore8(convert_uchar8(c), 0, out + d);
+        vstore8(convert_uchar8(fused8(
+                    c, popcount8(vload8(0, other_second + p + x - d - 7).s76543210 ^ (ulong8)(s)),
+                    df, sf)),
+                0, out + d);
+      else
+        vstore8(convert_uchar8(c), 0, out + d);
     }
     for (; d <= last; ++d) {
       const size_t o = p + x - d;
@@ -60,10 +66,14 @@ inline void prematch_pixel(__global const ulong* ref_local, __global const ulong
     for (; d + 7 <= last; d += 8) {
       const ulong8 ol = vload8(0, other_local + p + x + d);
       const ulong8 oa = vload8(0, other_area + p + x + d);
-      ulong8 c = (wl8 * popcount8(ol ^ (ulong8)(l)) + wa8 * popcount8(oa ^ (ulong8)(a))) >> 14;
+      const ulong8 c =
+          (wl8 * popcount8(ol ^ (ulong8)(l)) + wa8 * popcount8(oa ^ (ulong8)(a))) >> 14;
       if (fused)
-        c = fused8(c, popcount8(vload8(0, other_second + p + x + d) ^ (ulong8)(s)), df, sf);
-      vstore8(convert_uchar8(c), 0, out + d);
+        vstore8(convert_uchar8(fused8(
+                    c, popcount8(vload8(0, other_second + p + x + d) ^ (ulong8)(s)), df, sf)),
+                0, out + d);
+      else
+        vstore8(convert_uchar8(c), 0, out + d);
     }
     for (; d <= last; ++d) {
       const size_t o = p + x + d;

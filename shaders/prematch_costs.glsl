@@ -37,6 +37,13 @@ void main() {
   uint row = pixel_in_tile / W;
   uint x = pixel_in_tile - row * W;
   const uint wl = uint(pc.weight) * 255u, wa = uint(256 - pc.weight) * 255u;
+  // The reference pixel's descriptors, read again only when the byte run reaches the next pixel:
+  // every storage-buffer read is a gather on CPU drivers.
+  uint p = (uint(pc.first_row) + row) * W;
+  uvec2 rl = ref_local[p + x], ra = ref_area[p + x];
+#ifdef FUSED
+  uvec2 rs = ref_second[p + x];
+#endif
   // The host pads the buffer to whole groups of four words; bytes past the tile stay 0.
   for (uint w = 0u; w < 4u; ++w) {
     uint word = 0u;
@@ -46,13 +53,12 @@ void main() {
         const int xo = pc.rgb_is_left != 0 ? int(x) - int(d) : int(x + d);
         cost = 255u;  // CostVolume::kMaxCost: the match lies outside the other image
         if (xo >= 0 && xo < pc.width) {
-          const uint p = (uint(pc.first_row) + row) * W;
-          const uint l = hamming(ref_local[p + x], other_local[p + uint(xo)]);
-          const uint a = hamming(ref_area[p + x], other_area[p + uint(xo)]);
+          const uint l = hamming(rl, other_local[p + uint(xo)]);
+          const uint a = hamming(ra, other_area[p + uint(xo)]);
           cost = (wl * l + wa * a) >> 14;
 #ifdef FUSED
           // fusedBinaryCost: below 2^31 (cost <= 255, h <= 64), so 32-bit words do not wrap.
-          const uint h = hamming(ref_second[p + x], other_second[p + uint(xo)]);
+          const uint h = hamming(rs, other_second[p + uint(xo)]);
           cost = min((pc.descriptor_factor * cost + pc.second_factor * h + 32768u) >> 16, 254u);
 #endif
         }
@@ -63,6 +69,15 @@ void main() {
         if (++x == W) {
           x = 0u;
           ++row;
+          p += W;
+        }
+        // The next pixel (none past the tile's last byte: its reads would leave the buffers).
+        if (b + 1u < pc.bytes) {
+          rl = ref_local[p + x];
+          ra = ref_area[p + x];
+#ifdef FUSED
+          rs = ref_second[p + x];
+#endif
         }
       }
     }
