@@ -1,4 +1,5 @@
-// Throughput of the backend kernels (median, edges, descriptors, pre-matching, parabola inputs)
+// Throughput of the backend kernels (median, edges, descriptors, pre-matching, matcher v2's fused
+// pre-matching against its two-pass form, parabola inputs)
 // at 1280x1024 with 100 disparities, with the CPU reference single-threaded and on all cores in
 // the same run as baselines. Arg: 0 = cpu, 1 thread; 1 = cpu, all cores; 2 = opencl; 3 = vulkan
 // (whatever device createBackend picks first; a backend that is missing reports an error row).
@@ -13,6 +14,7 @@
 
 #include <map>
 #include <memory>
+#include <utility>
 
 #include "msstereo/backend.hpp"
 #include "msstereo/matching.hpp"
@@ -110,6 +112,55 @@ void BM_BackendPrematch(benchmark::State& state) {
       double(kW) * kH * (kMaxD + 1), benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// Matcher v2's second cost: self-similarity descriptors (64 bits) of both views.
+const std::pair<msstereo::DescriptorImage, msstereo::DescriptorImage>& secondViews() {
+  static const auto v = [] {
+    cv::Mat other;
+    cv::flip(gray(), other, 1);
+    std::pair<msstereo::DescriptorImage, msstereo::DescriptorImage> out;
+    msstereo::selfSimilarityDescriptors(gray(), 3, 2, out.first);
+    msstereo::selfSimilarityDescriptors(other, 3, 2, out.second);
+    return out;
+  }();
+  return v;
+}
+
+// fusedPrematchCosts as the backend runs it: one pass (the cpu's reference function, the device
+// backends' fused kernel).
+void BM_BackendFusedPrematch(benchmark::State& state) {
+  msstereo::ComputeBackend* b = backend(state);
+  if (!b) return;
+  const Views& v = views();
+  const auto& s = secondViews();
+  msstereo::CostVolume out;
+  b->fusedPrematchCosts(v.rl, v.ra, v.ol, v.oa, s.first, s.second, 64, 0.5, kMaxD, 0.4, true, out);
+  for (auto _ : state) {
+    b->fusedPrematchCosts(v.rl, v.ra, v.ol, v.oa, s.first, s.second, 64, 0.5, kMaxD, 0.4, true,
+                          out);
+    benchmark::DoNotOptimize(out.cost.data());
+  }
+  state.counters["pixel_disparities/s"] = benchmark::Counter(
+      double(kW) * kH * (kMaxD + 1), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// The baseline: ComputeBackend's default fusedPrematchCosts, what the device backends ran before
+// their fused kernel: the backend's prematchCosts, then fuseBinaryCosts on the host.
+void BM_BackendFusedPrematchTwoPass(benchmark::State& state) {
+  msstereo::ComputeBackend* b = backend(state);
+  if (!b) return;
+  const Views& v = views();
+  const auto& s = secondViews();
+  msstereo::CostVolume out;
+  b->prematchCosts(v.rl, v.ra, v.ol, v.oa, kMaxD, 0.4, true, out);
+  for (auto _ : state) {
+    b->prematchCosts(v.rl, v.ra, v.ol, v.oa, kMaxD, 0.4, true, out);
+    msstereo::fuseBinaryCosts(s.first, s.second, 64, 0.5, true, out);
+    benchmark::DoNotOptimize(out.cost.data());
+  }
+  state.counters["pixel_disparities/s"] = benchmark::Counter(
+      double(kW) * kH * (kMaxD + 1), benchmark::Counter::kIsIterationInvariantRate);
+}
+
 // The enhancement's median filter (3x3) of a 1280x1024 BGR image.
 void BM_BackendMedian(benchmark::State& state) {
   msstereo::ComputeBackend* b = backend(state);
@@ -159,6 +210,16 @@ BENCHMARK(BM_BackendDescriptors)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
 BENCHMARK(BM_BackendPrematch)
+    ->DenseRange(0, 3)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_BackendFusedPrematch)
+    ->DenseRange(0, 3)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_BackendFusedPrematchTwoPass)
     ->DenseRange(0, 3)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
