@@ -17,9 +17,8 @@ ulong8 popcount8(ulong8 v) {
 // fusedBinaryCost (include/msstereo/matching.hpp) of descriptor costs c and second-cost Hamming
 // distances h: min(254, (df * c + sf * h + 2^15) >> 16), in 32-bit lanes as the reference
 // computes it (the sum stays below 2^31: c <= 255, h <= 64, df <= 2^16, sf <= 2^24).
-uint8 fused8(ulong8 c, ulong8 h, uint df, uint sf) {
-  return min(((uint8)(df) * convert_uint8(c) + (uint8)(sf) * convert_uint8(h) + (uint8)(32768u)) >>
-                 16,
+uint8 fused8(uint8 c, ulong8 h, uint df, uint sf) {
+  return min(((uint8)(df) * c + (uint8)(sf) * convert_uint8(h) + (uint8)(32768u)) >> 16,
              (uint8)(254u));
 }
 uchar fused1(uint c, uint h, uint df, uint sf) {
@@ -38,7 +37,7 @@ inline void prematch_pixel(__global const ulong* ref_local, __global const ulong
   const ulong s = fused ? ref_second[p + x] : 0;
   const int last = min(disparities - 1, rgb_is_left ? x : width - 1 - x);
   const int wl = weight * 255, wa = (256 - weight) * 255;
-  const ulong8 wl8 = (ulong8)(wl), wa8 = (ulong8)(wa);
+  const uint8 wl8 = (uint8)(wl), wa8 = (uint8)(wa);
   // Eight disparities at a time with vector popcounts, then the remainder one by one.
   int d = 0;
   if (rgb_is_left) {
@@ -46,8 +45,8 @@ inline void prematch_pixel(__global const ulong* ref_local, __global const ulong
     for (; d + 7 <= last; d += 8) {
       const ulong8 ol = vload8(0, other_local + p + x - d - 7).s76543210;
       const ulong8 oa = vload8(0, other_area + p + x - d - 7).s76543210;
-      const ulong8 c =
-          (wl8 * popcount8(ol ^ (ulong8)(l)) + wa8 * popcount8(oa ^ (ulong8)(a))) >> 14;
+      const uint8 c = (wl8 * convert_uint8(popcount8(ol ^ (ulong8)(l))) +
+                       wa8 * convert_uint8(popcount8(oa ^ (ulong8)(a)))) >> 14;
       if (fused)
         vstore8(convert_uchar8(fused8(
                     c, popcount8(vload8(0, other_second + p + x - d - 7).s76543210 ^ (ulong8)(s)),
@@ -66,8 +65,8 @@ inline void prematch_pixel(__global const ulong* ref_local, __global const ulong
     for (; d + 7 <= last; d += 8) {
       const ulong8 ol = vload8(0, other_local + p + x + d);
       const ulong8 oa = vload8(0, other_area + p + x + d);
-      const ulong8 c =
-          (wl8 * popcount8(ol ^ (ulong8)(l)) + wa8 * popcount8(oa ^ (ulong8)(a))) >> 14;
+      const uint8 c = (wl8 * convert_uint8(popcount8(ol ^ (ulong8)(l))) +
+                       wa8 * convert_uint8(popcount8(oa ^ (ulong8)(a)))) >> 14;
       if (fused)
         vstore8(convert_uchar8(fused8(
                     c, popcount8(vload8(0, other_second + p + x + d) ^ (ulong8)(s)), df, sf)),
