@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <limits>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -282,6 +283,43 @@ TEST(MatchingAggregateBox, MatchesNaiveFlooredMean) {
           }
     }
   }
+}
+
+// In place (out is the input) with 1..5 worker bands: every element equals the naive mean of the
+// original costs, including bands thinner than the radius and radii beyond the image height.
+TEST(MatchingAggregateBox, InPlaceEqualsNaiveWithAnyBandCount) {
+  cv::RNG rng(4242);
+  struct Size {
+    int w, h, nd;
+  };
+  const int threads = cv::getNumThreads();
+  for (int bands : {1, 2, 3, 5}) {
+    cv::setNumThreads(bands);
+    for (const Size s : {Size{9, 23, 5}, Size{4, 3, 7}, Size{1, 1, 2}, Size{7, 11, 17}}) {
+      const CostVolume v = randomVolume(s.w, s.h, s.nd, rng, 0.2);
+      for (int r : {1, 2, 4, 7}) {
+        CostVolume in_place = v, out_of_place;
+        msstereo::aggregateCosts(in_place, r, in_place);
+        msstereo::aggregateCosts(v, r, out_of_place);
+        ASSERT_EQ(in_place.cost.size(), v.cost.size());
+        for (int y = 0; y < s.h; ++y)
+          for (int x = 0; x < s.w; ++x)
+            for (int d = 0; d < s.nd; ++d) {
+              int sum = 0, n = 0;
+              for (int yy = std::max(0, y - r); yy <= std::min(s.h - 1, y + r); ++yy)
+                for (int xx = std::max(0, x - r); xx <= std::min(s.w - 1, x + r); ++xx)
+                  sum += cost(v, xx, yy, d), ++n;
+              ASSERT_EQ(cost(in_place, x, y, d), sum / n)
+                  << "in place, " << bands << " threads, " << s.w << "x" << s.h << " r=" << r
+                  << " at x=" << x << " y=" << y << " d=" << d;
+              ASSERT_EQ(cost(out_of_place, x, y, d), sum / n)
+                  << "out of place, " << bands << " threads, " << s.w << "x" << s.h << " r=" << r
+                  << " at x=" << x << " y=" << y << " d=" << d;
+            }
+      }
+    }
+  }
+  cv::setNumThreads(threads);
 }
 
 TEST(MatchingAggregateBox, AllMaxStaysMaxAtLargestRadius) {

@@ -43,12 +43,21 @@ TEST(MatchingV2Sgm, VectorisedEqualsScalarReference) {
         ASSERT_EQ(fast.width, s.w);
         ASSERT_EQ(fast.height, s.h);
         ASSERT_EQ(fast.disparities, s.nd);
+        // In place: the input volume itself becomes the result.
+        CostVolume in_place = v;
+        msstereo::aggregateSemiGlobal(in_place, p, guide, in_place, scratch);
         ASSERT_EQ(fast.cost.size(), ref.cost.size());
-        for (std::size_t i = 0; i < ref.cost.size(); ++i)
+        ASSERT_EQ(in_place.cost.size(), ref.cost.size());
+        for (std::size_t i = 0; i < ref.cost.size(); ++i) {
           ASSERT_EQ(fast.cost[i], ref.cost[i])
               << s.w << "x" << s.h << "x" << s.nd << " paths " << p.paths << " P1 " << p.p1
               << " P2 " << p.p2 << " edge " << p.p2_edge << " guide channels " << channels
               << " at element " << i;
+          ASSERT_EQ(in_place.cost[i], ref.cost[i])
+              << "in place, " << s.w << "x" << s.h << "x" << s.nd << " paths " << p.paths << " P1 "
+              << p.p1 << " P2 " << p.p2 << " edge " << p.p2_edge << " guide channels " << channels
+              << " at element " << i;
+        }
       }
     }
   }

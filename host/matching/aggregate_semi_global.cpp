@@ -15,6 +15,10 @@
 //
 // Costs stay 16-bit while aggregating; the result is the mean over the paths, saturated to
 // kMaxCost - 1 so that kMaxCost keeps meaning "outside the NIR image".
+//
+// In place (out is costs): after the vertical sweeps a row's costs are read only by that row's
+// horizontal paths and its final mean, which read each cost before writing it, so the result can
+// overwrite the input row by row and the pipeline keeps one 8-bit volume.
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>

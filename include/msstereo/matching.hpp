@@ -88,6 +88,7 @@ inline CostVolume prematchCosts(const DescriptorImage& ref_local, const Descript
 
 /// Box aggregation of the costs over a (2r+1)^2 window per disparity (mean, rounded down), border
 /// pixels averaging over the part of the window inside the image. r = 0 returns a copy; r <= 7.
+/// `out` may be `costs` itself: then the volume is filtered in place (a few rows of scratch).
 void aggregateCosts(const CostVolume& costs, int radius, CostVolume& out);
 inline CostVolume aggregateCosts(const CostVolume& costs, int radius) {
   CostVolume out;
@@ -110,7 +111,8 @@ struct SemiGlobalParams {
 /// with q = p - r, L_r = C at the first pixel of a path; result min(sum_r L_r / paths, 254) (a
 /// shift), kMaxCost kept where the input was kMaxCost. `guide` is CV_8U with 1..4 channels and
 /// the volume's size, or empty. `scratch` holds the 16-bit path sums (reused, w*h*(max+1)).
-/// Throws std::invalid_argument on bad parameters.
+/// `out` may be `costs` itself (in place: no second volume). Throws std::invalid_argument on bad
+/// parameters.
 void aggregateSemiGlobal(const CostVolume& costs, const SemiGlobalParams& params,
                          const cv::Mat& guide, CostVolume& out,
                          LargeBuffer<std::uint16_t>& scratch);
