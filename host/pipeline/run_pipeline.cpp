@@ -22,7 +22,14 @@ class StageClock {
   explicit StageClock(std::vector<StageTiming>& out) : out_(out), t_(now()) {}
   void lap(const char* stage) {
     const auto t = now();
-    out_.push_back({stage, std::chrono::duration<double, std::milli>(t - t_).count()});
+    const double ms = std::chrono::duration<double, std::milli>(t - t_).count();
+    // A stage timed in two parts (the aggregation, around the sky test) is one entry.
+    auto same = std::find_if(out_.begin(), out_.end(),
+                             [&](const StageTiming& s) { return s.stage == stage; });
+    if (same != out_.end())
+      same->milliseconds += ms;
+    else
+      out_.push_back({stage, ms});
     t_ = t;
   }
 
@@ -60,8 +67,12 @@ struct Pipeline::Workspace {
   // Edges, descriptors and pre-matching run here; created once, so kernels are built and device
   // buffers allocated for the first frame only.
   std::unique_ptr<ComputeBackend> backend;
-  CostVolume raw, boxed, costs;
+  // The one cost volume: pre-matching writes it, the box filter and then the semi-global
+  // aggregation overwrite it in place (3 volumes of 132 MB fewer at 1280x1024 x 101).
+  CostVolume costs;
   LargeBuffer<std::uint16_t> path_sums;
+  bool separate_volumes = false;
+  CostVolume boxed, aggregated;  // only with separate_volumes
   // Reused too: on host-unified OpenCL devices the kernels write and read them in place.
   DescriptorImage loc_rgb, loc_nir, area_rgb, area_nir, second_rgb, second_nir;
   cv::Mat parabola;  // CV_16SC4 parabola inputs
@@ -73,6 +84,10 @@ Pipeline::Pipeline(Config config) : config_(std::move(config)), workspace_(new W
   workspace_->backend = createBackend(toString(config_.backend), config_.device);
 }
 Pipeline::~Pipeline() = default;
+void Pipeline::keepSeparateVolumes(bool keep) {
+  workspace_->separate_volumes = keep;
+  if (!keep) workspace_->boxed = workspace_->aggregated = CostVolume();
+}
 Pipeline::Pipeline(Pipeline&&) noexcept = default;
 Pipeline& Pipeline::operator=(Pipeline&&) noexcept = default;
 
@@ -158,33 +173,22 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
     clock.lap("second_cost");
     backend.fusedPrematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, ws.second_rgb,
                                ws.second_nir, bits, sc.weight, config.max_disparity,
-                               dc.local_weight, rgb_is_left, ws.raw);
+                               dc.local_weight, rgb_is_left, ws.costs);
   } else {
     backend.prematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, config.max_disparity,
-                          dc.local_weight, rgb_is_left, ws.raw);
+                          dc.local_weight, rgb_is_left, ws.costs);
   }
   clock.lap("prematch");
-  const CostVolume* current = &ws.raw;
+  const CostVolume* current = &ws.costs;
   if (ag.method != AggregationMethod::kNone && ag.box_radius > 0) {
-    aggregateCosts(ws.raw, ag.box_radius, ws.boxed);
-    current = &ws.boxed;
+    CostVolume& boxed = ws.separate_volumes ? ws.boxed : ws.costs;
+    aggregateCosts(ws.costs, ag.box_radius, boxed);
+    current = &boxed;
   }
-  const CostVolume& local_costs = *current;  // before the semi-global smoothing
-  if (ag.method == AggregationMethod::kSgm) {
-    SemiGlobalParams sg;
-    sg.p1 = ag.sgm_p1;
-    sg.p2 = ag.sgm_p2;
-    sg.paths = ag.sgm_paths;
-    sg.p2_edge = ag.sgm_p2_edge;
-    // Guide: the reference view only; the NIR pixel at the same coordinates is another scene point
-    // (it is d pixels away), so its edges would not mark this pixel's object border.
-    aggregateSemiGlobal(*current, sg, ag.sgm_p2_edge > 0 ? en_rgb : cv::Mat(), ws.costs,
-                        ws.path_sums);
-    current = &ws.costs;
-  }
-  const CostVolume& costs = *current;
   clock.lap("aggregation");
 
+  // Mean shift needs no costs; it runs before the semi-global aggregation so that the sky test
+  // below can read the local costs before they are overwritten.
   const Superpixels sp = meanShiftSuperpixels(en_rgb, config.segmentation);
   r.superpixels = sp.count;
   clock.lap("mean_shift");
@@ -195,9 +199,25 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   // shows NIR texture, is a surface (a white wall, a van, a sheet of paper) and gets its depth
   // back. Tested on the costs
   // before the semi-global smoothing, which spreads a confident value into any plain region.
-  r.sky = removeMatchedSky(r.sky, nir_textured, sp, local_costs, rgb_is_left, config.sky,
+  r.sky = removeMatchedSky(r.sky, nir_textured, sp, *current, rgb_is_left, config.sky,
                            config.pixel.uniqueness, config.pixel.lr_tolerance);
   clock.lap("sky_matched");
+
+  if (ag.method == AggregationMethod::kSgm) {
+    SemiGlobalParams sg;
+    sg.p1 = ag.sgm_p1;
+    sg.p2 = ag.sgm_p2;
+    sg.paths = ag.sgm_paths;
+    sg.p2_edge = ag.sgm_p2_edge;
+    // Guide: the reference view only; the NIR pixel at the same coordinates is another scene point
+    // (it is d pixels away), so its edges would not mark this pixel's object border.
+    CostVolume& aggregated = ws.separate_volumes ? ws.aggregated : ws.costs;
+    aggregateSemiGlobal(*current, sg, ag.sgm_p2_edge > 0 ? en_rgb : cv::Mat(), aggregated,
+                        ws.path_sums);
+    current = &aggregated;
+  }
+  const CostVolume& costs = *current;
+  clock.lap("aggregation");
 
   const int border = std::max(dc.local_radius, dc.area_radius);
   // -1: the paper's band of max-disparity columns for the superpixel path; matcher v2 needs no

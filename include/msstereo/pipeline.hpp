@@ -53,6 +53,10 @@ class Pipeline {
   /// See runPipeline.
   PipelineResult run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is_left);
   const Config& config() const { return config_; }
+  /// The box filter and the semi-global aggregation overwrite the pre-match cost volume in place
+  /// (one 8-bit volume, 132 MB at 1280x1024 x 101). true gives each step its own volume instead
+  /// (264 MB more), for the test that the in-place storage changes no output; default false.
+  void keepSeparateVolumes(bool keep);
 
  private:
   struct Workspace;
