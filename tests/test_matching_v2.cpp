@@ -43,6 +43,8 @@ TEST(MatchingV2Sgm, VectorisedEqualsScalarReference) {
         ASSERT_EQ(fast.width, s.w);
         ASSERT_EQ(fast.height, s.h);
         ASSERT_EQ(fast.disparities, s.nd);
+        // The size Pipeline::prepare allocates is the size used.
+        ASSERT_EQ(scratch.size(), msstereo::semiGlobalScratchSize(s.w, s.h, s.nd, p.paths));
         // In place: the input volume itself becomes the result.
         CostVolume in_place = v;
         msstereo::aggregateSemiGlobal(in_place, p, guide, in_place, scratch);
@@ -61,6 +63,21 @@ TEST(MatchingV2Sgm, VectorisedEqualsScalarReference) {
       }
     }
   }
+}
+
+// The scratch holds a band of rows and the checkpoints, not the sums of the whole volume: at the
+// rig's 1280x1024 x 101 under an eighth of the 16-bit volume (265 MB), and it grows more slowly
+// than the image.
+TEST(MatchingV2Sgm, ScratchIsFarSmallerThanTheVolume) {
+  for (int paths : {4, 8}) {
+    const std::size_t volume = std::size_t{1280} * 1024 * 101;
+    const std::size_t scratch = msstereo::semiGlobalScratchSize(1280, 1024, 101, paths);
+    EXPECT_GT(scratch, 0u);
+    EXPECT_LT(scratch, volume / 8) << paths << " paths";
+    EXPECT_LT(msstereo::semiGlobalScratchSize(1280, 4096, 101, paths), 3 * scratch)
+        << "4x the rows should take about 2x the scratch";
+  }
+  EXPECT_EQ(msstereo::semiGlobalScratchSize(0, 10, 5, 8), 0u);
 }
 
 TEST(MatchingV2Sgm, EdgeAwarePenaltyLetsDepthStepAtGuideEdge) {

@@ -13,15 +13,24 @@
 // loops are aggregateSemiGlobalReference (aggregate_semi_global_reference.cpp); tests hold the
 // two bit-exact.
 //
+// Memory: the 16-bit sums of all paths over the whole volume (265 MB at 1280x1024 x 101) are
+// never held. The down paths run once to save their state at the first row of each band of rows;
+// then, band by band from the bottom, they run again from that checkpoint into the band's sums,
+// the up paths and the horizontal paths add to them, and the band is finished. That costs one
+// more run of the down paths (3 of 8 paths) for about 30 MB of scratch. The sums are modulo 2^16
+// in any order, so the result is the same bit for bit.
+//
 // Costs stay 16-bit while aggregating; the result is the mean over the paths, saturated to
 // kMaxCost - 1 so that kMaxCost keeps meaning "outside the NIR image".
 //
-// In place (out is costs): after the vertical sweeps a row's costs are read only by that row's
-// horizontal paths and its final mean, which read each cost before writing it, so the result can
-// overwrite the input row by row and the pipeline keeps one 8-bit volume.
+// In place (out is costs): once a band's up paths have run, its costs are read only by its own
+// rows' horizontal paths and final means, which read each cost before writing it, and the bands
+// above read none of its rows; so the result can overwrite the input and the pipeline keeps one
+// 8-bit volume.
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "matching/semi_global_penalties.hpp"
@@ -113,67 +122,79 @@ inline void addInto(std::uint16_t* s, const std::uint16_t* path, int nd, bool fi
   for (; d < nd; ++d) s[d] = static_cast<std::uint16_t>(first ? path[1 + d] : s[d] + path[1 + d]);
 }
 
-// The sweep of the paths coming from the previous row (dy = +1: top to bottom, -1: bottom to
-// top); dxs are the x steps of those paths (0 = vertical, +-1 = diagonals).
-void verticalSweep(const CostVolume& costs, const SemiGlobalPenalties& pen, int dy,
-                   const std::vector<int>& dxs, bool first_write, std::uint16_t* sum) {
-  const int w = costs.width, h = costs.height, nd = costs.disparities;
-  const Layout l(nd);
-  const int np = static_cast<int>(dxs.size());
-  const std::size_t row = static_cast<std::size_t>(w) * l.stride;
-  std::vector<std::uint16_t> prev(row * np, kFar), next(row * np, kFar);
-  std::vector<std::uint16_t> prev_min(static_cast<std::size_t>(w) * np), next_min(prev_min);
-  for (int i = 0; i < h; ++i) {
-    const int y = dy > 0 ? i : h - 1 - i;
+// The paths coming from the previous row (dy = +1: top to bottom, -1: bottom to top), advanced
+// one row at a time; dxs are their x steps (0 = vertical, +-1 = diagonals). The state between
+// rows (the last row's path costs and minima) can be saved and restored, so a sweep can be
+// re-run from a checkpoint.
+class VerticalPaths {
+ public:
+  VerticalPaths(const CostVolume& costs, const SemiGlobalPenalties& pen, int dy,
+                const std::vector<int>& dxs)
+      : costs_(costs),
+        pen_(pen),
+        dy_(dy),
+        dxs_(dxs),
+        l_(costs.disparities),
+        row_(static_cast<std::size_t>(costs.width) * l_.stride),
+        prev_(row_ * dxs.size() + costs.width * dxs.size(), kFar),
+        next_(prev_) {}
+
+  /// u16 elements of a saved state.
+  std::size_t stateSize() const { return prev_.size(); }
+  void save(std::uint16_t* state) const { std::copy(prev_.begin(), prev_.end(), state); }
+  void restore(const std::uint16_t* state) {
+    std::copy(state, state + prev_.size(), prev_.begin());
+  }
+
+  /// Row y's path costs; `start`: y is the first row of the sweep. Added into `sum` (row y's w * nd
+  /// sums) unless it is null; with first_write the first path writes the sums instead.
+  void advance(int y, bool start, std::uint16_t* sum, bool first_write) {
+    const int w = costs_.width, nd = costs_.disparities;
+    const int np = static_cast<int>(dxs_.size());
+    const std::size_t mins = row_ * np;  // the minima follow the path costs of all paths
     cv::parallel_for_(cv::Range(0, w), [&](const cv::Range& cols) {
       for (int x = cols.start; x < cols.end; ++x) {
-        const std::uint8_t* c = costs.at(x, y);
-        std::uint16_t* s = sum + (static_cast<std::size_t>(y) * w + x) * nd;
+        const std::uint8_t* c = costs_.at(x, y);
         for (int k = 0; k < np; ++k) {
-          const int qx = x - dxs[k];
-          std::uint16_t* out = next.data() + k * row + static_cast<std::size_t>(x) * l.stride;
-          std::uint16_t& m = next_min[static_cast<std::size_t>(k) * w + x];
-          if (i == 0 || qx < 0 || qx >= w) {
-            m = pathStart(l, c, out);
+          const int qx = x - dxs_[k];
+          std::uint16_t* out = next_.data() + k * row_ + static_cast<std::size_t>(x) * l_.stride;
+          std::uint16_t& m = next_[mins + static_cast<std::size_t>(k) * w + x];
+          if (start || qx < 0 || qx >= w) {
+            m = pathStart(l_, c, out);
           } else {
             const std::uint16_t* q =
-                prev.data() + k * row + static_cast<std::size_t>(qx) * l.stride;
-            m = pathStep(l, c, q, prev_min[static_cast<std::size_t>(k) * w + qx], pen.p1,
-                         pen.p2At(x, y, qx, y - dy), out);
+                prev_.data() + k * row_ + static_cast<std::size_t>(qx) * l_.stride;
+            m = pathStep(l_, c, q, prev_[mins + static_cast<std::size_t>(k) * w + qx], pen_.p1,
+                         pen_.p2At(x, y, qx, y - dy_), out);
           }
-          addInto(s, out, nd, first_write && k == 0);
+          if (sum) addInto(sum + static_cast<std::size_t>(x) * nd, out, nd, first_write && k == 0);
         }
       }
     });
-    prev.swap(next);
-    prev_min.swap(next_min);
+    prev_.swap(next_);
   }
-}
 
-}  // namespace
+ private:
+  const CostVolume& costs_;
+  const SemiGlobalPenalties& pen_;
+  const int dy_;
+  const std::vector<int>& dxs_;
+  const Layout l_;
+  const std::size_t row_;
+  std::vector<std::uint16_t> prev_, next_;  // path costs, then the minima per path and column
+};
 
-void aggregateSemiGlobal(const CostVolume& costs, const SemiGlobalParams& params,
-                         const cv::Mat& guide, CostVolume& out, LargeBuffer<std::uint16_t>& sum) {
-  const SemiGlobalPenalties pen(params, guide, costs.width, costs.height);
-  const int w = costs.width, h = costs.height, nd = costs.disparities;
-  const std::size_t n = costs.cost.size();
-  sum.resize(n);
-  // The first path of the first sweep writes the sums, the others add (no clearing pass).
-  const std::vector<int> dxs = params.paths == 8 ? std::vector<int>{0, 1, -1} : std::vector<int>{0};
-  verticalSweep(costs, pen, +1, dxs, true, sum.data());
-  verticalSweep(costs, pen, -1, dxs, false, sum.data());
-
-  out.width = w;
-  out.height = h;
-  out.disparities = nd;
-  out.cost.resize(n);
-  const int shift = params.paths == 8 ? 3 : 2;
-  // Horizontal paths per row, then the mean of the paths into 8 bits.
-  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+// The horizontal paths of rows [first, end), added into their sums (`sums`: row first's), then
+// the mean of the paths into 8 bits. Reads the costs of those rows only, each before writing it,
+// so `out` may be `costs`.
+void finishRows(const CostVolume& costs, const SemiGlobalPenalties& pen, int first, int end,
+                int shift, std::uint16_t* sums, CostVolume& out) {
+  const int w = costs.width, nd = costs.disparities;
+  cv::parallel_for_(cv::Range(first, end), [&](const cv::Range& rows) {
     const Layout l(nd);
     std::vector<std::uint16_t> a(l.stride, kFar), b(l.stride, kFar);
     for (int y = rows.start; y < rows.end; ++y) {
-      std::uint16_t* s = sum.data() + static_cast<std::size_t>(y) * w * nd;
+      std::uint16_t* s = sums + static_cast<std::size_t>(y - first) * w * nd;
       for (int dir = 0; dir < 2; ++dir) {
         std::uint16_t prev_min = 0;
         for (int i = 0; i < w; ++i) {
@@ -199,6 +220,70 @@ void aggregateSemiGlobal(const CostVolume& costs, const SemiGlobalParams& params
       }
     }
   });
+}
+
+// Bands of `band` rows, finished from the bottom up: a band's sums are its down paths (re-run
+// from the checkpoint saved at its first row), its up paths (carried on from the band below) and
+// its horizontal paths. The band height balances the checkpoints against the band's sums
+// (sqrt(h * state / row sums)); at 1280x1024 x 101 both take ~15 MB, against 265 MB for the
+// sums of the whole volume, for one more run of the down paths.
+struct BandPlan {
+  std::size_t state, row_sums;  // u16 elements of a checkpoint, of one row's sums
+  int band, bands;
+  BandPlan(int w, int h, int nd, int paths)
+      : state(static_cast<std::size_t>(paths == 8 ? 3 : 1) * w * (Layout(nd).stride + 1)),
+        row_sums(static_cast<std::size_t>(w) * nd),
+        band(std::clamp(
+            static_cast<int>(std::ceil(std::sqrt(double(h) * double(state) / double(row_sums)))), 1,
+            std::max(h, 1))),
+        bands((h + band - 1) / band) {}
+  std::size_t elements() const { return state * (bands - 1) + row_sums * band; }
+};
+
+}  // namespace
+
+std::size_t semiGlobalScratchSize(int width, int height, int disparities, int paths) {
+  if (width <= 0 || height <= 0 || disparities <= 0) return 0;
+  return BandPlan(width, height, disparities, paths).elements();
+}
+
+void aggregateSemiGlobal(const CostVolume& costs, const SemiGlobalParams& params,
+                         const cv::Mat& guide, CostVolume& out,
+                         LargeBuffer<std::uint16_t>& scratch) {
+  const SemiGlobalPenalties pen(params, guide, costs.width, costs.height);
+  const int w = costs.width, h = costs.height, nd = costs.disparities;
+  out.width = w;
+  out.height = h;
+  out.disparities = nd;
+  out.cost.resize(costs.cost.size());
+  if (w == 0 || h == 0 || nd == 0) return;
+  const int shift = params.paths == 8 ? 3 : 2;
+  const std::vector<int> dxs = params.paths == 8 ? std::vector<int>{0, 1, -1} : std::vector<int>{0};
+  VerticalPaths down(costs, pen, +1, dxs), up(costs, pen, -1, dxs);
+
+  const BandPlan plan(w, h, nd, params.paths);
+  const std::size_t state = plan.state, row_sums = plan.row_sums;
+  const int band = plan.band, bands = plan.bands;
+  CV_Assert(state == down.stateSize());
+  scratch.resize(plan.elements());
+  std::uint16_t* const checkpoints = scratch.data();  // band j >= 1 at j - 1
+  std::uint16_t* const sums = checkpoints + state * (bands - 1);
+  const int last = (bands - 1) * band;  // its sums come from the first run
+  for (int y = 0; y < h; ++y) {
+    if (y > 0 && y % band == 0) down.save(checkpoints + state * (y / band - 1));
+    down.advance(y, y == 0, y >= last ? sums + (y - last) * row_sums : nullptr, true);
+  }
+  for (int j = bands - 1; j >= 0; --j) {
+    const int first = j * band, end = std::min(h, first + band);
+    if (j < bands - 1) {
+      if (j > 0) down.restore(checkpoints + state * (j - 1));
+      for (int y = first; y < end; ++y)
+        down.advance(y, y == 0, sums + (y - first) * row_sums, true);
+    }
+    for (int y = end - 1; y >= first; --y)
+      up.advance(y, y == h - 1, sums + (y - first) * row_sums, false);
+    finishRows(costs, pen, first, end, shift, sums, out);
+  }
 }
 
 void aggregateSemiGlobal(const CostVolume& costs, int p1, int p2, CostVolume& out,

@@ -110,12 +110,17 @@ struct SemiGlobalParams {
 ///   L_r(p,d) = C(p,d) + min(L_r(q,d), L_r(q,d+-1) + P1, min_k L_r(q,k) + P2(q,p)) - min_k L_r(q,k)
 /// with q = p - r, L_r = C at the first pixel of a path; result min(sum_r L_r / paths, 254) (a
 /// shift), kMaxCost kept where the input was kMaxCost. `guide` is CV_8U with 1..4 channels and
-/// the volume's size, or empty. `scratch` holds the 16-bit path sums (reused, w*h*(max+1)).
-/// `out` may be `costs` itself (in place: no second volume). Throws std::invalid_argument on bad
-/// parameters.
+/// the volume's size, or empty. `scratch` holds the 16-bit path sums of a band of rows and the
+/// checkpoints of the down paths (reused; ~30 MB at 1280x1024 x 101, against 265 MB for the
+/// sums of the whole volume). `out` may be `costs` itself (in place: no second volume). Throws
+/// std::invalid_argument on bad parameters.
 void aggregateSemiGlobal(const CostVolume& costs, const SemiGlobalParams& params,
                          const cv::Mat& guide, CostVolume& out,
                          LargeBuffer<std::uint16_t>& scratch);
+
+/// Elements of aggregateSemiGlobal's scratch for a volume of that size (for callers that allocate
+/// it before the first frame); 0 for an empty volume.
+std::size_t semiGlobalScratchSize(int width, int height, int disparities, int paths);
 
 /// The same result from the obvious loops (one path at a time, 64-bit sums): the reference the
 /// tests hold aggregateSemiGlobal to, bit for bit.
@@ -125,7 +130,7 @@ void aggregateSemiGlobalReference(const CostVolume& costs, const SemiGlobalParam
 /// Semi-global aggregation along four scan lines with penalties P1 (disparity change of 1) and
 /// P2 (larger change), on the 0..255 cost scale; the result is the mean over the paths, 0..254,
 /// with kMaxCost kept where the input was kMaxCost (outside the NIR image). 0 <= P1 <= P2 <= 4096.
-/// `scratch` holds the 16-bit path sums between calls (reused, w*h*(max+1) elements).
+/// `scratch`: as above (reused between calls).
 void aggregateSemiGlobal(const CostVolume& costs, int p1, int p2, CostVolume& out,
                          LargeBuffer<std::uint16_t>& scratch);
 inline CostVolume aggregateSemiGlobal(const CostVolume& costs, int p1, int p2) {
