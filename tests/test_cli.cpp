@@ -480,6 +480,11 @@ TEST_F(CliTest, RepeatThree) {
   const auto report = nlohmann::json::parse(readText(out_ + "/report.json"));
   EXPECT_EQ(report.at("repeat").get<int>(), 3);
   EXPECT_FALSE(report.at("timings_ms_median").empty());
+  // The memory figures of issue 13: peak RSS, and the page faults of the large buffers timed
+  // before the first frame (Pipeline::prepare).
+  EXPECT_GT(report.at("peak_rss_mb").get<double>(), 1.0);
+  EXPECT_GE(report.at("prepare_ms").get<double>(), 0.0);
+  EXPECT_GT(report.at("first_frame_ms").get<double>(), 0.0);
 }
 
 TEST_F(CliTest, SixteenBitInputs) {

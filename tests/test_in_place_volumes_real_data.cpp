@@ -2,7 +2,8 @@
 // overwrite in place; this holds it to the computation with a separate volume per step
 // (Pipeline::keepSeparateVolumes) on a real crop, for each aggregation method: the disparity and
 // the confidence must be the same bit for bit (NaN where the other is NaN), on a first and on a
-// reused second frame. Needs image files, so it is not among the core tests.
+// reused second frame, and with Pipeline::prepare before the first. Needs image files, so it is not
+// among the core tests.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -48,6 +49,7 @@ TEST(InPlaceVolumesRealData, SameDisparityAndConfidenceAsSeparateVolumes) {
     msstereo::parseChoice(method, config.aggregation.method);
     msstereo::Pipeline separate(config), in_place(config);
     separate.keepSeparateVolumes(true);
+    in_place.prepare(rgb.size());  // the CLI's order; prepare changes no result either
     for (int frame = 0; frame < 2; ++frame) {
       const msstereo::PipelineResult e = separate.run(rgb, nir, true);
       const msstereo::PipelineResult a = in_place.run(rgb, nir, true);
@@ -61,4 +63,10 @@ TEST(InPlaceVolumesRealData, SameDisparityAndConfidenceAsSeparateVolumes) {
     }
   }
   EXPECT_EQ(compared, 6);
+}
+
+TEST(InPlaceVolumesRealData, PrepareRejectsAnEmptySize) {
+  msstereo::Pipeline pipeline{msstereo::Config()};
+  EXPECT_THROW(pipeline.prepare(cv::Size(0, 10)), msstereo::InputError);
+  EXPECT_THROW(pipeline.prepare(cv::Size(10, -1)), msstereo::InputError);
 }

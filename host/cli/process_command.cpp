@@ -100,6 +100,7 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   j["timings_ms_median"] = t;
   j["total_ms_median"] = out.median_total_ms;
   j["first_frame_ms"] = out.first_total_ms;
+  j["prepare_ms"] = out.prepare_ms;
   // Of the whole process so far (all repeats; file writing not included).
   j["peak_rss_mb"] = peakRssMb();
   long counts[4] = {0, 0, 0, 0};
@@ -293,6 +294,12 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
         {"rectified_nir.png", [nir](const std::string& p) { writeImageAtomic(p, nir); }});
   }
 
+  // The working memory's page faults before the first frame (Pipeline::prepare), timed apart.
+  const auto prepare_start = std::chrono::steady_clock::now();
+  pipeline.prepare(rgb.size());
+  out.prepare_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - prepare_start)
+          .count();
   std::vector<std::vector<StageTiming>> runs;
   for (int i = 0; i < req.repeat; ++i) {
     out.result = pipeline.run(rgb, nir, out.geometry.rgb_is_left);

@@ -30,7 +30,8 @@ struct ProcessOutcome {
   PipelineResult result;            ///< of the last repeat
   std::vector<StageTiming> median;  ///< per stage, median over the repeats
   double median_total_ms = 0;
-  double first_total_ms = 0;  ///< of the first run (buffers allocated, pages faulted)
+  double first_total_ms = 0;  ///< of the first run (its smaller buffers allocated)
+  double prepare_ms = 0;      ///< Pipeline::prepare before the first run (the large buffers)
   StereoGeometry geometry;    ///< the geometry used (rectified one with --calib)
   Config config;  ///< the parameters used (the request's, with the calibration's gray card)
 };

@@ -70,7 +70,7 @@ struct Pipeline::Workspace {
   // The one cost volume: pre-matching writes it, the box filter and then the semi-global
   // aggregation overwrite it in place (3 volumes of 132 MB fewer at 1280x1024 x 101).
   CostVolume costs;
-  LargeBuffer<std::uint16_t> path_sums;
+  LargeBuffer<std::uint16_t> path_sums;  // the semi-global scratch (semiGlobalScratchSize)
   bool separate_volumes = false;
   CostVolume boxed, aggregated;  // only with separate_volumes
   // Reused too: on host-unified OpenCL devices the kernels write and read them in place.
@@ -84,6 +84,26 @@ Pipeline::Pipeline(Config config) : config_(std::move(config)), workspace_(new W
   workspace_->backend = createBackend(toString(config_.backend), config_.device);
 }
 Pipeline::~Pipeline() = default;
+void Pipeline::prepare(cv::Size size) {
+  if (size.width <= 0 || size.height <= 0)
+    throw InputError("Pipeline::prepare: empty frame size " + std::to_string(size.width) + "x" +
+                     std::to_string(size.height));
+  Workspace& ws = *workspace_;
+  const Config& c = config_;
+  const std::size_t pixels = static_cast<std::size_t>(size.area());
+  // resize() value-initialises, which touches every page now rather than in the first frame.
+  ws.costs.cost.resize(pixels * static_cast<std::size_t>(c.max_disparity + 1));
+  if (c.aggregation.method == AggregationMethod::kSgm)
+    ws.path_sums.resize(semiGlobalScratchSize(size.width, size.height, c.max_disparity + 1,
+                                              c.aggregation.sgm_paths));
+  std::vector<DescriptorImage*> descriptors = {&ws.loc_rgb, &ws.loc_nir, &ws.area_rgb,
+                                               &ws.area_nir};
+  if (c.second_cost.enabled && c.aggregation.method != AggregationMethod::kNone) {
+    descriptors.push_back(&ws.second_rgb);
+    descriptors.push_back(&ws.second_nir);
+  }
+  for (DescriptorImage* d : descriptors) d->bits.resize(pixels);
+}
 void Pipeline::keepSeparateVolumes(bool keep) {
   workspace_->separate_volumes = keep;
   if (!keep) workspace_->boxed = workspace_->aggregated = CostVolume();

@@ -52,6 +52,11 @@ class Pipeline {
 
   /// See runPipeline.
   PipelineResult run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is_left);
+  /// Optional, before the first frame of this size: allocates and touches the working memory that
+  /// run() keeps between frames (the cost volume, the semi-global scratch, the descriptor images;
+  /// ~230 MB at 1280x1024 x 101), so that the first frame does not pay for its page faults. A
+  /// frame of another size reallocates in run() as without it. Throws InputError for an empty size.
+  void prepare(cv::Size size);
   const Config& config() const { return config_; }
   /// The box filter and the semi-global aggregation overwrite the pre-match cost volume in place
   /// (one 8-bit volume, 132 MB at 1280x1024 x 101). true gives each step its own volume instead
