@@ -8,6 +8,8 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <map>
 #include <string>
@@ -116,6 +118,21 @@ void BM_BoxAggregation(benchmark::State& state) {
   countVolumeRate(state);
 }
 
+// In place, as the pipeline runs it (the volume is restored outside the timing).
+void BM_BoxAggregationInPlace(benchmark::State& state) {
+  setThreads(state);
+  const auto& v = randomCosts();
+  msstereo::CostVolume work = v;
+  for (auto _ : state) {
+    state.PauseTiming();
+    std::copy(v.cost.begin(), v.cost.end(), work.cost.begin());
+    state.ResumeTiming();
+    msstereo::aggregateCosts(work, 2, work);
+    benchmark::DoNotOptimize(work.cost.data());
+  }
+  countVolumeRate(state);
+}
+
 void BM_SemiGlobal(benchmark::State& state) {
   setThreads(state);
   const auto& v = randomCosts();
@@ -196,6 +213,7 @@ STAGE(BM_SelfSimilarityDescriptors);
 STAGE(BM_PrematchThenFuseTwoPasses);
 STAGE(BM_FusedPrematchOnePass);
 STAGE(BM_BoxAggregation);
+STAGE(BM_BoxAggregationInPlace);
 STAGE(BM_SemiGlobal);
 
 // Every stage of the Pipeline with the default configuration (the default aggregation
@@ -224,6 +242,11 @@ void BM_PipelineStages(benchmark::State& state) {
     benchmark::DoNotOptimize(r.disparity.data);
   }
   for (const auto& [stage, ms] : stage_ms) state.counters[stage + "_ms"] = median(ms);
+  // Of the whole benchmark process so far (the earlier benchmarks' buffers are freed, the
+  // pipeline's own are the largest): the pipeline's working set at this size.
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["peak_rss_MB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
   state.SetLabel(f.source);
 }
 
