@@ -83,11 +83,16 @@ struct Layout {
   explicit Layout(int n) : nd(n), padded((n + kLanes - 1) / kLanes * kLanes), stride(padded + 2) {}
 };
 
+// What a path step does with the pixel's sums: nothing, write them (the first path), add to them.
+enum class Sum { kNone, kWrite, kAdd };
+
 // L(p,d) = C(p,d) + min(L(q,d), L(q,d-1) + P1, L(q,d+1) + P1, min L(q) + P2) - min L(q), with q the
-// previous pixel of the path; lanes beyond nd stay kFar. Returns min L(p).
+// previous pixel of the path; lanes beyond nd stay kFar. L(p) also goes into the pixel's sums
+// (`sum`, nd of them) while it is in registers. Returns min L(p).
+template <Sum mode>
 inline std::uint16_t pathStep(const Layout& l, const std::uint8_t* c, const std::uint16_t* prev,
                               std::uint16_t prev_min, std::uint16_t p1, std::uint16_t p2,
-                              std::uint16_t* next) {
+                              std::uint16_t* next, std::uint16_t* sum) {
   const v16u vp1 = splat(p1), vjump = splat(static_cast<std::uint16_t>(prev_min + p2));
   const v16u vbase = splat(prev_min), far = splat(kFar);
   v16u m = splat(0xFFFF);
@@ -102,6 +107,15 @@ inline std::uint16_t pathStep(const Layout& l, const std::uint8_t* c, const std:
     }
     store(next + 1 + d, out);
     m = vmin(m, out);
+    if constexpr (mode != Sum::kNone) {
+      if (d + kLanes <= l.nd) {
+        store(sum + d, mode == Sum::kWrite ? out : load(sum + d) + out);
+      } else {
+        for (int i = 0; d + i < l.nd; ++i)
+          sum[d + i] =
+              static_cast<std::uint16_t>(mode == Sum::kWrite ? out[i] : sum[d + i] + out[i]);
+      }
+    }
   }
   return hmin(m);
 }
@@ -159,15 +173,23 @@ class VerticalPaths {
           const int qx = x - dxs_[k];
           std::uint16_t* out = next_.data() + k * row_ + static_cast<std::size_t>(x) * l_.stride;
           std::uint16_t& m = next_[mins + static_cast<std::size_t>(k) * w + x];
+          std::uint16_t* s = sum ? sum + static_cast<std::size_t>(x) * nd : nullptr;
+          const bool write = first_write && k == 0;
           if (start || qx < 0 || qx >= w) {
             m = pathStart(l_, c, out);
-          } else {
-            const std::uint16_t* q =
-                prev_.data() + k * row_ + static_cast<std::size_t>(qx) * l_.stride;
-            m = pathStep(l_, c, q, prev_[mins + static_cast<std::size_t>(k) * w + qx], pen_.p1,
-                         pen_.p2At(x, y, qx, y - dy_), out);
+            if (s) addInto(s, out, nd, write);
+            continue;
           }
-          if (sum) addInto(sum + static_cast<std::size_t>(x) * nd, out, nd, first_write && k == 0);
+          const std::uint16_t* q =
+              prev_.data() + k * row_ + static_cast<std::size_t>(qx) * l_.stride;
+          const std::uint16_t q_min = prev_[mins + static_cast<std::size_t>(k) * w + qx];
+          const std::uint16_t p2 = pen_.p2At(x, y, qx, y - dy_);
+          if (!s)
+            m = pathStep<Sum::kNone>(l_, c, q, q_min, pen_.p1, p2, out, s);
+          else if (write)
+            m = pathStep<Sum::kWrite>(l_, c, q, q_min, pen_.p1, p2, out, s);
+          else
+            m = pathStep<Sum::kAdd>(l_, c, q, q_min, pen_.p1, p2, out, s);
         }
       }
     });
@@ -200,10 +222,14 @@ void finishRows(const CostVolume& costs, const SemiGlobalPenalties& pen, int fir
         for (int i = 0; i < w; ++i) {
           const int x = dir == 0 ? i : w - 1 - i, qx = dir == 0 ? x - 1 : x + 1;
           const std::uint8_t* c = costs.at(x, y);
-          prev_min =
-              i == 0 ? pathStart(l, c, b.data())
-                     : pathStep(l, c, a.data(), prev_min, pen.p1, pen.p2At(x, y, qx, y), b.data());
-          addInto(s + static_cast<std::size_t>(x) * nd, b.data(), nd, false);
+          std::uint16_t* sx = s + static_cast<std::size_t>(x) * nd;
+          if (i == 0) {
+            prev_min = pathStart(l, c, b.data());
+            addInto(sx, b.data(), nd, false);
+          } else {
+            prev_min = pathStep<Sum::kAdd>(l, c, a.data(), prev_min, pen.p1, pen.p2At(x, y, qx, y),
+                                           b.data(), sx);
+          }
           a.swap(b);
         }
       }
