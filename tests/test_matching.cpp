@@ -258,6 +258,19 @@ TEST(MatchingPrematch, ReusesOutputAcrossSizes) {
 
 // ---- aggregateCosts (box) -------------------------------------------------------------------
 
+namespace {
+
+// The floored mean of the (2r+1)^2 window at (x, y), clipped to the volume.
+int naiveBoxMean(const CostVolume& v, int x, int y, int d, int r) {
+  int sum = 0, n = 0;
+  for (int yy = std::max(0, y - r); yy <= std::min(v.height - 1, y + r); ++yy)
+    for (int xx = std::max(0, x - r); xx <= std::min(v.width - 1, x + r); ++xx)
+      sum += cost(v, xx, yy, d), ++n;
+  return sum / n;
+}
+
+}  // namespace
+
 TEST(MatchingAggregateBox, MatchesNaiveFlooredMean) {
   cv::RNG rng(8080);
   struct Size {
@@ -274,11 +287,7 @@ TEST(MatchingAggregateBox, MatchesNaiveFlooredMean) {
       for (int y = 0; y < s.h; ++y)
         for (int x = 0; x < s.w; ++x)
           for (int d = 0; d < s.nd; ++d) {
-            int sum = 0, n = 0;
-            for (int yy = std::max(0, y - r); yy <= std::min(s.h - 1, y + r); ++yy)
-              for (int xx = std::max(0, x - r); xx <= std::min(s.w - 1, x + r); ++xx)
-                sum += cost(v, xx, yy, d), ++n;
-            ASSERT_EQ(cost(a, x, y, d), sum / n)
+            ASSERT_EQ(cost(a, x, y, d), naiveBoxMean(v, x, y, d, r))
                 << s.w << "x" << s.h << " r=" << r << " at x=" << x << " y=" << y << " d=" << d;
           }
     }
@@ -305,14 +314,11 @@ TEST(MatchingAggregateBox, InPlaceEqualsNaiveWithAnyBandCount) {
         for (int y = 0; y < s.h; ++y)
           for (int x = 0; x < s.w; ++x)
             for (int d = 0; d < s.nd; ++d) {
-              int sum = 0, n = 0;
-              for (int yy = std::max(0, y - r); yy <= std::min(s.h - 1, y + r); ++yy)
-                for (int xx = std::max(0, x - r); xx <= std::min(s.w - 1, x + r); ++xx)
-                  sum += cost(v, xx, yy, d), ++n;
-              ASSERT_EQ(cost(in_place, x, y, d), sum / n)
+              const int expected = naiveBoxMean(v, x, y, d, r);
+              ASSERT_EQ(cost(in_place, x, y, d), expected)
                   << "in place, " << bands << " threads, " << s.w << "x" << s.h << " r=" << r
                   << " at x=" << x << " y=" << y << " d=" << d;
-              ASSERT_EQ(cost(out_of_place, x, y, d), sum / n)
+              ASSERT_EQ(cost(out_of_place, x, y, d), expected)
                   << "out of place, " << bands << " threads, " << s.w << "x" << s.h << " r=" << r
                   << " at x=" << x << " y=" << y << " d=" << d;
             }
