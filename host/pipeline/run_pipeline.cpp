@@ -55,6 +55,12 @@ void dropUnconfident(cv::Mat& disparity, cv::Mat& confidence, float min_confiden
   }
 }
 
+// No more threads than the cores OpenCV sees: TBB would not start the extra ones anyway, and it
+// prints a warning for them that --quiet cannot silence.
+void applyThreads(const Config& config) {
+  if (config.threads > 0) cv::setNumThreads(std::min(config.threads, cv::getNumberOfCPUs()));
+}
+
 // Highest confidence of a guessed (filled) pixel: below the superpixel value's 0.1 * support.
 constexpr float kFilledConfidence = 0.05f;
 // Neighbours this close (px) belong to one surface for the speckle test; the left-right check's
@@ -103,6 +109,15 @@ void Pipeline::prepare(cv::Size size) {
     descriptors.push_back(&ws.second_nir);
   }
   for (DescriptorImage* d : descriptors) d->bits.resize(pixels);
+  // One-time work inside OpenCV that the first frame would pay otherwise: the worker threads and
+  // the colour conversion tables cvtColor builds on first use (Lab for the contrast enhancement:
+  // ~140 ms of the first frame on the development VM; HSV for the sky mask and the superpixels).
+  applyThreads(c);
+  const cv::Mat patch(64, 64, CV_8UC3, cv::Scalar(90, 140, 200));
+  cv::Mat hsv;
+  enhanceContrast(patch, c.enhance);
+  cv::cvtColor(patch, hsv, cv::COLOR_BGR2HSV);
+  cv::cvtColor(patch, hsv, cv::COLOR_BGR2HSV_FULL);
 }
 void Pipeline::keepSeparateVolumes(bool keep) {
   workspace_->separate_volumes = keep;
@@ -129,9 +144,7 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   if (config.max_disparity >= rgb.cols)
     throw InputError("max_disparity " + std::to_string(config.max_disparity) +
                      " must be smaller than the image width " + std::to_string(rgb.cols));
-  // No more threads than the cores OpenCV sees: TBB would not start the extra ones anyway, and it
-  // prints a warning for them that --quiet cannot silence.
-  if (config.threads > 0) cv::setNumThreads(std::min(config.threads, cv::getNumberOfCPUs()));
+  applyThreads(config);
 
   PipelineResult r;
   StageClock clock(r.timings);
