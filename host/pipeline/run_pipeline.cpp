@@ -22,7 +22,14 @@ class StageClock {
   explicit StageClock(std::vector<StageTiming>& out) : out_(out), t_(now()) {}
   void lap(const char* stage) {
     const auto t = now();
-    out_.push_back({stage, std::chrono::duration<double, std::milli>(t - t_).count()});
+    const double ms = std::chrono::duration<double, std::milli>(t - t_).count();
+    // A stage timed in two parts (the aggregation, around the sky test) is one entry.
+    auto same = std::find_if(out_.begin(), out_.end(),
+                             [&](const StageTiming& s) { return s.stage == stage; });
+    if (same != out_.end())
+      same->milliseconds += ms;
+    else
+      out_.push_back({stage, ms});
     t_ = t;
   }
 
@@ -48,6 +55,12 @@ void dropUnconfident(cv::Mat& disparity, cv::Mat& confidence, float min_confiden
   }
 }
 
+// No more threads than the cores OpenCV sees: TBB would not start the extra ones anyway, and it
+// prints a warning for them that --quiet cannot silence.
+void applyThreads(const Config& config) {
+  if (config.threads > 0) cv::setNumThreads(std::min(config.threads, cv::getNumberOfCPUs()));
+}
+
 // Highest confidence of a guessed (filled) pixel: below the superpixel value's 0.1 * support.
 constexpr float kFilledConfidence = 0.05f;
 // Neighbours this close (px) belong to one surface for the speckle test; the left-right check's
@@ -60,8 +73,12 @@ struct Pipeline::Workspace {
   // Edges, descriptors and pre-matching run here; created once, so kernels are built and device
   // buffers allocated for the first frame only.
   std::unique_ptr<ComputeBackend> backend;
-  CostVolume raw, boxed, costs;
-  LargeBuffer<std::uint16_t> path_sums;
+  // The one cost volume: pre-matching writes it, the box filter and then the semi-global
+  // aggregation overwrite it in place (3 volumes of 132 MB fewer at 1280x1024 x 101).
+  CostVolume costs;
+  LargeBuffer<std::uint16_t> path_sums;  // the semi-global scratch (semiGlobalScratchSize)
+  bool separate_volumes = false;
+  CostVolume boxed, aggregated;  // only with separate_volumes
   // Reused too: on host-unified OpenCL devices the kernels write and read them in place.
   DescriptorImage loc_rgb, loc_nir, area_rgb, area_nir, second_rgb, second_nir;
   cv::Mat parabola;  // CV_16SC4 parabola inputs
@@ -73,6 +90,39 @@ Pipeline::Pipeline(Config config) : config_(std::move(config)), workspace_(new W
   workspace_->backend = createBackend(toString(config_.backend), config_.device);
 }
 Pipeline::~Pipeline() = default;
+void Pipeline::prepare(cv::Size size) {
+  if (size.width <= 0 || size.height <= 0)
+    throw InputError("Pipeline::prepare: empty frame size " + std::to_string(size.width) + "x" +
+                     std::to_string(size.height));
+  Workspace& ws = *workspace_;
+  const Config& c = config_;
+  const std::size_t pixels = static_cast<std::size_t>(size.area());
+  // resize() value-initialises, which touches every page now rather than in the first frame.
+  ws.costs.cost.resize(pixels * static_cast<std::size_t>(c.max_disparity + 1));
+  if (c.aggregation.method == AggregationMethod::kSgm)
+    ws.path_sums.resize(semiGlobalScratchSize(size.width, size.height, c.max_disparity + 1,
+                                              c.aggregation.sgm_paths));
+  std::vector<DescriptorImage*> descriptors = {&ws.loc_rgb, &ws.loc_nir, &ws.area_rgb,
+                                               &ws.area_nir};
+  if (c.second_cost.enabled && c.aggregation.method != AggregationMethod::kNone) {
+    descriptors.push_back(&ws.second_rgb);
+    descriptors.push_back(&ws.second_nir);
+  }
+  for (DescriptorImage* d : descriptors) d->bits.resize(pixels);
+  // One-time work inside OpenCV that the first frame would pay otherwise: the worker threads and
+  // the colour conversion tables cvtColor builds on first use (Lab for the contrast enhancement:
+  // ~140 ms of the first frame on the development VM; HSV for the sky mask and the superpixels).
+  applyThreads(c);
+  const cv::Mat patch(64, 64, CV_8UC3, cv::Scalar(90, 140, 200));
+  cv::Mat hsv;
+  enhanceContrast(patch, c.enhance);
+  cv::cvtColor(patch, hsv, cv::COLOR_BGR2HSV);
+  cv::cvtColor(patch, hsv, cv::COLOR_BGR2HSV_FULL);
+}
+void Pipeline::keepSeparateVolumes(bool keep) {
+  workspace_->separate_volumes = keep;
+  if (!keep) workspace_->boxed = workspace_->aggregated = CostVolume();
+}
 Pipeline::Pipeline(Pipeline&&) noexcept = default;
 Pipeline& Pipeline::operator=(Pipeline&&) noexcept = default;
 
@@ -94,9 +144,7 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   if (config.max_disparity >= rgb.cols)
     throw InputError("max_disparity " + std::to_string(config.max_disparity) +
                      " must be smaller than the image width " + std::to_string(rgb.cols));
-  // No more threads than the cores OpenCV sees: TBB would not start the extra ones anyway, and it
-  // prints a warning for them that --quiet cannot silence.
-  if (config.threads > 0) cv::setNumThreads(std::min(config.threads, cv::getNumberOfCPUs()));
+  applyThreads(config);
 
   PipelineResult r;
   StageClock clock(r.timings);
@@ -158,33 +206,22 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
     clock.lap("second_cost");
     backend.fusedPrematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, ws.second_rgb,
                                ws.second_nir, bits, sc.weight, config.max_disparity,
-                               dc.local_weight, rgb_is_left, ws.raw);
+                               dc.local_weight, rgb_is_left, ws.costs);
   } else {
     backend.prematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, config.max_disparity,
-                          dc.local_weight, rgb_is_left, ws.raw);
+                          dc.local_weight, rgb_is_left, ws.costs);
   }
   clock.lap("prematch");
-  const CostVolume* current = &ws.raw;
+  const CostVolume* current = &ws.costs;
   if (ag.method != AggregationMethod::kNone && ag.box_radius > 0) {
-    aggregateCosts(ws.raw, ag.box_radius, ws.boxed);
-    current = &ws.boxed;
+    CostVolume& boxed = ws.separate_volumes ? ws.boxed : ws.costs;
+    aggregateCosts(ws.costs, ag.box_radius, boxed);
+    current = &boxed;
   }
-  const CostVolume& local_costs = *current;  // before the semi-global smoothing
-  if (ag.method == AggregationMethod::kSgm) {
-    SemiGlobalParams sg;
-    sg.p1 = ag.sgm_p1;
-    sg.p2 = ag.sgm_p2;
-    sg.paths = ag.sgm_paths;
-    sg.p2_edge = ag.sgm_p2_edge;
-    // Guide: the reference view only; the NIR pixel at the same coordinates is another scene point
-    // (it is d pixels away), so its edges would not mark this pixel's object border.
-    aggregateSemiGlobal(*current, sg, ag.sgm_p2_edge > 0 ? en_rgb : cv::Mat(), ws.costs,
-                        ws.path_sums);
-    current = &ws.costs;
-  }
-  const CostVolume& costs = *current;
   clock.lap("aggregation");
 
+  // Mean shift needs no costs; it runs before the semi-global aggregation so that the sky test
+  // below can read the local costs before they are overwritten.
   const Superpixels sp = meanShiftSuperpixels(en_rgb, config.segmentation);
   r.superpixels = sp.count;
   clock.lap("mean_shift");
@@ -195,9 +232,25 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   // shows NIR texture, is a surface (a white wall, a van, a sheet of paper) and gets its depth
   // back. Tested on the costs
   // before the semi-global smoothing, which spreads a confident value into any plain region.
-  r.sky = removeMatchedSky(r.sky, nir_textured, sp, local_costs, rgb_is_left, config.sky,
+  r.sky = removeMatchedSky(r.sky, nir_textured, sp, *current, rgb_is_left, config.sky,
                            config.pixel.uniqueness, config.pixel.lr_tolerance);
   clock.lap("sky_matched");
+
+  if (ag.method == AggregationMethod::kSgm) {
+    SemiGlobalParams sg;
+    sg.p1 = ag.sgm_p1;
+    sg.p2 = ag.sgm_p2;
+    sg.paths = ag.sgm_paths;
+    sg.p2_edge = ag.sgm_p2_edge;
+    // Guide: the reference view only; the NIR pixel at the same coordinates is another scene point
+    // (it is d pixels away), so its edges would not mark this pixel's object border.
+    CostVolume& aggregated = ws.separate_volumes ? ws.aggregated : ws.costs;
+    aggregateSemiGlobal(*current, sg, ag.sgm_p2_edge > 0 ? en_rgb : cv::Mat(), aggregated,
+                        ws.path_sums);
+    current = &aggregated;
+  }
+  const CostVolume& costs = *current;
+  clock.lap("aggregation");
 
   const int border = std::max(dc.local_radius, dc.area_radius);
   // -1: the paper's band of max-disparity columns for the superpixel path; matcher v2 needs no
