@@ -132,7 +132,8 @@ int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir)
     InputPair pair = readInputPair(pairs[i].rgb, pairs[i].nir, frame_request);
     if (!rect && !request.calib_path.empty())
       rect = makeRectifier(request, pair.rgb.size(), &config);
-    if (!pipeline) {
+    const bool first = !pipeline;
+    if (first) {
       pipeline.emplace(makePipeline(request, config));  // the config's one check
       makeFolders();
     }
@@ -140,6 +141,9 @@ int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir)
     ProcessOutcome out;
     out.config = config;
     out.geometry = rectifyPair(request, rect, pair);
+    // The working memory's page faults before the first frame, as in a single process call; a
+    // later frame of another size reallocates inside run().
+    if (first) pipeline->prepare(pair.rgb.size());
     out.result = pipeline->run(pair.rgb, pair.nir, out.geometry.rgb_is_left);
     addTraversability(out.result, out.geometry, config.traversability);
     out.median = out.result.timings;
