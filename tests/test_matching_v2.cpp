@@ -87,6 +87,62 @@ TEST(MatchingV2Sgm, EdgeAwarePenaltyLetsDepthStepAtGuideEdge) {
                              << with_edges;
 }
 
+TEST(MatchingV2Sgm, ThinStripBetweenTwoBordersKeepsItsDisparity) {
+  // A rod 3 px wide (d = 7, weak evidence, as a thin object's windows are mostly background) in
+  // front of a background at d = 2 with strong evidence; the guide marks the rod's two borders.
+  // With P2 at both borders the background wins the rod; with P1 there the rod keeps d = 7.
+  const int w = 41, h = 5, nd = 10, x0 = 19, x1 = 22;
+  CostVolume v;
+  v.width = w, v.height = h, v.disparities = nd;
+  v.cost.assign(static_cast<std::size_t>(w) * h * nd, 60);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const bool rod = x >= x0 && x < x1;
+      v.at(x, y)[rod ? 7 : 2] = rod ? 40 : 10;
+    }
+  cv::Mat guide(h, w, CV_8UC3, cv::Scalar(60, 90, 40));
+  guide.colRange(x0, x1).setTo(cv::Scalar(140, 140, 140));  // largest channel step 100
+  auto rodPixelsKept = [&](int p2_edge) {
+    CostVolume out;
+    msstereo::LargeBuffer<std::uint16_t> scratch;
+    msstereo::aggregateSemiGlobal(v, SemiGlobalParams{10, 200, 8, p2_edge}, guide, out, scratch);
+    int kept = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = x0; x < x1; ++x) {
+        const std::uint8_t* c = out.at(x, y);
+        kept += std::min_element(c, c + nd) - c == 7;
+      }
+    return kept;
+  };
+  EXPECT_EQ(rodPixelsKept(48), 3 * h) << "a border step (100 >= 48) costs P1";
+  EXPECT_EQ(rodPixelsKept(0), 0) << "constant P2 must erase the rod, else the test is void";
+  EXPECT_EQ(rodPixelsKept(101), 0) << "a step below the threshold is texture and costs the full P2";
+}
+
+TEST(MatchingV2Sgm, StepsBelowTheBorderThresholdCostTheFullP2) {
+  // Texture inside a surface: guide differences up to p2_edge - 1 aggregate exactly as with a
+  // constant P2 (the old law, P2 * e / (e + g), shrank P2 at every difference).
+  const int w = 23, h = 9, nd = 7;
+  CostVolume v;
+  v.width = w, v.height = h, v.disparities = nd;
+  v.cost.resize(static_cast<std::size_t>(w) * h * nd);
+  cv::RNG rng(7);
+  for (std::uint8_t& c : v.cost) c = static_cast<std::uint8_t>(rng.uniform(0, 256));
+  cv::Mat guide(h, w, CV_8UC1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      guide.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>((x * 7 + y * 13) % 40);
+  CostVolume with_guide, constant;
+  msstereo::LargeBuffer<std::uint16_t> scratch;
+  msstereo::aggregateSemiGlobal(v, SemiGlobalParams{8, 90, 8, 40}, guide, with_guide, scratch);
+  msstereo::aggregateSemiGlobal(v, SemiGlobalParams{8, 90, 8, 0}, guide, constant, scratch);
+  ASSERT_EQ(with_guide.cost.size(), constant.cost.size());
+  EXPECT_TRUE(std::equal(constant.cost.begin(), constant.cost.end(), with_guide.cost.begin()));
+  guide.at<std::uint8_t>(4, 11) = 200;  // one border: now the two must differ near it
+  msstereo::aggregateSemiGlobal(v, SemiGlobalParams{8, 90, 8, 40}, guide, with_guide, scratch);
+  EXPECT_FALSE(std::equal(constant.cost.begin(), constant.cost.end(), with_guide.cost.begin()));
+}
+
 TEST(MatchingV2Winners, BothViewsAndLeftRightCheck) {
   // A volume whose costs are those of a scene at constant disparity 3 (RGB left), except one
   // pixel whose winner is made inconsistent.

@@ -78,7 +78,7 @@ void visitConfig(C& c, V& v) {
   v.field("sgm_p2", c.aggregation.sgm_p2, 0, 4096, "penalty for larger changes, >= sgm_p1");
   v.field("sgm_paths", c.aggregation.sgm_paths, 4, 8, "semi-global scan lines: 4 or 8");
   v.field("sgm_p2_edge", c.aggregation.sgm_p2_edge, 0, 255,
-          "P2 shrinks to P2*e/(e+gradient) across RGB edges, 0 = constant");
+          "P2 falls to P1 across RGB steps >= this (borders), 0 = constant");
   v.section("pixel", "matcher v2: per-pixel winners, left-right check, superpixel planes");
   v.field("enabled", c.pixel.enabled, "false = the paper's superpixel value everywhere");
   v.field("lr_tolerance", c.pixel.lr_tolerance, 0, 8, "left-right check tolerance (px)");

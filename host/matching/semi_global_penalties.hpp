@@ -24,10 +24,14 @@ class SemiGlobalPenalties {
       throw std::invalid_argument(
           "aggregateSemiGlobal: guide must be 8-bit, 1..4 channels, the "
           "size of the cost volume");
-    // P2 / (1 + g / p2_edge), never below P1, for every gradient g = 0..255.
+    // A step across a guide difference of p2_edge or more is an object border: P2 falls to P1
+    // there, so a thin object (a rod 3 px wide) may hold its own depth between its two borders.
+    // Any smaller difference is surface texture and keeps the full P2: a P2 that shrinks
+    // gradually with the difference (P2 * e / (e + g), measured before) lets texture edges inside
+    // a surface step too, and loses the rod at both of its borders by half a P2 each.
     for (int g = 0; g < 256; ++g) {
-      const int v = guide.empty() || p.p2_edge == 0 ? p.p2 : p.p2 * p.p2_edge / (p.p2_edge + g);
-      lut_[g] = static_cast<std::uint16_t>(std::max(p.p1, v));
+      const bool border = !guide.empty() && p.p2_edge > 0 && g >= p.p2_edge;
+      lut_[g] = static_cast<std::uint16_t>(border ? p.p1 : p.p2);
     }
   }
 

@@ -93,9 +93,9 @@ struct AggregationConfig {
   int sgm_p1 = 40;       ///< semi-global penalty for a disparity change of 1 (0..255 scale)
   int sgm_p2 = 300;      ///< semi-global penalty for larger changes
   int sgm_paths = 8;     ///< semi-global scan lines: 4 or 8 (with the diagonals)
-  int sgm_p2_edge = 48;  ///< > 0: P2 shrinks to max(P1, P2 * e / (e + g)) across an edge of
-                         ///< the enhanced RGB image (g = largest channel step), so depth
-                         ///< steps follow object edges; 0 = constant P2
+  int sgm_p2_edge = 48;  ///< > 0: P2 falls to P1 across a step of the enhanced RGB image
+                         ///< whose largest channel difference is at least this (an object
+                         ///< border), so depth steps follow object edges; 0 = constant P2
 };
 
 /// Matcher v2's second matching cost (our addition): a binary descriptor of both views that

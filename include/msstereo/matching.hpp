@@ -100,9 +100,9 @@ struct SemiGlobalParams {
   int p1 = 40;      ///< penalty for a disparity change of 1 (0..255 cost scale)
   int p2 = 300;     ///< penalty for larger changes; 0 <= P1 <= P2 <= 4096
   int paths = 8;    ///< 4 (left, right, down, up) or 8 (and the four diagonals)
-  int p2_edge = 0;  ///< with a guide image: P2 at the step q -> p is max(P1, P2 * e / (e + g)),
-                    ///< e = p2_edge, g = largest channel difference |guide(p) - guide(q)|;
-                    ///< 0 = constant P2
+  int p2_edge = 0;  ///< with a guide image: the step q -> p costs P1 instead of P2 for any
+                    ///< change where g >= p2_edge, g = largest channel difference
+                    ///< |guide(p) - guide(q)| (an object border); 0 = constant P2
 };
 
 /// Semi-global aggregation, vectorised (16-bit lanes): per path r,
