@@ -199,6 +199,17 @@ PYBIND11_MODULE(msstereo, m) {
           "HxWx1 uint8/uint16 (HxWx3 is reduced to gray as `msstereo process` does). Arrays "
           "whose rows are packed are used in place; others are copied first. rgb_is_left: the "
           "RGB camera is the left one.")
+      .def(
+          "prepare",
+          [](PyPipeline& p, int width, int height) {
+            py::gil_scoped_release unlocked;
+            p.pipeline.prepare(cv::Size(width, height));
+          },
+          py::arg("width"), py::arg("height"),
+          "Optional, before the first frame of this size: allocates and touches the working "
+          "memory run() keeps between frames (~230 MB at 1280x1024 x 101), so that the first "
+          "frame does not pay for its page faults. Results are the same with or without it. "
+          "InputError for a size that is not positive.")
       .def_property_readonly(
           "config",
           [](const PyPipeline& p) { return std::make_shared<Config>(p.pipeline.config()); },

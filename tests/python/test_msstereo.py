@@ -128,6 +128,12 @@ class SameAsCli(unittest.TestCase):
         self.assertTrue(same_floats(view, kept))
         self.assertTrue(same_floats(view, self.result.disparity))
 
+    def test_prepared_pipeline_gives_the_same_result(self):
+        p = msstereo.Pipeline(msstereo.Config.load(self.yaml_with_64()))
+        h, w = self.nir.shape[:2]
+        p.prepare(w, h)
+        self.assertTrue(same_floats(p.run(self.rgb, self.nir).disparity, self.result.disparity))
+
     def test_run_releases_the_gil(self):
         # While run() computes, this thread must keep running Python: its time stamps reach into
         # the middle of the run (with the GIL held there would be none between start and end).
@@ -208,6 +214,9 @@ class BadInput(unittest.TestCase):
 
     def test_two_dimensional_rgb(self):
         self.assertValueError(["rgb", "shape (40, 90)"], self.pipeline.run, self.nir, self.nir)
+
+    def test_prepare_refuses_an_empty_size(self):
+        self.assertValueError(["prepare", "0x40"], self.pipeline.prepare, 0, 40)
 
     def test_sizes_differ(self):
         self.assertValueError(["rgb is 90x40", "nir is 89x40"], self.pipeline.run, self.rgb,
