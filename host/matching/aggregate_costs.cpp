@@ -40,6 +40,7 @@ void aggregateCosts(const CostVolume& costs, int radius, CostVolume& out) {
     const int a = bandStart(b), e = bandStart(b + 1);
     const int above = a - std::max(0, a - radius), below = std::min(h, e + radius) - e;
     halo[b].resize((above + below) * row_len);
+    if (halo[b].empty()) continue;  // one band: no halo (and memcpy must not see a null pointer)
     std::memcpy(halo[b].data(), volume + (a - above) * row_len, above * row_len);
     std::memcpy(halo[b].data() + above * row_len, volume + e * row_len, below * row_len);
   }
