@@ -111,10 +111,13 @@ else
   # superpixels' boundaries and subpixel inputs; that may change a few percent of the pixels but
   # must not change the quality against the ground truth. Matcher v2 keeps each pixel's own
   # winner, so such a 1 in an 8-bit value flips more pixels than the superpixel path did (measured
-  # on teddy: 5.7 % of the pixels, bad-2 44.0 / 44.5 %, density 80.1 / 80.5 %).
+  # on teddy: 5.7 % of the pixels, bad-2 44.0 / 44.5 %, density 80.1 / 80.5 %). P2 across
+  # borders (P1 where the CLAHE'd guide steps by >= 48, else P2) flips a pixel's penalty when that
+  # 1 lands on the threshold: 8.4 % of the pixels, bad-2 28.7 / 29.4 %, density 98.0 / 98.0 %
+  # (6.1 % with the gradual P2 before it), hence 10 %; the quality bound stays 1 point.
   echo "cross_test: default configuration: x86-64 and aarch64 disparities differ; bounded:"
   "$NATIVE_DIR/msstereo_compare_disparity" "$work/default-x86-64.pfm" \
-    "$work/default-aarch64.pfm" "$pair/gt.pfm" 8 1.0 || status=1
+    "$work/default-aarch64.pfm" "$pair/gt.pfm" 10 1.0 || status=1
 fi
 echo "cross_test: took $(($(date +%s) - started)) s (set-up and builds $((built - started)) s, tests" \
   "$((tested - built)) s, teddy comparison $(($(date +%s) - tested)) s)"
