@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "matching/fused_prematch_checks.hpp"
 #include "msstereo/backend.hpp"
 #include "msstereo/matching.hpp"
 #include "msstereo/types.hpp"
@@ -105,26 +106,6 @@ inline std::size_t preparePrematchCosts(const DescriptorImage* const (&inputs)[4
   if (n > 0)
     for (const DescriptorImage* d : inputs) CV_Assert(d->width == v.width && d->height == v.height);
   return n;
-}
-
-/// Sizes `v` for a fusedPrematchCosts call and checks its arguments as the reference does (the
-/// same std::invalid_argument): inputs ref_local, ref_area, other_local, other_area, ref_second,
-/// other_second of one size, max_disparity >= 0, second_bits 1..64. Returns the blend's factors.
-inline BinaryCostBlend prepareFusedPrematchCosts(const DescriptorImage* const (&inputs)[6],
-                                                 int second_bits, double second_weight,
-                                                 int max_disparity, CostVolume& v) {
-  if (max_disparity < 0) throw std::invalid_argument("fusedPrematchCosts: max_disparity < 0");
-  const DescriptorImage& r = *inputs[0];
-  for (const DescriptorImage* d : inputs)
-    if (d->width != r.width || d->height != r.height ||
-        d->bits.size() != static_cast<std::size_t>(d->width) * d->height)
-      throw std::invalid_argument("fusedPrematchCosts: the six descriptor images differ in size");
-  const BinaryCostBlend blend = binaryCostBlend(second_weight, second_bits);  // checks the bits
-  v.width = r.width;
-  v.height = r.height;
-  v.disparities = max_disparity + 1;
-  v.cost.resize(static_cast<std::size_t>(v.width) * v.height * v.disparities);
-  return blend;
 }
 
 /// Largest cost-volume tile in device memory: under lavapipe's 128 MiB maxStorageBufferRange with

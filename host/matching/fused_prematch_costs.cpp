@@ -12,34 +12,19 @@
 #include <stdexcept>
 #include <vector>
 
+#include "matching/fused_prematch_checks.hpp"
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
-namespace {
-
-bool sameSize(const DescriptorImage& a, const DescriptorImage& b) {
-  return a.width == b.width && a.height == b.height &&
-         a.bits.size() == static_cast<std::size_t>(a.width) * a.height &&
-         b.bits.size() == static_cast<std::size_t>(b.width) * b.height;
-}
-
-}  // namespace
-
 void fusedPrematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
                         const DescriptorImage& other_local, const DescriptorImage& other_area,
                         const DescriptorImage& ref_second, const DescriptorImage& other_second,
                         int second_bits, double second_weight, int max_disparity,
                         double local_weight, bool rgb_is_left, CostVolume& v) {
-  if (max_disparity < 0) throw std::invalid_argument("fusedPrematchCosts: max_disparity < 0");
-  if (!sameSize(ref_local, ref_area) || !sameSize(ref_local, other_local) ||
-      !sameSize(ref_local, other_area) || !sameSize(ref_local, ref_second) ||
-      !sameSize(ref_local, other_second))
-    throw std::invalid_argument("fusedPrematchCosts: the six descriptor images differ in size");
-  const BinaryCostBlend blend = binaryCostBlend(second_weight, second_bits);  // checks the bits
-  v.width = ref_local.width;
-  v.height = ref_local.height;
-  v.disparities = max_disparity + 1;
-  v.cost.resize(static_cast<std::size_t>(v.width) * v.height * v.disparities);
+  const DescriptorImage* const inputs[6] = {&ref_local,  &ref_area,   &other_local,
+                                            &other_area, &ref_second, &other_second};
+  const BinaryCostBlend blend =
+      prepareFusedPrematchCosts(inputs, second_bits, second_weight, max_disparity, v);
   const int w = v.width, nd = v.disparities;
   const int weight = quantizedLocalWeight(local_weight);
   cv::parallel_for_(cv::Range(0, v.height), [&](const cv::Range& rows) {
