@@ -145,6 +145,25 @@ void BM_SemiGlobal(benchmark::State& state) {
   countVolumeRate(state);
 }
 
+// The pipeline's default: 8 paths, P2 across borders of a guide image (here the random image).
+void BM_SemiGlobalDefault(benchmark::State& state) {
+  setThreads(state);
+  const auto& v = randomCosts();
+  const msstereo::AggregationConfig defaults;
+  msstereo::SemiGlobalParams params;
+  params.p1 = defaults.sgm_p1;
+  params.p2 = defaults.sgm_p2;
+  params.paths = defaults.sgm_paths;
+  params.p2_edge = defaults.sgm_p2_edge;
+  msstereo::CostVolume out;
+  msstereo::LargeBuffer<std::uint16_t> scratch;
+  for (auto _ : state) {
+    msstereo::aggregateSemiGlobal(v, params, randomGray(), out, scratch);
+    benchmark::DoNotOptimize(out.cost.data());
+  }
+  countVolumeRate(state);
+}
+
 // Matcher v2's second cost (self-similarity, the default) of both views of the random image.
 struct SecondDescriptors {
   msstereo::DescriptorImage ref, other;
@@ -215,6 +234,7 @@ STAGE(BM_FusedPrematchOnePass);
 STAGE(BM_BoxAggregation);
 STAGE(BM_BoxAggregationInPlace);
 STAGE(BM_SemiGlobal);
+STAGE(BM_SemiGlobalDefault);
 
 // Every stage of the Pipeline with the default configuration (the default aggregation
 // included), on the paper-size frame: the Pipeline's own StageTiming, as one counter per stage

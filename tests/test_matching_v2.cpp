@@ -24,7 +24,10 @@ TEST(MatchingV2Sgm, VectorisedEqualsScalarReference) {
   };
   // Disparity counts around the 16-lane width (1, 15, 16, 17, 33) and odd image sizes.
   for (const Size s : {Size{13, 9, 7}, Size{31, 17, 33}, Size{1, 1, 1}, Size{5, 1, 16},
-                       Size{1, 6, 17}, Size{23, 19, 15}, Size{2, 3, 101}}) {
+                       Size{1, 6, 17}, Size{23, 19, 15}, Size{2, 3, 101},
+                       // wide enough for a sweep's lines to be split between several threads,
+                       // tall enough for many bands
+                       Size{97, 61, 40}}) {
     const CostVolume v = randomVolume(s.w, s.h, s.nd, rng, 0.1);
     for (int channels : {0, 1, 3}) {
       cv::Mat guide;

@@ -59,28 +59,39 @@ inline v16u load(const std::uint16_t* p) {
 inline void store(std::uint16_t* p, v16u v) {
   std::memcpy(p, &v, sizeof v);
 }
-// 16 costs widened to 16 bit; the tail chunk reads only what is there (the rest becomes 0).
-// A full chunk is a fixed-size copy the compiler turns into one vector load; only the tail pays
-// for a variable-length copy (a memcpy call per chunk made the recursion several times slower).
-inline v16u loadCosts(const std::uint8_t* c, int count) {
+// 16 costs widened to 16 bit. A full chunk is a fixed-size copy the compiler turns into one
+// vector load. So is the tail chunk while 16 bytes from c stay inside the row (the bytes past
+// the pixel's nd are the next pixel's costs, and the caller masks their lanes); only the last
+// pixel of a row pays for a variable-length copy (a memcpy call per pixel and path step cost
+// about a fifth of the recursion).
+inline v16u loadCosts(const std::uint8_t* c, int count, const std::uint8_t* end) {
   v16b b{};
-  if (count >= kLanes)
+  if (count >= kLanes || c + kLanes <= end)
     std::memcpy(&b, c, sizeof b);
   else
     std::memcpy(&b, c, static_cast<std::size_t>(count));
   return __builtin_convertvector(b, v16u);
 }
+// The smallest lane, by halving: 4 vector minima instead of 15 scalar ones per pixel and path.
 inline std::uint16_t hmin(v16u v) {
-  std::uint16_t m = v[0];
-  for (int i = 1; i < kLanes; ++i) m = std::min<std::uint16_t>(m, v[i]);
-  return m;
+  v = vmin(v, __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7));
+  v = vmin(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11));
+  v = vmin(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13));
+  v = vmin(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14));
+  return v[0];
 }
 
 // One path buffer per pixel: slot 0 and the slots after d = nd - 1 hold kFar (the sentinels the
-// recursion reads at d - 1 and d + 1), slots 1..nd the path costs L(d).
+// recursion reads at d - 1 and d + 1), slots 1..nd the path costs L(d). A pixel's sums take
+// `padded` slots, so every store is a whole vector (the slots from nd on are never read).
+// `tail_far`: the lanes of the last chunk at d >= nd.
 struct Layout {
   int nd, padded, stride;
-  explicit Layout(int n) : nd(n), padded((n + kLanes - 1) / kLanes * kLanes), stride(padded + 2) {}
+  v16u tail_far;
+  explicit Layout(int n) : nd(n), padded((n + kLanes - 1) / kLanes * kLanes), stride(padded + 2) {
+    const int first = padded - kLanes;
+    for (int i = 0; i < kLanes; ++i) tail_far[i] = first + i >= nd ? 0xFFFF : 0;
+  }
 };
 
 // What a path step does with the pixel's sums: nothing, write them (the first path), add to them.
@@ -88,34 +99,24 @@ enum class Sum { kNone, kWrite, kAdd };
 
 // L(p,d) = C(p,d) + min(L(q,d), L(q,d-1) + P1, L(q,d+1) + P1, min L(q) + P2) - min L(q), with q the
 // previous pixel of the path; lanes beyond nd stay kFar. L(p) also goes into the pixel's sums
-// (`sum`, nd of them) while it is in registers. Returns min L(p).
+// (`sum`, l.padded of them) while it is in registers. `end`: the end of the pixel's row of costs.
+// Returns min L(p).
 template <Sum mode>
-inline std::uint16_t pathStep(const Layout& l, const std::uint8_t* c, const std::uint16_t* prev,
-                              std::uint16_t prev_min, std::uint16_t p1, std::uint16_t p2,
-                              std::uint16_t* next, std::uint16_t* sum) {
+inline std::uint16_t pathStep(const Layout& l, const std::uint8_t* c, const std::uint8_t* end,
+                              const std::uint16_t* prev, std::uint16_t prev_min, std::uint16_t p1,
+                              std::uint16_t p2, std::uint16_t* next, std::uint16_t* sum) {
   const v16u vp1 = splat(p1), vjump = splat(static_cast<std::uint16_t>(prev_min + p2));
   const v16u vbase = splat(prev_min), far = splat(kFar);
   v16u m = splat(0xFFFF);
   for (int d = 0; d < l.padded; d += kLanes) {
     v16u v = vmin(load(prev + 1 + d), vmin(load(prev + d) + vp1, load(prev + 2 + d) + vp1));
     v = vmin(v, vjump);
-    v16u out = loadCosts(c + d, l.nd - d) + v - vbase;
-    if (d + kLanes > l.nd) {
-      v16u lane;
-      for (int i = 0; i < kLanes; ++i) lane[i] = static_cast<std::uint16_t>(d + i);
-      out = lane < splat(static_cast<std::uint16_t>(l.nd)) ? out : far;
-    }
+    v16u out = loadCosts(c + d, l.nd - d, end) + v - vbase;
+    if (d + kLanes == l.padded) out = l.tail_far ? far : out;
     store(next + 1 + d, out);
     m = vmin(m, out);
-    if constexpr (mode != Sum::kNone) {
-      if (d + kLanes <= l.nd) {
-        store(sum + d, mode == Sum::kWrite ? out : load(sum + d) + out);
-      } else {
-        for (int i = 0; d + i < l.nd; ++i)
-          sum[d + i] =
-              static_cast<std::uint16_t>(mode == Sum::kWrite ? out[i] : sum[d + i] + out[i]);
-      }
-    }
+    if constexpr (mode == Sum::kWrite) store(sum + d, out);
+    if constexpr (mode == Sum::kAdd) store(sum + d, load(sum + d) + out);
   }
   return hmin(m);
 }
@@ -129,17 +130,21 @@ inline std::uint16_t pathStart(const Layout& l, const std::uint8_t* c, std::uint
   return m;
 }
 
-inline void addInto(std::uint16_t* s, const std::uint16_t* path, int nd, bool first) {
-  int d = 0;
-  for (; d + kLanes <= nd; d += kLanes)
+inline void addInto(std::uint16_t* s, const std::uint16_t* path, const Layout& l, bool first) {
+  for (int d = 0; d < l.padded; d += kLanes)
     store(s + d, first ? load(path + 1 + d) : load(s + d) + load(path + 1 + d));
-  for (; d < nd; ++d) s[d] = static_cast<std::uint16_t>(first ? path[1 + d] : s[d] + path[1 + d]);
 }
 
-// The paths coming from the previous row (dy = +1: top to bottom, -1: bottom to top), advanced
-// one row at a time; dxs are their x steps (0 = vertical, +-1 = diagonals). The state between
-// rows (the last row's path costs and minima) can be saved and restored, so a sweep can be
-// re-run from a checkpoint.
+// The paths coming from the previous row (dy = +1: top to bottom, -1: bottom to top); dxs are
+// their x steps (0 = vertical, +-1 = diagonals). The state between sweeps (the last row's path
+// costs and minima, per column) can be saved and restored, so a sweep can be re-run from a
+// checkpoint.
+//
+// A sweep over a band of rows runs one path at a time, split into lines that never meet: the
+// columns for the vertical path, the diagonals for the others (a diagonal pixel depends only on
+// the pixel before it on the same diagonal). So a band costs one parallel call per path; a
+// parallel call per row, with all columns of the row in it, spent more on waking and joining the
+// worker threads than it gained from the second core.
 class VerticalPaths {
  public:
   VerticalPaths(const CostVolume& costs, const SemiGlobalPenalties& pen, int dy,
@@ -150,61 +155,137 @@ class VerticalPaths {
         dxs_(dxs),
         l_(costs.disparities),
         row_(static_cast<std::size_t>(costs.width) * l_.stride),
-        prev_(row_ * dxs.size() + costs.width * dxs.size(), kFar),
-        next_(prev_) {}
+        state_(row_ * dxs.size() + costs.width * dxs.size(), kFar) {}
 
   /// u16 elements of a saved state.
-  std::size_t stateSize() const { return prev_.size(); }
-  void save(std::uint16_t* state) const { std::copy(prev_.begin(), prev_.end(), state); }
+  std::size_t stateSize() const { return state_.size(); }
+  void save(std::uint16_t* state) const { std::copy(state_.begin(), state_.end(), state); }
   void restore(const std::uint16_t* state) {
-    std::copy(state, state + prev_.size(), prev_.begin());
+    std::copy(state, state + state_.size(), state_.begin());
   }
 
-  /// Row y's path costs; `start`: y is the first row of the sweep. Added into `sum` (row y's w * nd
-  /// sums) unless it is null; with first_write the first path writes the sums instead.
-  void advance(int y, bool start, std::uint16_t* sum, bool first_write) {
-    const int w = costs_.width, nd = costs_.disparities;
-    const int np = static_cast<int>(dxs_.size());
-    const std::size_t mins = row_ * np;  // the minima follow the path costs of all paths
-    cv::parallel_for_(cv::Range(0, w), [&](const cv::Range& cols) {
-      for (int x = cols.start; x < cols.end; ++x) {
-        const std::uint8_t* c = costs_.at(x, y);
-        for (int k = 0; k < np; ++k) {
-          const int qx = x - dxs_[k];
-          std::uint16_t* out = next_.data() + k * row_ + static_cast<std::size_t>(x) * l_.stride;
-          std::uint16_t& m = next_[mins + static_cast<std::size_t>(k) * w + x];
-          std::uint16_t* s = sum ? sum + static_cast<std::size_t>(x) * nd : nullptr;
-          const bool write = first_write && k == 0;
-          if (start || qx < 0 || qx >= w) {
-            m = pathStart(l_, c, out);
-            if (s) addInto(s, out, nd, write);
-            continue;
-          }
-          const std::uint16_t* q =
-              prev_.data() + k * row_ + static_cast<std::size_t>(qx) * l_.stride;
-          const std::uint16_t q_min = prev_[mins + static_cast<std::size_t>(k) * w + qx];
-          const std::uint16_t p2 = pen_.p2At(x, y, qx, y - dy_);
-          if (!s)
-            m = pathStep<Sum::kNone>(l_, c, q, q_min, pen_.p1, p2, out, s);
-          else if (write)
-            m = pathStep<Sum::kWrite>(l_, c, q, q_min, pen_.p1, p2, out, s);
-          else
-            m = pathStep<Sum::kAdd>(l_, c, q, q_min, pen_.p1, p2, out, s);
-        }
-      }
-    });
-    prev_.swap(next_);
+  /// Rows [first, end) in the path's direction, carrying on from the saved state; `starts`: the
+  /// paths start at the sweep's first row (the image's first row in this direction). Added into
+  /// `sums` (w * padded per row, from row `first` on) unless it is null; with first_write the
+  /// first path writes the sums instead.
+  void sweep(int first, int end, bool starts, std::uint16_t* sums, bool first_write) {
+    for (int k = 0; k < static_cast<int>(dxs_.size()); ++k) {
+      const Sum mode = !sums ? Sum::kNone : first_write && k == 0 ? Sum::kWrite : Sum::kAdd;
+      if (mode == Sum::kNone)
+        sweepPath<Sum::kNone>(k, first, end - first, starts, sums);
+      else if (mode == Sum::kWrite)
+        sweepPath<Sum::kWrite>(k, first, end - first, starts, sums);
+      else
+        sweepPath<Sum::kAdd>(k, first, end - first, starts, sums);
+    }
   }
 
  private:
+  // Path k over n rows from `first`: line i is at column lo + i + dx * t at step t (row first + t
+  // going down, first + n - 1 - t going up). Each line has two buffers (the previous step's and
+  // this step's) and two minima.
+  template <Sum mode>
+  void sweepPath(int k, int first, int n, bool starts, std::uint16_t* sums) {
+    const int w = costs_.width, nd = costs_.disparities, dx = dxs_[k], stride = l_.stride;
+    const int lo = dx > 0 ? -(n - 1) : 0, lines = w + (n - 1) * std::abs(dx);
+    if (lines_.size() < static_cast<std::size_t>(lines) * 2 * stride) {
+      lines_.resize(static_cast<std::size_t>(lines) * 2 * stride, kFar);
+      line_min_.resize(static_cast<std::size_t>(lines) * 2);
+    }
+    std::uint16_t* const col_state = state_.data() + k * row_;
+    std::uint16_t* const col_min =
+        state_.data() + row_ * dxs_.size() + static_cast<std::size_t>(k) * w;
+    auto buffer = [&](int i, int parity) {
+      return lines_.data() + (static_cast<std::size_t>(i) * 2 + parity) * stride;
+    };
+    const std::size_t row_sums = static_cast<std::size_t>(w) * l_.padded;
+    const double stripes = 4.0 * std::max(1, cv::getNumThreads());
+    cv::parallel_for_(
+        cv::Range(0, lines),
+        [&](const cv::Range& r) {
+          if (!starts) {  // step 0 reads the row before the band from the saved state
+            for (int i = r.start; i < r.end; ++i) {
+              const int col = lo + i - dx;
+              if (col < 0 || col >= w) continue;
+              std::copy_n(col_state + static_cast<std::size_t>(col) * stride, stride, buffer(i, 1));
+              line_min_[static_cast<std::size_t>(i) * 2 + 1] = col_min[col];
+            }
+          }
+          for (int t = 0; t < n; ++t) {
+            const int y = dy_ > 0 ? first + t : first + n - 1 - t, qy = y - dy_;
+            const std::uint8_t* const row_end = costs_.at(0, y) + static_cast<std::size_t>(w) * nd;
+            std::uint16_t* const row_sum =
+                mode == Sum::kNone ? nullptr
+                                   : sums + static_cast<std::size_t>(y - first) * row_sums;
+            const int cur = t & 1, prev = cur ^ 1;
+            for (int i = r.start; i < r.end; ++i) {
+              const int x = lo + i + dx * t, qx = x - dx;
+              if (x < 0 || x >= w) continue;
+              const std::uint8_t* c = costs_.at(x, y);
+              std::uint16_t* out = buffer(i, cur);
+              std::uint16_t* s =
+                  mode == Sum::kNone ? nullptr : row_sum + static_cast<std::size_t>(x) * l_.padded;
+              std::uint16_t& m = line_min_[static_cast<std::size_t>(i) * 2 + cur];
+              if ((t == 0 && starts) || qx < 0 || qx >= w) {
+                m = pathStart(l_, c, out);
+                if (mode != Sum::kNone) addInto(s, out, l_, mode == Sum::kWrite);
+              } else {
+                m = pathStep<mode>(l_, c, row_end, buffer(i, prev),
+                                   line_min_[static_cast<std::size_t>(i) * 2 + prev], pen_.p1,
+                                   pen_.p2At(x, y, qx, qy), out, s);
+              }
+            }
+          }
+        },
+        stripes);
+    // The state for the next sweep: each column's line after the last step.
+    const int last = (n - 1) & 1;
+    cv::parallel_for_(cv::Range(0, w), [&](const cv::Range& r) {
+      for (int x = r.start; x < r.end; ++x) {
+        const int i = x - dx * (n - 1) - lo;
+        std::copy_n(buffer(i, last), stride, col_state + static_cast<std::size_t>(x) * stride);
+        col_min[x] = line_min_[static_cast<std::size_t>(i) * 2 + last];
+      }
+    });
+  }
+
   const CostVolume& costs_;
   const SemiGlobalPenalties& pen_;
   const int dy_;
   const std::vector<int>& dxs_;
   const Layout l_;
   const std::size_t row_;
-  std::vector<std::uint16_t> prev_, next_;  // path costs, then the minima per path and column
+  std::vector<std::uint16_t> state_;  // path costs per column, then the minima per path and column
+  std::vector<std::uint16_t> lines_, line_min_;  // a sweep's lines
 };
+
+// The mean of a pixel's path sums into 8 bits (kMaxCost stays kMaxCost). Reads each cost before
+// writing it, so o may be c.
+inline void meanOfPaths(const std::uint16_t* sp, const std::uint8_t* c, int nd, int shift,
+                        std::uint8_t* o) {
+  const v16u top = splat(CostVolume::kMaxCost - 1), outside = splat(CostVolume::kMaxCost);
+  int d = 0;
+  for (; d + kLanes <= nd; d += kLanes) {
+    v16b cb;
+    std::memcpy(&cb, c + d, sizeof cb);
+    const v16u cw = __builtin_convertvector(cb, v16u);
+    const v16u r = cw >= outside ? outside : vmin(load(sp + d) >> shift, top);
+    const v16b rb = __builtin_convertvector(r, v16b);
+    std::memcpy(o + d, &rb, sizeof rb);
+  }
+  for (; d < nd; ++d) {
+    const int mean = sp[d] >> shift;
+    o[d] = c[d] >= CostVolume::kMaxCost
+               ? static_cast<std::uint8_t>(CostVolume::kMaxCost)
+               : static_cast<std::uint8_t>(std::min(mean, CostVolume::kMaxCost - 1));
+  }
+}
+
+// Rows whose horizontal paths advance side by side. Along one row each step waits for the
+// previous pixel's minimum (a chain of dependent vector operations); the steps of other rows are
+// independent, so the processor overlaps them (measured: the horizontal paths took over half of
+// the aggregation with one row at a time).
+constexpr int kRowsAbreast = 4;
 
 // The horizontal paths of rows [first, end), added into their sums (`sums`: row first's), then
 // the mean of the paths into 8 bits. Reads the costs of those rows only, each before writing it,
@@ -212,38 +293,46 @@ class VerticalPaths {
 void finishRows(const CostVolume& costs, const SemiGlobalPenalties& pen, int first, int end,
                 int shift, std::uint16_t* sums, CostVolume& out) {
   const int w = costs.width, nd = costs.disparities;
-  cv::parallel_for_(cv::Range(first, end), [&](const cv::Range& rows) {
+  const int groups = (end - first + kRowsAbreast - 1) / kRowsAbreast;
+  cv::parallel_for_(cv::Range(0, groups), [&](const cv::Range& range) {
     const Layout l(nd);
-    std::vector<std::uint16_t> a(l.stride, kFar), b(l.stride, kFar);
-    for (int y = rows.start; y < rows.end; ++y) {
-      std::uint16_t* s = sums + static_cast<std::size_t>(y - first) * w * nd;
+    std::vector<std::uint16_t> buffers(2 * kRowsAbreast * static_cast<std::size_t>(l.stride), kFar);
+    for (int g = range.start; g < range.end; ++g) {
+      const int y0 = first + g * kRowsAbreast, n = std::min(kRowsAbreast, end - y0);
+      std::uint16_t* s[kRowsAbreast];
+      // Reads stop at the row's end: another thread may be writing the next row's results.
+      const std::uint8_t* row_end[kRowsAbreast];
+      for (int r = 0; r < n; ++r) {
+        s[r] = sums + static_cast<std::size_t>(y0 + r - first) * w * l.padded;
+        row_end[r] = costs.at(0, y0 + r) + static_cast<std::size_t>(w) * nd;
+      }
       for (int dir = 0; dir < 2; ++dir) {
-        std::uint16_t prev_min = 0;
+        std::uint16_t *a[kRowsAbreast], *b[kRowsAbreast], prev_min[kRowsAbreast];
+        for (int r = 0; r < n; ++r) {
+          a[r] = buffers.data() + 2 * r * static_cast<std::size_t>(l.stride);
+          b[r] = a[r] + l.stride;
+        }
         for (int i = 0; i < w; ++i) {
           const int x = dir == 0 ? i : w - 1 - i, qx = dir == 0 ? x - 1 : x + 1;
-          const std::uint8_t* c = costs.at(x, y);
-          std::uint16_t* sx = s + static_cast<std::size_t>(x) * nd;
-          if (i == 0) {
-            prev_min = pathStart(l, c, b.data());
-            addInto(sx, b.data(), nd, false);
-          } else {
-            prev_min = pathStep<Sum::kAdd>(l, c, a.data(), prev_min, pen.p1, pen.p2At(x, y, qx, y),
-                                           b.data(), sx);
+          for (int r = 0; r < n; ++r) {
+            const int y = y0 + r;
+            const std::uint8_t* c = costs.at(x, y);
+            std::uint16_t* sx = s[r] + static_cast<std::size_t>(x) * l.padded;
+            if (i == 0) {
+              prev_min[r] = pathStart(l, c, b[r]);
+              addInto(sx, b[r], l, false);
+            } else {
+              prev_min[r] = pathStep<Sum::kAdd>(l, c, row_end[r], a[r], prev_min[r], pen.p1,
+                                                pen.p2At(x, y, qx, y), b[r], sx);
+            }
+            std::swap(a[r], b[r]);
           }
-          a.swap(b);
         }
       }
-      for (int x = 0; x < w; ++x) {
-        const std::uint8_t* c = costs.at(x, y);
-        const std::uint16_t* sp = s + static_cast<std::size_t>(x) * nd;
-        std::uint8_t* o = out.at(x, y);
-        for (int d = 0; d < nd; ++d) {
-          const int mean = sp[d] >> shift;
-          o[d] = c[d] >= CostVolume::kMaxCost
-                     ? static_cast<std::uint8_t>(CostVolume::kMaxCost)
-                     : static_cast<std::uint8_t>(std::min(mean, CostVolume::kMaxCost - 1));
-        }
-      }
+      for (int r = 0; r < n; ++r)
+        for (int x = 0; x < w; ++x)
+          meanOfPaths(s[r] + static_cast<std::size_t>(x) * l.padded, costs.at(x, y0 + r), nd, shift,
+                      out.at(x, y0 + r));
     }
   });
 }
@@ -258,7 +347,7 @@ struct BandPlan {
   int band, bands;
   BandPlan(int w, int h, int nd, int paths)
       : state(static_cast<std::size_t>(paths == 8 ? 3 : 1) * w * (Layout(nd).stride + 1)),
-        row_sums(static_cast<std::size_t>(w) * nd),
+        row_sums(static_cast<std::size_t>(w) * Layout(nd).padded),
         band(std::clamp(
             static_cast<int>(std::ceil(std::sqrt(double(h) * double(state) / double(row_sums)))), 1,
             std::max(h, 1))),
@@ -288,26 +377,24 @@ void aggregateSemiGlobal(const CostVolume& costs, const SemiGlobalParams& params
   VerticalPaths down(costs, pen, +1, dxs), up(costs, pen, -1, dxs);
 
   const BandPlan plan(w, h, nd, params.paths);
-  const std::size_t state = plan.state, row_sums = plan.row_sums;
+  const std::size_t state = plan.state;
   const int band = plan.band, bands = plan.bands;
   CV_Assert(state == down.stateSize());
   scratch.resize(plan.elements());
   std::uint16_t* const checkpoints = scratch.data();  // band j >= 1 at j - 1
   std::uint16_t* const sums = checkpoints + state * (bands - 1);
-  const int last = (bands - 1) * band;  // its sums come from the first run
-  for (int y = 0; y < h; ++y) {
-    if (y > 0 && y % band == 0) down.save(checkpoints + state * (y / band - 1));
-    down.advance(y, y == 0, y >= last ? sums + (y - last) * row_sums : nullptr, true);
+  for (int j = 0; j < bands; ++j) {  // the first run: checkpoints, and the last band's sums
+    const int first = j * band, end = std::min(h, first + band);
+    if (j > 0) down.save(checkpoints + state * (j - 1));
+    down.sweep(first, end, j == 0, j == bands - 1 ? sums : nullptr, true);
   }
   for (int j = bands - 1; j >= 0; --j) {
     const int first = j * band, end = std::min(h, first + band);
     if (j < bands - 1) {
       if (j > 0) down.restore(checkpoints + state * (j - 1));
-      for (int y = first; y < end; ++y)
-        down.advance(y, y == 0, sums + (y - first) * row_sums, true);
+      down.sweep(first, end, j == 0, sums, true);
     }
-    for (int y = end - 1; y >= first; --y)
-      up.advance(y, y == h - 1, sums + (y - first) * row_sums, false);
+    up.sweep(first, end, j == bands - 1, sums, false);
     finishRows(costs, pen, first, end, shift, sums, out);
   }
 }
