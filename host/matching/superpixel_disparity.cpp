@@ -10,12 +10,77 @@
 // straddles two fixed bins is not split in half.
 #include <opencv2/core/utility.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "matching/group_pixels.hpp"
 
 namespace msstereo {
+namespace {
+
+// The per-pixel scan in vector steps (GCC/Clang vector extensions: AVX2 on x86, NEON pairs on
+// aarch64): the scalar loops over the 101 costs of every pixel took most of this stage.
+typedef std::uint8_t v32b __attribute__((vector_size(32)));
+constexpr int kLanes = 32;
+
+inline v32b loadBytes(const std::uint8_t* p) {
+  v32b v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// A pixel's costs between two sentinels of kMaxCost (so d = 0 and d = nd - 1 need no test of
+// their own, as `v <= kMaxCost` always holds), padded with kMaxCost to whole vectors.
+class PaddedCosts {
+ public:
+  explicit PaddedCosts(int nd)
+      : nd_(nd), buf_((nd + kLanes - 1) / kLanes * kLanes + kLanes + 2, CostVolume::kMaxCost) {}
+
+  /// Copies the costs in; returns their minimum.
+  int load(const std::uint8_t* c) {
+    std::memcpy(buf_.data() + 1, c, static_cast<std::size_t>(nd_));
+    v32b m = loadBytes(buf_.data() + 1);
+    for (int d = kLanes; d < nd_; d += kLanes) {
+      const v32b v = loadBytes(buf_.data() + 1 + d);
+      m = m < v ? m : v;
+    }
+    int best = m[0];
+    for (int i = 1; i < kLanes; ++i) best = std::min<int>(best, m[i]);
+    return best;
+  }
+
+  /// Appends (cost, d) of every local minimum (no neighbour lower) with a cost <= limit, in
+  /// increasing d.
+  void localMinima(int limit, std::vector<std::pair<int, int>>& minima) const {
+    const std::uint8_t* c = buf_.data() + 1;
+    const v32b lim = v32b{} + static_cast<std::uint8_t>(std::min(limit, 255));
+    for (int d = 0; d < nd_; d += kLanes) {
+      const v32b v = loadBytes(c + d), l = loadBytes(c + d - 1), r = loadBytes(c + d + 1);
+      const v32b hit = (v <= lim) & (v <= l) & (v <= r);
+      // Lane i is byte i of the words (little-endian: x86, aarch64 Linux).
+      static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "lane order of the hit words");
+      std::uint64_t words[kLanes / 8];
+      std::memcpy(words, &hit, sizeof words);
+      for (int w = 0; w < kLanes / 8; ++w) {
+        for (std::uint64_t bits = words[w]; bits != 0;) {
+          const int byte = __builtin_ctzll(bits) / 8;
+          bits &= ~(std::uint64_t{0xFF} << (byte * 8));
+          const int i = d + w * 8 + byte;
+          if (i >= nd_) return;
+          minima.emplace_back(c[i], i);
+        }
+      }
+    }
+  }
+
+ private:
+  int nd_;
+  std::vector<std::uint8_t> buf_;
+};
+
+}  // namespace
 
 SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixels& superpixels,
                                         const cv::Mat& invalid_mask,
@@ -40,6 +105,7 @@ SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixe
     std::vector<int> count(nd);
     std::vector<double> cost_sum(nd);
     std::vector<std::pair<int, int>> minima;  // (cost, d)
+    PaddedCosts padded(nd);
     for (int k = range.start; k < range.end; ++k) {
       const int b = start[k], e = start[k + 1];
       if (b == e) continue;
@@ -49,17 +115,10 @@ SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixe
       int voters = 0;
       for (int i = b; i < e; ++i) {
         const int p = order[i];
-        const std::uint8_t* c = costs.at(p % costs.width, p / costs.width);
-        int best = CostVolume::kMaxCost;
-        for (int d = 0; d < nd; ++d) best = std::min<int>(best, c[d]);
+        const int best = padded.load(costs.at(p % costs.width, p / costs.width));
         if (best >= CostVolume::kMaxCost) continue;  // no disparity lands inside the NIR image
         minima.clear();
-        for (int d = 0; d < nd; ++d) {
-          const int v = c[d];
-          if (v > best + minima_tol) continue;
-          const bool local_min = (d == 0 || v <= c[d - 1]) && (d == nd - 1 || v <= c[d + 1]);
-          if (local_min) minima.emplace_back(v, d);
-        }
+        padded.localMinima(best + minima_tol, minima);
         if (static_cast<int>(minima.size()) > max_minima) {
           std::partial_sort(minima.begin(), minima.begin() + max_minima, minima.end());
           minima.resize(max_minima);
