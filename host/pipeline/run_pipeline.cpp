@@ -113,6 +113,7 @@ void Pipeline::prepare(cv::Size size) {
   // the colour conversion tables cvtColor builds on first use (Lab for the contrast enhancement:
   // ~140 ms of the first frame on the development VM; HSV for the sky mask and the superpixels).
   applyThreads(c);
+  retainFreedMemory();
   const cv::Mat patch(64, 64, CV_8UC3, cv::Scalar(90, 140, 200));
   cv::Mat hsv;
   enhanceContrast(patch, c.enhance);

@@ -40,6 +40,13 @@ struct PipelineResult {
 /// The pipeline with its working memory: the cost volumes (hundreds of MB at 1280x1024) are kept
 /// between frames, so only the first frame pays for allocating them. Not thread-safe: one
 /// Pipeline per thread.
+/// Process-wide, glibc only (elsewhere nothing): memory a frame frees stays with the process for
+/// the next frame (mallopt: blocks up to 32 MB from the heap, no trimming below 1 GB free), instead
+/// of going back to the kernel and being page-faulted in again each frame (~9 % of a 1280x1024
+/// frame on the development VM). Pipeline::prepare calls it; a program that wants glibc's default
+/// policy can call mallopt itself afterwards.
+void retainFreedMemory();
+
 class Pipeline {
  public:
   /// Checks the config (validateConfig: InputError naming the key) and creates its backend. This
@@ -55,7 +62,8 @@ class Pipeline {
   /// Optional, before the first frame of this size: allocates and touches the working memory that
   /// run() keeps between frames (the cost volume, the semi-global scratch, the descriptor images;
   /// ~230 MB at 1280x1024 x 101), so that the first frame does not pay for its page faults. A
-  /// frame of another size reallocates in run() as without it. Throws InputError for an empty size.
+  /// frame of another size reallocates in run() as without it. Also calls retainFreedMemory() (a
+  /// process-wide allocator setting). Throws InputError for an empty size.
   void prepare(cv::Size size);
   const Config& config() const { return config_; }
   /// The box filter and the semi-global aggregation overwrite the pre-match cost volume in place
