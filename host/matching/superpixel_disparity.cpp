@@ -80,6 +80,29 @@ class PaddedCosts {
   std::vector<std::uint8_t> buf_;
 };
 
+// A pixel's best cost and its kept minima (cost, d), the lowest (cost, d) pairs first.
+struct PixelMinima {
+  static constexpr int kKept = 4;  // max_minima_per_pixel up to this uses the records
+  std::uint8_t best, n;
+  std::uint8_t cost[kKept];
+  std::uint16_t d[kKept];
+};
+
+// Step 1 of the stage for one pixel: its best cost (kMaxCost: no disparity inside the NIR image,
+// minima left empty) and its local minima within `tolerance` of it, at most max_minima of them.
+int pixelMinima(const std::uint8_t* c, int tolerance, int max_minima, PaddedCosts& padded,
+                std::vector<std::pair<int, int>>& minima) {
+  minima.clear();
+  const int best = padded.load(c);
+  if (best >= CostVolume::kMaxCost) return best;
+  padded.localMinima(best + tolerance, minima);
+  if (static_cast<int>(minima.size()) > max_minima) {
+    std::partial_sort(minima.begin(), minima.begin() + max_minima, minima.end());
+    minima.resize(max_minima);
+  }
+  return best;
+}
+
 }  // namespace
 
 SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixels& superpixels,
@@ -101,6 +124,31 @@ SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixe
       std::max(1, (nd + config.histogram_bins - 1) / std::max(1, config.histogram_bins));
   const int max_minima = std::max(1, config.max_minima_per_pixel);
 
+  // The pixels' minima first, in raster order: one streaming pass over the volume. Read in the
+  // superpixels' order instead, each row of a superpixel is another part of the 131 MB volume,
+  // and the cache misses took most of the stage. The sums below are of integers, so the order
+  // in which the pixels reach them changes nothing.
+  const bool records = max_minima <= PixelMinima::kKept;
+  std::vector<PixelMinima> pixel_minima;
+  if (records) {
+    pixel_minima.resize(static_cast<std::size_t>(costs.width) * costs.height);
+    cv::parallel_for_(cv::Range(0, costs.height), [&](const cv::Range& rows) {
+      std::vector<std::pair<int, int>> minima;
+      PaddedCosts padded(nd);
+      for (int y = rows.start; y < rows.end; ++y)
+        for (int x = 0; x < costs.width; ++x) {
+          PixelMinima& r = pixel_minima[static_cast<std::size_t>(y) * costs.width + x];
+          r.best = static_cast<std::uint8_t>(
+              pixelMinima(costs.at(x, y), minima_tol, max_minima, padded, minima));
+          r.n = static_cast<std::uint8_t>(minima.size());
+          for (int j = 0; j < r.n; ++j) {
+            r.cost[j] = static_cast<std::uint8_t>(minima[j].first);
+            r.d[j] = static_cast<std::uint16_t>(minima[j].second);
+          }
+        }
+    });
+  }
+
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
     std::vector<int> count(nd);
     std::vector<double> cost_sum(nd);
@@ -115,18 +163,23 @@ SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixe
       int voters = 0;
       for (int i = b; i < e; ++i) {
         const int p = order[i];
-        const int best = padded.load(costs.at(p % costs.width, p / costs.width));
+        int best;
+        if (records) {
+          const PixelMinima& r = pixel_minima[p];
+          best = r.best;
+          for (int j = 0; j < r.n; ++j) {
+            ++count[r.d[j]];
+            cost_sum[r.d[j]] += r.cost[j];
+          }
+        } else {
+          best = pixelMinima(costs.at(p % costs.width, p / costs.width), minima_tol, max_minima,
+                             padded, minima);
+          for (const auto& m : minima) {
+            ++count[m.second];
+            cost_sum[m.second] += m.first;
+          }
+        }
         if (best >= CostVolume::kMaxCost) continue;  // no disparity lands inside the NIR image
-        minima.clear();
-        padded.localMinima(best + minima_tol, minima);
-        if (static_cast<int>(minima.size()) > max_minima) {
-          std::partial_sort(minima.begin(), minima.begin() + max_minima, minima.end());
-          minima.resize(max_minima);
-        }
-        for (const auto& m : minima) {
-          ++count[m.second];
-          cost_sum[m.second] += m.first;
-        }
         best_sum += best;
         ++voters;
       }
