@@ -1,6 +1,6 @@
 // Mean-shift filtering with the results of cv::pyrMeanShiftFiltering (default termination: 5
 // iterations or a step of at most 1), bit for bit, but parallel over rows and with the window
-// sums done 8 pixels at a time. OpenCV's version is single-threaded and tests one window pixel
+// sums done 16 pixels at a time. OpenCV's version is single-threaded and tests one window pixel
 // at a time; at 640x512 it was 300-400 ms, the largest host stage.
 //
 // The filter per pixel: starting at (x0, y0) with colour c, average position and colour of the
@@ -8,12 +8,12 @@
 // repeat. Each pixel's trajectory reads only the source image, so rows are independent. On a
 // pyramid (max_level > 0) the coarse result is upsampled (pyrUp) and only pixels where it has an
 // edge (a neighbour differs by >= max(sr^2, 16), dilated by one) are filtered again.
-#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "msstereo/matching.hpp"
@@ -21,11 +21,34 @@
 namespace msstereo {
 namespace {
 
-constexpr int kLanes = 8;  // v_int16x8: the 128-bit width every target (SSE2, NEON) has
-// Window rows x 8-lane chunks per row, times 255, must stay in an int16 accumulator lane:
-// (2 * 12 + 1) rows x 4 chunks x 255 = 25500.
+// 16 int16 lanes (GCC/Clang vector extensions: one AVX2 register, two NEON registers): the
+// default window of 11 columns (radius 5) is one chunk; with 8 lanes it took two, the second
+// mostly masked.
+constexpr int kLanes = 16;
+typedef std::int16_t v16s __attribute__((vector_size(2 * kLanes)));
+typedef std::int32_t v16i __attribute__((vector_size(4 * kLanes)));
+// Window rows x chunks per row, times 255, must stay in an int16 accumulator lane:
+// (2 * 12 + 1) rows x 2 chunks x 255 = 12750.
 constexpr double kMaxSpatialRadius = 12.0;
-constexpr int kMaxChunks = 4;  // (2 * 12 + 1) window columns in 8-lane chunks
+constexpr int kMaxChunks = 2;  // (2 * 12 + 1) window columns in 16-lane chunks
+
+inline v16s splat(int v) {
+  return v16s{} + static_cast<std::int16_t>(v);
+}
+inline v16s loadLanes(const std::int16_t* p) {
+  v16s v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+// The sum of the 16 lanes, widened to 32 bits first, by halving.
+inline int laneSum(v16s v) {
+  v16i a = __builtin_convertvector(v, v16i);
+  a += __builtin_shufflevector(a, a, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7);
+  a += __builtin_shufflevector(a, a, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11);
+  a += __builtin_shufflevector(a, a, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13);
+  a += __builtin_shufflevector(a, a, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14);
+  return a[0];
+}
 
 // The source in three int16 planes with kLanes pixels of padding on the right, so a window row
 // is read as whole vectors; lanes beyond the window are masked out.
@@ -59,57 +82,49 @@ struct WindowSums {
 // int16 without changing any comparison: a clamped difference fails the test as the true one does.
 WindowSums windowSums(const Planes& pl, int minx, int maxx, int miny, int maxy, int c0, int c1,
                       int c2, int isr2, int clamp) {
-  using cv::v_int16x8;
-  const v_int16x8 vc0 = cv::v_setall_s16(static_cast<short>(c0));
-  const v_int16x8 vc1 = cv::v_setall_s16(static_cast<short>(c1));
-  const v_int16x8 vc2 = cv::v_setall_s16(static_cast<short>(c2));
-  const v_int16x8 vclamp = cv::v_setall_s16(static_cast<short>(clamp));
-  const v_int16x8 vlimit = cv::v_setall_s16(static_cast<short>(isr2));
+  const v16s vc0 = splat(c0), vc1 = splat(c1), vc2 = splat(c2);
+  const v16s vclamp = splat(clamp), vlimit = splat(isr2);
   const int width = maxx - minx + 1;
   const int chunks = (width + kLanes - 1) / kLanes;  // <= kMaxChunks
   // Per chunk: the lanes' offsets from minx and which lanes lie inside the window.
-  v_int16x8 lane[kMaxChunks], inside[kMaxChunks];
+  v16s lane[kMaxChunks], inside[kMaxChunks];
   for (int k = 0; k < chunks; ++k) {
-    lane[k] = v_int16x8(0, 1, 2, 3, 4, 5, 6, 7) + cv::v_setall_s16(static_cast<short>(k * kLanes));
-    inside[k] = lane[k] < cv::v_setall_s16(static_cast<short>(width));
+    for (int i = 0; i < kLanes; ++i) lane[k][i] = static_cast<std::int16_t>(k * kLanes + i);
+    inside[k] = lane[k] < splat(width);
   }
+  auto absdiff = [](v16s a, v16s b) { return a > b ? a - b : b - a; };
+  auto vmin = [](v16s a, v16s b) { return a < b ? a : b; };
   // Per-lane int16 accumulators: see kMaxSpatialRadius for why they cannot overflow.
-  v_int16x8 a0 = cv::v_setzero_s16(), a1 = a0, a2 = a0, ax = a0, ay = a0, an = a0;
+  v16s a0 = splat(0), a1 = a0, a2 = a0, ax = a0, ay = a0, an = a0;
   for (int y = miny; y <= maxy; ++y) {
     const std::int16_t* p0 = &pl.c[0][static_cast<std::size_t>(y) * pl.stride + minx];
     const std::int16_t* p1 = &pl.c[1][static_cast<std::size_t>(y) * pl.stride + minx];
     const std::int16_t* p2 = &pl.c[2][static_cast<std::size_t>(y) * pl.stride + minx];
-    const v_int16x8 vy = cv::v_setall_s16(static_cast<short>(y - miny));
+    const v16s vy = splat(y - miny);
     for (int k = 0; k < chunks; ++k) {
-      const v_int16x8 t0 = cv::v_load(p0 + k * kLanes);
-      const v_int16x8 t1 = cv::v_load(p1 + k * kLanes);
-      const v_int16x8 t2 = cv::v_load(p2 + k * kLanes);
-      const v_int16x8 d0 = cv::v_min(cv::v_reinterpret_as_s16(cv::v_absdiff(t0, vc0)), vclamp);
-      const v_int16x8 d1 = cv::v_min(cv::v_reinterpret_as_s16(cv::v_absdiff(t1, vc1)), vclamp);
-      const v_int16x8 d2 = cv::v_min(cv::v_reinterpret_as_s16(cv::v_absdiff(t2, vc2)), vclamp);
-      const v_int16x8 dist =
-          cv::v_mul_wrap(d0, d0) + cv::v_mul_wrap(d1, d1) + cv::v_mul_wrap(d2, d2);
-      const v_int16x8 in = (dist <= vlimit) & inside[k];
+      const v16s t0 = loadLanes(p0 + k * kLanes);
+      const v16s t1 = loadLanes(p1 + k * kLanes);
+      const v16s t2 = loadLanes(p2 + k * kLanes);
+      const v16s d0 = vmin(absdiff(t0, vc0), vclamp);
+      const v16s d1 = vmin(absdiff(t1, vc1), vclamp);
+      const v16s d2 = vmin(absdiff(t2, vc2), vclamp);
+      const v16s dist = d0 * d0 + d1 * d1 + d2 * d2;
+      const v16s in = (dist <= vlimit) & inside[k];  // a true lane is -1
       a0 += t0 & in;
       a1 += t1 & in;
       a2 += t2 & in;
       ax += lane[k] & in;
       ay += vy & in;
-      an -= in;  // a true lane is -1
+      an -= in;
     }
   }
-  auto total = [](const v_int16x8& v) {
-    cv::v_int32x4 lo, hi;
-    cv::v_expand(v, lo, hi);
-    return cv::v_reduce_sum(lo + hi);
-  };
   WindowSums s;
-  s.count = total(an);
-  s.s0 = total(a0);
-  s.s1 = total(a1);
-  s.s2 = total(a2);
-  s.sx = total(ax) + minx * s.count;
-  s.sy = total(ay) + miny * s.count;
+  s.count = laneSum(an);
+  s.s0 = laneSum(a0);
+  s.s1 = laneSum(a1);
+  s.s2 = laneSum(a2);
+  s.sx = laneSum(ax) + minx * s.count;
+  s.sy = laneSum(ay) + miny * s.count;
   return s;
 }
 

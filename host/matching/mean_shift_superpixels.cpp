@@ -33,32 +33,56 @@ float colorDistance(const cv::Vec3b& a, const cv::Vec3b& b) {
 
 // Folds regions smaller than min_pixels into the neighbour of closest mean colour. Each pass
 // looks up every pixel's region once (the regions do not change until the pass's merges) and
-// compares colours only across region borders where one side is small.
+// compares colours only across region borders where one side is small. The per-region tables
+// are reset at the regions' roots only (a pass's first pixel of a region clears its sums), not
+// over the whole image.
 void mergeSmallRegions(const cv::Mat& image, UnionFind& uf, int min_pixels) {
   const int w = image.cols, h = image.rows, n = w * h;
-  std::vector<int> root(n), size(n), best(n);
-  std::vector<cv::Vec3f> sum(n), mean(n);
-  std::vector<float> best_dist(n);
+  struct Region {
+    int size;
+    float sum[3], mean[3];  // float sums in raster order, as cv::Vec3f accumulated them
+    int best;
+    float best_dist;
+  };
+  std::vector<int> root(n), roots;
+  std::vector<Region> region(n);
+  roots.reserve(n);
   for (int pass = 0; pass < 4; ++pass) {
-    std::fill(size.begin(), size.end(), 0);
-    std::fill(sum.begin(), sum.end(), cv::Vec3f(0, 0, 0));
+    roots.clear();
+    for (int i = 0; i < n; ++i) region[i].size = 0;
     for (int y = 0, i = 0; y < h; ++y) {
-      const cv::Vec3b* row = image.ptr<cv::Vec3b>(y);
+      const std::uint8_t* row = image.ptr<std::uint8_t>(y);
       for (int x = 0; x < w; ++x, ++i) {
         const int r = root[i] = uf.find(i);
-        ++size[r];
-        sum[r] += cv::Vec3f(row[x][0], row[x][1], row[x][2]);
+        Region& g = region[r];
+        if (g.size++ == 0) {
+          roots.push_back(r);
+          g.sum[0] = g.sum[1] = g.sum[2] = 0.f;
+        }
+        for (int c = 0; c < 3; ++c) g.sum[c] += static_cast<float>(row[3 * x + c]);
       }
     }
-    for (int r = 0; r < n; ++r)
-      if (size[r] > 0) mean[r] = sum[r] / size[r];
-    std::fill(best.begin(), best.end(), -1);
-    std::fill(best_dist.begin(), best_dist.end(), 1e30f);
+    for (const int r : roots) {
+      Region& g = region[r];
+      // cv::Vec3f / int: a product with the double reciprocal, rounded to float.
+      const double inv = 1. / g.size;
+      for (int c = 0; c < 3; ++c) g.mean[c] = static_cast<float>(g.sum[c] * inv);
+      g.best = -1;
+      g.best_dist = 1e30f;
+    }
     auto consider = [&](int ra, int rb) {
-      if (ra == rb || (size[ra] >= min_pixels && size[rb] >= min_pixels)) return;
-      const float dist = static_cast<float>(cv::norm(mean[ra] - mean[rb]));
-      if (size[ra] < min_pixels && dist < best_dist[ra]) best_dist[ra] = dist, best[ra] = rb;
-      if (size[rb] < min_pixels && dist < best_dist[rb]) best_dist[rb] = dist, best[rb] = ra;
+      if (ra == rb) return;
+      Region &a = region[ra], &b = region[rb];
+      if (a.size >= min_pixels && b.size >= min_pixels) return;
+      // cv::norm of the float difference: squares summed in double, as OpenCV does.
+      double sq = 0.;
+      for (int c = 0; c < 3; ++c) {
+        const double d = a.mean[c] - b.mean[c];  // the difference is a float
+        sq += d * d;
+      }
+      const float dist = static_cast<float>(std::sqrt(sq));
+      if (a.size < min_pixels && dist < a.best_dist) a.best_dist = dist, a.best = rb;
+      if (b.size < min_pixels && dist < b.best_dist) b.best_dist = dist, b.best = ra;
     };
     for (int y = 0; y < h; ++y) {
       const int* r = &root[static_cast<std::size_t>(y) * w];
@@ -67,10 +91,12 @@ void mergeSmallRegions(const cv::Mat& image, UnionFind& uf, int min_pixels) {
         if (y + 1 < h) consider(r[x], r[x + w]);
       }
     }
+    // In increasing root order, as before (the order of the unions decides the new roots).
+    std::sort(roots.begin(), roots.end());
     bool merged = false;
-    for (int r = 0; r < n; ++r)
-      if (best[r] >= 0) {
-        uf.unite(r, best[r]);
+    for (const int r : roots)
+      if (region[r].best >= 0) {
+        uf.unite(r, region[r].best);
         merged = true;
       }
     if (!merged) break;
