@@ -136,6 +136,16 @@ void StereoNodelet::onInit() {
     }
     // Creates the backend now, so a bad backend or device stops the node at start.
     pipeline_ = std::make_unique<msstereo::Pipeline>(config_);
+    // With a calibration file the frame size is known: the working memory is made now, before
+    // the worker starts, so the first frame costs about what the others do.
+    if (rect_) {
+      const auto tp = std::chrono::steady_clock::now();
+      pipeline_->prepare(rect_->size);
+      prepared_size_ = rect_->size;
+      NODELET_INFO_STREAM("msstereo: working memory for "
+                          << prepared_size_.width << "x" << prepared_size_.height << " prepared in "
+                          << msSince(tp) << " ms");
+    }
   } catch (const std::exception& e) {
     // The CLI's message, so a launch file and `msstereo process` report a bad input alike.
     NODELET_FATAL_STREAM("msstereo: error: " << e.what());
@@ -380,6 +390,12 @@ void StereoNodelet::process(const Job& job) {
   out.status.hardware_id = std::string(msstereo::toString(config_.backend)) + ":" + config_.device;
   addValue(out.status, "rectify_ms", rectify_ms);
   if (anySubscriber(true)) {
+    if (rgb.size() != prepared_size_) {  // camera_info calibration: known from the first frame
+      const auto tp = std::chrono::steady_clock::now();
+      pipeline_->prepare(rgb.size());
+      prepared_size_ = rgb.size();
+      addValue(out.status, "prepare_ms", msSince(tp));
+    }
     const auto t1 = std::chrono::steady_clock::now();
     out.result = pipeline_->run(rgb, nir, rgb_is_left_);
     // The traversability step needs the geometry, as in `process`, where it is a stage too; only

@@ -85,6 +85,7 @@ class StereoNodelet : public nodelet::Nodelet {
   bool publish_ground_tf_ = true;
 
   std::unique_ptr<msstereo::Pipeline> pipeline_;
+  cv::Size prepared_size_;  // the size Pipeline::prepare last made the working memory for
   std::optional<Rectification> rect_;
   ros::Subscriber rgb_sub_, nir_sub_, rgb_info_sub_, nir_info_sub_;
   ros::Publisher disparity_pub_, points_pub_, depth_pub_, ndvi_pub_, classes_pub_, rgb_rect_pub_,

@@ -570,6 +570,10 @@ TEST_F(RosNode, UnsubscribedOutputsAreNotBuiltAndSubscribingLaterYieldsThem) {
       << node.log();
   // Only the disparity was built: no cloud without a points2 subscriber.
   EXPECT_EQ(statusValue(status, "outputs"), "disparity");
+  // The calibration gave the frame size, so the working memory was made at start, not by the
+  // first frame.
+  EXPECT_TRUE(node.logContains("working memory for 160x128 prepared in")) << node.log();
+  EXPECT_EQ(statusValue(status, "prepare_ms"), "") << "the first frame prepared again";
 
   Collector<sensor_msgs::PointCloud2> points(nh_, "/points2");
   ASSERT_TRUE(waitFor([&] { return points.connected(); }, 30)) << node.log();
