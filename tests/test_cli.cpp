@@ -485,6 +485,19 @@ TEST_F(CliTest, RepeatThree) {
   EXPECT_GT(report.at("peak_rss_mb").get<double>(), 1.0);
   EXPECT_GE(report.at("prepare_ms").get<double>(), 0.0);
   EXPECT_GT(report.at("first_frame_ms").get<double>(), 0.0);
+  // Process CPU time per stage beside the wall time: the same stages, none negative, and a frame
+  // of this size cannot take no CPU at all.
+  const auto& wall = report.at("timings_ms_median");
+  const auto& cpu = report.at("cpu_ms_median");
+  ASSERT_EQ(cpu.size(), wall.size());
+  double sum = 0;
+  for (auto it = wall.begin(); it != wall.end(); ++it) {
+    ASSERT_TRUE(cpu.contains(it.key())) << it.key();
+    EXPECT_GE(cpu.at(it.key()).get<double>(), 0.0) << it.key();
+    sum += cpu.at(it.key()).get<double>();
+  }
+  EXPECT_GT(report.at("total_cpu_ms_median").get<double>(), 0.0);
+  EXPECT_GT(sum, 0.0);
 }
 
 TEST_F(CliTest, SixteenBitInputs) {

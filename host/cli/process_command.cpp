@@ -95,10 +95,16 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   j["device"] = out.config.device;
   j["parameters"] = yamlToJson(YAML::Load(configToYaml(out.config)));
   j["repeat"] = req.repeat;
-  nlohmann::json t = nlohmann::json::object();
-  for (const auto& s : out.median) t[s.stage] = s.milliseconds;
+  nlohmann::json t = nlohmann::json::object(), cpu = nlohmann::json::object();
+  for (const auto& s : out.median) {
+    t[s.stage] = s.milliseconds;
+    cpu[s.stage] = s.cpu_milliseconds;
+  }
   j["timings_ms_median"] = t;
   j["total_ms_median"] = out.median_total_ms;
+  // Process CPU time (user + system, all threads) per stage: robust to a busy machine.
+  j["cpu_ms_median"] = cpu;
+  j["total_cpu_ms_median"] = out.median_total_cpu_ms;
   j["first_frame_ms"] = out.first_total_ms;
   j["prepare_ms"] = out.prepare_ms;
   // Of the whole process so far (all repeats; file writing not included).
@@ -314,18 +320,23 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
     const std::size_t n = v.size();
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
   };
-  std::vector<double> totals;
+  std::vector<double> totals, cpu_totals;
   for (const auto& run : runs) {
-    double t = 0;
-    for (const auto& s : run) t += s.milliseconds;
+    double t = 0, c = 0;
+    for (const auto& s : run) t += s.milliseconds, c += s.cpu_milliseconds;
     totals.push_back(t);
+    cpu_totals.push_back(c);
   }
   out.median_total_ms = median(totals);
+  out.median_total_cpu_ms = median(cpu_totals);
   out.first_total_ms = totals.front();
   for (std::size_t s = 0; s < runs[0].size(); ++s) {
-    std::vector<double> v;
-    for (const auto& run : runs) v.push_back(run[s].milliseconds);
-    out.median.push_back({runs[0][s].stage, median(v)});
+    std::vector<double> v, c;
+    for (const auto& run : runs) {
+      v.push_back(run[s].milliseconds);
+      c.push_back(run[s].cpu_milliseconds);
+    }
+    out.median.push_back({runs[0][s].stage, median(v), median(c)});
   }
   writeOutputs(req.out_dir, out.result, out.geometry, config.max_disparity, buildReport(req, out),
                extra);
@@ -405,10 +416,12 @@ int processCommand(const std::vector<std::string>& args) {
               << out.result.disparity.rows << ", max disparity " << req.config.max_disparity << ", "
               << out.result.superpixels << " superpixels, backend " << toString(req.config.backend)
               << "\n";
-    std::cout << "stage timings (median of " << req.repeat << "):\n";
+    std::cout << "stage timings (median of " << req.repeat << "), wall and process CPU:\n";
     for (const auto& s : out.median)
-      std::printf("  %-20s %9.1f ms\n", s.stage.c_str(), s.milliseconds);
-    std::printf("  %-20s %9.1f ms\n", "total", out.median_total_ms);
+      std::printf("  %-20s %9.1f ms %9.1f ms CPU\n", s.stage.c_str(), s.milliseconds,
+                  s.cpu_milliseconds);
+    std::printf("  %-20s %9.1f ms %9.1f ms CPU\n", "total", out.median_total_ms,
+                out.median_total_cpu_ms);
     std::cout << "outputs written to " << req.out_dir << "/\n";
   }
   return 0;

@@ -30,9 +30,10 @@ struct ProcessOutcome {
   PipelineResult result;            ///< of the last repeat
   std::vector<StageTiming> median;  ///< per stage, median over the repeats
   double median_total_ms = 0;
-  double first_total_ms = 0;  ///< of the first run (its smaller buffers allocated)
-  double prepare_ms = 0;      ///< Pipeline::prepare before the first run (the large buffers)
-  StereoGeometry geometry;    ///< the geometry used (rectified one with --calib)
+  double median_total_cpu_ms = 0;  ///< process CPU time of a frame (StageTiming::cpu_milliseconds)
+  double first_total_ms = 0;       ///< of the first run (its smaller buffers allocated)
+  double prepare_ms = 0;           ///< Pipeline::prepare before the first run (the large buffers)
+  StereoGeometry geometry;         ///< the geometry used (rectified one with --calib)
   Config config;  ///< the parameters used (the request's, with the calibration's gray card)
 };
 

@@ -147,7 +147,10 @@ int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir)
     out.result = pipeline->run(pair.rgb, pair.nir, out.geometry.rgb_is_left);
     addTraversability(out.result, out.geometry, config.traversability);
     out.median = out.result.timings;
-    for (const auto& s : out.median) out.median_total_ms += s.milliseconds;
+    for (const auto& s : out.median) {
+      out.median_total_ms += s.milliseconds;
+      out.median_total_cpu_ms += s.cpu_milliseconds;
+    }
     out.first_total_ms = out.median_total_ms;
     totals.push_back(out.median_total_ms);
     const std::string report = buildReport(frame_request, out);

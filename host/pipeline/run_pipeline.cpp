@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "common/process_cpu_time.hpp"
 #include "msstereo/backend.hpp"
 #include "msstereo/matching.hpp"
 #include "msstereo/pipeline.hpp"
@@ -19,24 +20,30 @@ namespace {
 
 class StageClock {
  public:
-  explicit StageClock(std::vector<StageTiming>& out) : out_(out), t_(now()) {}
+  explicit StageClock(std::vector<StageTiming>& out)
+      : out_(out), t_(now()), cpu_(processCpuMilliseconds()) {}
   void lap(const char* stage) {
     const auto t = now();
+    const double cpu = processCpuMilliseconds();
     const double ms = std::chrono::duration<double, std::milli>(t - t_).count();
     // A stage timed in two parts (the aggregation, around the sky test) is one entry.
     auto same = std::find_if(out_.begin(), out_.end(),
                              [&](const StageTiming& s) { return s.stage == stage; });
-    if (same != out_.end())
+    if (same != out_.end()) {
       same->milliseconds += ms;
-    else
-      out_.push_back({stage, ms});
+      same->cpu_milliseconds += cpu - cpu_;
+    } else {
+      out_.push_back({stage, ms, cpu - cpu_});
+    }
     t_ = t;
+    cpu_ = cpu;
   }
 
  private:
   static std::chrono::steady_clock::time_point now() { return std::chrono::steady_clock::now(); }
   std::vector<StageTiming>& out_;
   std::chrono::steady_clock::time_point t_;
+  double cpu_;
 };
 
 // Confidence is NaN exactly where there is no disparity (DESIGN.md); below `min_confidence` both

@@ -16,7 +16,11 @@ namespace msstereo {
 
 struct StageTiming {
   std::string stage;
-  double milliseconds = 0;
+  double milliseconds = 0;  ///< wall time
+  /// CPU time of the whole process during the stage (user + system, all threads; getrusage):
+  /// up to the thread count times the wall time. Less sensitive than the wall time to other
+  /// programs on a shared machine; in `process --pairs` it includes the writer thread's work.
+  double cpu_milliseconds = 0;
 };
 
 struct PipelineResult {
