@@ -498,6 +498,11 @@ TEST_F(CliTest, RepeatThree) {
   }
   EXPECT_GT(report.at("total_cpu_ms_median").get<double>(), 0.0);
   EXPECT_GT(sum, 0.0);
+  // The stages in the order they ran: the first is the sky mask, each named once.
+  const auto& order = report.at("stages");
+  ASSERT_EQ(order.size(), wall.size());
+  EXPECT_EQ(order.at(0).get<std::string>(), "sky_mask");
+  for (const auto& s : order) EXPECT_TRUE(wall.contains(s.get<std::string>())) << s;
 }
 
 TEST_F(CliTest, SixteenBitInputs) {

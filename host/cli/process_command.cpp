@@ -96,10 +96,13 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   j["parameters"] = yamlToJson(YAML::Load(configToYaml(out.config)));
   j["repeat"] = req.repeat;
   nlohmann::json t = nlohmann::json::object(), cpu = nlohmann::json::object();
+  nlohmann::json order = nlohmann::json::array();  // the objects below list stages by name
   for (const auto& s : out.median) {
     t[s.stage] = s.milliseconds;
     cpu[s.stage] = s.cpu_milliseconds;
+    order.push_back(s.stage);
   }
+  j["stages"] = order;
   j["timings_ms_median"] = t;
   j["total_ms_median"] = out.median_total_ms;
   // Process CPU time (user + system, all threads) per stage: robust to a busy machine.
