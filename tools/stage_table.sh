@@ -62,8 +62,10 @@ for r in range(1, rounds + 1):
             rep = json.load(open(os.path.join(work, f'report-{l}-{b}-{r}.json')))
             cols.append((l, b, r))
             reports[(l, b, r)] = rep
-stages = []  # in the order the pipeline runs them (report.json "stages"), else by name
-for c in cols:
+# In the order the pipeline runs them (report.json "stages"; an older build's report has no such
+# list), then any stage only an older build has, by name.
+stages = []
+for c in sorted(cols, key=lambda c: 'stages' not in reports[c]):
     for s in reports[c].get('stages', sorted(reports[c]['timings_ms_median'])):
         if s not in stages:
             stages.append(s)
