@@ -46,14 +46,32 @@ class PaddedCosts {
       const v32b v = loadBytes(buf_.data() + 1 + d);
       m = m < v ? m : v;
     }
-    int best = m[0];
-    for (int i = 1; i < kLanes; ++i) best = std::min<int>(best, m[i]);
-    return best;
+    // The smallest lane by halving (the lane-by-lane loop was a fifth of the stage).
+    auto vmin = [](v32b a, v32b b) { return a < b ? a : b; };
+    m = vmin(
+        m, __builtin_shufflevector(m, m, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30,
+                                   31, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+    m = vmin(m,
+             __builtin_shufflevector(m, m, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7, 24,
+                                     25, 26, 27, 28, 29, 30, 31, 16, 17, 18, 19, 20, 21, 22, 23));
+    m = vmin(m,
+             __builtin_shufflevector(m, m, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11, 20,
+                                     21, 22, 23, 16, 17, 18, 19, 28, 29, 30, 31, 24, 25, 26, 27));
+    m = vmin(m,
+             __builtin_shufflevector(m, m, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13, 18,
+                                     19, 16, 17, 22, 23, 20, 21, 26, 27, 24, 25, 30, 31, 28, 29));
+    m = vmin(m,
+             __builtin_shufflevector(m, m, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14, 17,
+                                     16, 19, 18, 21, 20, 23, 22, 25, 24, 27, 26, 29, 28, 31, 30));
+    return m[0];
   }
 
-  /// Appends (cost, d) of every local minimum (no neighbour lower) with a cost <= limit, in
-  /// increasing d.
-  void localMinima(int limit, std::vector<std::pair<int, int>>& minima) const {
+  /// The `keep` lowest (cost, d) pairs, ascending, of the local minima (no neighbour lower) with
+  /// a cost <= limit, into `minima` (cleared first). Kept sorted while scanning: a plateau of equal
+  /// costs makes every one of its disparities a local minimum, and sorting them all afterwards
+  /// took most of the stage.
+  void lowestLocalMinima(int limit, int keep, std::vector<std::pair<int, int>>& minima) const {
+    minima.clear();
     const std::uint8_t* c = buf_.data() + 1;
     const v32b lim = v32b{} + static_cast<std::uint8_t>(std::min(limit, 255));
     for (int d = 0; d < nd_; d += kLanes) {
@@ -69,7 +87,17 @@ class PaddedCosts {
           bits &= ~(std::uint64_t{0xFF} << (byte * 8));
           const int i = d + w * 8 + byte;
           if (i >= nd_) return;
-          minima.emplace_back(c[i], i);
+          // d grows during the scan, so the new pair goes after the kept ones of equal cost,
+          // and is not kept if the list is full and none costs more.
+          const int v = c[i];
+          if (static_cast<int>(minima.size()) == keep) {
+            if (v >= minima.back().first) continue;
+            minima.pop_back();
+          }
+          const auto at = std::upper_bound(
+              minima.begin(), minima.end(), v,
+              [](int cost, const std::pair<int, int>& m) { return cost < m.first; });
+          minima.insert(at, {v, i});
         }
       }
     }
@@ -95,11 +123,7 @@ int pixelMinima(const std::uint8_t* c, int tolerance, int max_minima, PaddedCost
   minima.clear();
   const int best = padded.load(c);
   if (best >= CostVolume::kMaxCost) return best;
-  padded.localMinima(best + tolerance, minima);
-  if (static_cast<int>(minima.size()) > max_minima) {
-    std::partial_sort(minima.begin(), minima.begin() + max_minima, minima.end());
-    minima.resize(max_minima);
-  }
+  padded.lowestLocalMinima(best + tolerance, max_minima, minima);
   return best;
 }
 
