@@ -4,6 +4,7 @@
 // and minimum region sizes.
 #include <gtest/gtest.h>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -173,6 +174,16 @@ TEST(MatchingMeanShiftMerge, SameLabelsAsThePerPixelTables) {
         ++compared;
       }
   EXPECT_EQ(compared, 45);
+  // The regions are joined in bands of rows, one per thread: any split gives the same labels.
+  const int threads = cv::getNumThreads();
+  for (const int t : {1, 3, 8})
+    for (const auto& [name, img] : images) {
+      cv::setNumThreads(t);
+      const Superpixels banded = meanShiftSuperpixels(img, SegmentationConfig{});
+      cv::setNumThreads(threads);
+      expectSameLabels(banded, referenceMeanShiftSuperpixels(img, SegmentationConfig{}),
+                       name + " with " + std::to_string(t) + " threads");
+    }
 }
 
 }  // namespace msstereo

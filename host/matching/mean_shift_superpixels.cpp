@@ -3,6 +3,7 @@
 // become regions. We join 4-neighbours whose filtered colours are close (union-find), then fold
 // regions below a minimum size into their most similar neighbour, so every label is one
 // connected region.
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <numeric>
@@ -119,13 +120,31 @@ Superpixels meanShiftSuperpixels(const cv::Mat& enhanced_rgb8, const Segmentatio
   const int w = filtered.cols, h = filtered.rows;
   UnionFind uf(w * h);
   const float tol = static_cast<float>(config.merge_color_distance);
-  for (int y = 0; y < h; ++y) {
+  // Joins pixel (x, y) with its right neighbour, and with the one below unless y is `last`.
+  auto joinRow = [&](int y, int last) {
     const cv::Vec3b* row = filtered.ptr<cv::Vec3b>(y);
-    const cv::Vec3b* below = y + 1 < h ? filtered.ptr<cv::Vec3b>(y + 1) : nullptr;
+    const cv::Vec3b* below = y < last ? filtered.ptr<cv::Vec3b>(y + 1) : nullptr;
     for (int x = 0; x < w; ++x) {
       if (x + 1 < w && colorDistance(row[x], row[x + 1]) < tol) uf.unite(y * w + x, y * w + x + 1);
       if (below && colorDistance(row[x], below[x]) < tol) uf.unite(y * w + x, (y + 1) * w + x);
     }
+  };
+  // Bands of rows in parallel, then the pairs across the bands' borders. A band's unions touch
+  // only its own pixels, and the root of a set is always its smallest index whatever the order
+  // of the unions, so the regions do not depend on the split.
+  const int bands = std::max(1, std::min(h, cv::getNumThreads()));
+  auto bandStart = [&](int b) { return static_cast<int>(static_cast<long>(h) * b / bands); };
+  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
+    for (int b = r.start; b < r.end; ++b)
+      for (int y = bandStart(b); y < bandStart(b + 1); ++y) joinRow(y, bandStart(b + 1) - 1);
+  });
+  for (int b = 1; b < bands; ++b) {
+    const int y = bandStart(b) - 1;
+    if (y < 0) continue;
+    const cv::Vec3b* row = filtered.ptr<cv::Vec3b>(y);
+    const cv::Vec3b* below = filtered.ptr<cv::Vec3b>(y + 1);
+    for (int x = 0; x < w; ++x)
+      if (colorDistance(row[x], below[x]) < tol) uf.unite(y * w + x, (y + 1) * w + x);
   }
   if (config.min_region_pixels > 1) mergeSmallRegions(filtered, uf, config.min_region_pixels);
 
