@@ -11,10 +11,12 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
 
+#include "matching/pixel_stages_reference.hpp"
 #include "msstereo/cloud.hpp"
 #include "msstereo/config.hpp"
 #include "msstereo/matching.hpp"
@@ -301,3 +303,136 @@ BENCHMARK(BM_PipelineStages)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 STAGE(BM_PointClouds);
+
+// Matcher v2's per-pixel stages on the random volume (issue 13), each beside the scalar loops it
+// replaced (host/matching/pixel_stages_reference.cpp) as its baseline in the same run. The
+// stages after the winners take the pipeline's inputs built from that volume: superpixels of
+// 16x16 blocks, a fallback value per block, the 7 border columns invalid.
+namespace {
+
+struct FuseInputs {
+  msstereo::PixelWinners winners;
+  cv::Mat consistent, invalid;
+  msstereo::Superpixels sp;
+  msstereo::SuperpixelDisparity fallback;
+};
+
+const FuseInputs& randomFuseInputs() {
+  static const FuseInputs in = [] {
+    FuseInputs f;
+    f.winners = msstereo::pixelWinnersReference(randomCosts(), true);
+    f.consistent = msstereo::leftRightConsistentReference(f.winners, true, 1);
+    constexpr int kBlock = 16;
+    const int cols = (kW + kBlock - 1) / kBlock;
+    f.sp.labels.create(kH, kW, CV_32SC1);
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x) f.sp.labels.at<int>(y, x) = y / kBlock * cols + x / kBlock;
+    f.sp.count = cols * ((kH + kBlock - 1) / kBlock);
+    cv::RNG rng(11);
+    for (int k = 0; k < f.sp.count; ++k) {
+      f.fallback.disparity.push_back(static_cast<float>(rng.uniform(0.0, double(kMaxD))));
+      f.fallback.confidence.push_back(static_cast<float>(rng.uniform(0.0, 1.0)));
+    }
+    f.invalid = cv::Mat::zeros(kH, kW, CV_8UC1);
+    f.invalid.colRange(0, 7).setTo(255);
+    return f;
+  }();
+  return in;
+}
+
+using WinnersFn = msstereo::PixelWinners (*)(const msstereo::CostVolume&, bool);
+using ConsistentFn = cv::Mat (*)(const msstereo::PixelWinners&, bool, int);
+
+template <WinnersFn winners, ConsistentFn consistent>
+void pixelWinnersStage(benchmark::State& state) {
+  setThreads(state);
+  const auto& v = randomCosts();
+  for (auto _ : state) {
+    const msstereo::PixelWinners w = winners(v, true);
+    benchmark::DoNotOptimize(consistent(w, true, 1).data);
+  }
+  countVolumeRate(state);
+}
+void BM_PixelWinners(benchmark::State& state) {
+  pixelWinnersStage<msstereo::pixelWinners, msstereo::leftRightConsistent>(state);
+}
+void BM_PixelWinnersReference(benchmark::State& state) {
+  pixelWinnersStage<msstereo::pixelWinnersReference, msstereo::leftRightConsistentReference>(state);
+}
+
+using FuseFn = msstereo::FusedDisparity (*)(const msstereo::PixelWinners&, const cv::Mat&,
+                                            const msstereo::Superpixels&,
+                                            const msstereo::SuperpixelDisparity&, const cv::Mat&,
+                                            const msstereo::PixelMatchConfig&);
+
+// fuse_planes as run_pipeline.cpp runs it: the fusion, then the occluded pixels emptied.
+template <FuseFn fuse, ConsistentFn occluded_in_other_view>
+msstereo::FusedDisparity fusePlanes(const FuseInputs& in, cv::Mat& occluded) {
+  msstereo::FusedDisparity f =
+      fuse(in.winners, in.consistent, in.sp, in.fallback, in.invalid, msstereo::PixelMatchConfig{});
+  occluded = occluded_in_other_view(in.winners, true, 1);
+  occluded.setTo(0, f.own);
+  f.disparity.setTo(std::numeric_limits<float>::quiet_NaN(), occluded);
+  f.confidence.setTo(std::numeric_limits<float>::quiet_NaN(), occluded);
+  return f;
+}
+
+template <FuseFn fuse, ConsistentFn occluded_in_other_view>
+void fusePlanesStage(benchmark::State& state) {
+  setThreads(state);
+  const FuseInputs& in = randomFuseInputs();
+  cv::Mat occluded;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(fusePlanes<fuse, occluded_in_other_view>(in, occluded).disparity.data);
+}
+void BM_FusePlanes(benchmark::State& state) {
+  fusePlanesStage<msstereo::fuseDisparity, msstereo::occludedInOtherView>(state);
+}
+void BM_FusePlanesReference(benchmark::State& state) {
+  fusePlanesStage<msstereo::fuseDisparityReference, msstereo::occludedInOtherViewReference>(state);
+}
+
+using SpeckleFn = int (*)(cv::Mat&, cv::Mat&, int, float);
+using FillFn = void (*)(cv::Mat&, cv::Mat&, const cv::Mat&, const cv::Mat&, float);
+using DropFn = void (*)(cv::Mat&, cv::Mat&, float);
+
+// fill_holes as run_pipeline.cpp runs it (the default speckle size and step, the fill, the
+// confidence floor) on the fused map of the random volume; the copy of its input is not timed.
+template <SpeckleFn speckles, FillFn fill, DropFn drop>
+void fillHolesStage(benchmark::State& state) {
+  setThreads(state);
+  cv::Mat occluded;
+  const msstereo::FusedDisparity f =
+      fusePlanes<msstereo::fuseDisparityReference, msstereo::occludedInOtherViewReference>(
+          randomFuseInputs(), occluded);
+  cv::Mat fillable;
+  cv::bitwise_not(randomFuseInputs().invalid, fillable);
+  cv::Mat d, c;
+  for (auto _ : state) {
+    state.PauseTiming();
+    f.disparity.copyTo(d);
+    f.confidence.copyTo(c);
+    state.ResumeTiming();
+    speckles(d, c, msstereo::PixelMatchConfig{}.speckle_size, 1.f);
+    fill(d, c, fillable, occluded, 0.05f);
+    drop(d, c, 0.f);
+    benchmark::DoNotOptimize(d.data);
+  }
+}
+void BM_FillHoles(benchmark::State& state) {
+  fillHolesStage<msstereo::removeSpeckles, msstereo::fillMissingDisparity,
+                 msstereo::dropUnconfident>(state);
+}
+void BM_FillHolesReference(benchmark::State& state) {
+  fillHolesStage<msstereo::removeSpecklesReference, msstereo::fillMissingDisparityReference,
+                 msstereo::dropUnconfidentReference>(state);
+}
+
+}  // namespace
+
+STAGE(BM_PixelWinners);
+STAGE(BM_PixelWinnersReference);
+STAGE(BM_FusePlanes);
+STAGE(BM_FusePlanesReference);
+STAGE(BM_FillHoles);
+STAGE(BM_FillHolesReference);

@@ -1,14 +1,187 @@
 // Winner-takes-all of the aggregated costs in both views, and the left-right check between them
 // (matcher v2). The other view's costs are the same volume read along the diagonal d -> x + d, so
 // the check costs one extra pass over the volume and no second volume (131 MB at 1280x1024x100).
+//
+// Vectorised (GCC/Clang vector extensions: AVX2/AVX-512 on x86, NEON on aarch64) on one key per
+// cost, (cost << shift) | d: the least key is the least cost and, among equal costs, the least d,
+// which is the tie rule of both views ("first of equal costs in d wins"), so a plain minimum
+// replaces the compare-and-branch, and the other view's minimum is the same in any order the
+// reference pixels are visited. Bit-exact with pixelWinnersReference (tests/
+// test_pixel_stages_speed.cpp).
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
+#include <cstring>
 #include <vector>
 
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
+namespace {
+
+constexpr int kLanes = 32;
+typedef std::uint8_t v32b __attribute__((vector_size(kLanes)));
+typedef std::uint16_t v32u __attribute__((vector_size(kLanes * 2)));
+typedef std::uint32_t v32w __attribute__((vector_size(kLanes * 4)));
+
+// 16-bit keys while d fits in 8 bits (nd <= 256, the usual case), 32-bit keys beyond.
+struct Key16 {
+  using Scalar = std::uint16_t;
+  using Vec = v32u;
+  static constexpr int kShift = 8;
+};
+struct Key32 {
+  using Scalar = std::uint32_t;
+  using Vec = v32w;
+  static constexpr int kShift = 16;
+};
+
+template <class V>
+inline V vmin(V a, V b) {
+  return a < b ? a : b;
+}
+// The smallest lane, by halving.
+template <class V>
+inline auto hmin(V v) {
+  v = vmin(v,
+           __builtin_shufflevector(v, v, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30,
+                                   31, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+  v = vmin(
+      v, __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7, 24, 25,
+                                 26, 27, 28, 29, 30, 31, 16, 17, 18, 19, 20, 21, 22, 23));
+  v = vmin(
+      v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11, 20, 21,
+                                 22, 23, 16, 17, 18, 19, 28, 29, 30, 31, 24, 25, 26, 27));
+  v = vmin(
+      v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13, 18, 19,
+                                 16, 17, 22, 23, 20, 21, 26, 27, 24, 25, 30, 31, 28, 29));
+  v = vmin(
+      v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14, 17, 16,
+                                 19, 18, 21, 20, 23, 22, 25, 24, 27, 26, 29, 28, 31, 30));
+  return v[0];
+}
+template <class V>
+inline V loadVec(const void* p) {
+  V v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+template <class V>
+inline void storeVec(void* p, V v) {
+  std::memcpy(p, &v, sizeof v);
+}
+// kLanes costs from c, widened. The bytes past a pixel's nd are the next pixel's costs (the
+// caller masks their lanes); only near the end of the volume is the copy shortened (out of line,
+// so that the usual path is one vector load).
+template <class V>
+[[gnu::noinline]] V loadLastCosts(const std::uint8_t* c, const std::uint8_t* end) {
+  v32b b{};
+  std::memcpy(&b, c, static_cast<std::size_t>(end - c));
+  return __builtin_convertvector(b, V);
+}
+template <class V>
+inline V loadCosts(const std::uint8_t* c, const std::uint8_t* end) {
+  if (c + kLanes > end) return loadLastCosts<V>(c, end);
+  return __builtin_convertvector(loadVec<v32b>(c), V);
+}
+
+template <class K>
+void winnersRows(const CostVolume& costs, bool rgb_is_left, const cv::Range& rows,
+                 PixelWinners& out) {
+  using Scalar = typename K::Scalar;
+  using Vec = typename K::Vec;
+  const int w = costs.width, nd = costs.disparities;
+  const int chunks = (nd + kLanes - 1) / kLanes, tail = (chunks - 1) * kLanes;
+  const std::uint8_t* end = costs.cost.data() + costs.cost.size();
+  const Scalar none = static_cast<Scalar>(~Scalar(0)), d_mask = (Scalar(1) << K::kShift) - 1;
+  Vec lane{}, tail_none{};
+  for (int i = 0; i < kLanes; ++i) {
+    lane[i] = static_cast<Scalar>(i);
+    tail_none[i] = tail + i >= nd ? none : 0;
+  }
+  const Vec all_none = Vec{} + none, max_cost = Vec{} + Scalar(CostVolume::kMaxCost);
+  // The other view's least key per pixel xo, stored at xo (RGB right: xo = x + d) or at
+  // w - 1 - xo (RGB left: xo = x - d), so that a reference pixel's keys for d, d + 1, ... land on
+  // consecutive slots either way. The slots from w on catch the lanes whose xo is outside the
+  // image (never read).
+  std::vector<Scalar> other(static_cast<std::size_t>(w) + chunks * kLanes), best_keys(w);
+  for (int y = rows.start; y < rows.end; ++y) {
+    short* dref = out.disparity.ptr<short>(y);
+    float* mref = out.margin.ptr<float>(y);
+    std::fill(other.begin(), other.end(), none);
+    // Two passes over the row, each short enough that the out-of-order core overlaps several
+    // pixels' minimum chains. First the winner's key of both views.
+    for (int x = 0; x < w; ++x) {
+      const std::uint8_t* c = costs.at(x, y);
+      Scalar* o = other.data() + (rgb_is_left ? w - 1 - x : x);
+      Vec m = all_none;
+      for (int j = 0; j < chunks; ++j) {
+        const int d0 = j * kLanes;
+        Vec key = (loadCosts<Vec>(c + d0, end) << K::kShift) | (lane + Scalar(d0));
+        if (d0 == tail) key |= tail_none;
+        m = vmin(m, key);
+        storeVec(o + d0, vmin(loadVec<Vec>(o + d0), key));
+      }
+      best_keys[x] = hmin(m);
+    }
+    for (int x = 0; x < w; ++x) {
+      const int best_cost = best_keys[x] >> K::kShift;
+      if (best_cost >= CostVolume::kMaxCost) {
+        dref[x] = -1;
+        mref[x] = 0.f;
+        continue;
+      }
+      // The second candidate must be a different match, not the winner's own slope: the least
+      // cost outside best-1 .. best+1 (those lanes and the ones past nd read as kMaxCost).
+      const std::uint8_t* c = costs.at(x, y);
+      const int best = best_keys[x] & d_mask;
+      const Scalar below = static_cast<Scalar>(best - 1);
+      Vec s = max_cost;
+      for (int j = 0; j < chunks; ++j) {
+        const int d0 = j * kLanes;
+        const Vec d = lane + Scalar(d0);
+        Vec cw = loadCosts<Vec>(c + d0, end);
+        cw = (Vec(d - below) <= 2) ? max_cost : cw;
+        if (d0 == tail) cw |= tail_none & max_cost;
+        s = vmin(s, cw);
+      }
+      const int second = hmin(s);
+      dref[x] = static_cast<short>(best);
+      mref[x] = static_cast<float>(second - best_cost) / static_cast<float>(std::max(second, 1));
+    }
+    short* doth = out.other_disparity.ptr<short>(y);
+    for (int xo = 0; xo < w; ++xo) {
+      const Scalar k = other[rgb_is_left ? w - 1 - xo : xo];
+      doth[xo] =
+          (k >> K::kShift) >= CostVolume::kMaxCost ? short(-1) : static_cast<short>(k & d_mask);
+    }
+  }
+}
+
+// The other view's winner at the pixel that x's winner matches; `found` false where x has no
+// winner or the match is outside the image. Without branches (the read is clamped into the row):
+// on real images the cases mix at random along a row.
+inline int otherAtMatch(const short* d, const short* o, int x, int w, bool rgb_is_left,
+                        bool& found) {
+  const int dx = d[x], xo = rgb_is_left ? x - dx : x + dx;
+  const int read = std::min(std::max(xo, 0), w - 1);
+  found = dx >= 0 && xo == read;
+  return o[read];
+}
+inline std::uint8_t consistentAt(const short* d, const short* o, int x, int w, bool rgb_is_left,
+                                 int tolerance) {
+  bool found;
+  const int v = otherAtMatch(d, o, x, w, rgb_is_left, found);
+  return found && v >= 0 && std::abs(v - d[x]) <= tolerance ? 255 : 0;
+}
+inline std::uint8_t occludedAt(const short* d, const short* o, int x, int w, bool rgb_is_left,
+                               int tolerance) {
+  bool found;
+  const int v = otherAtMatch(d, o, x, w, rgb_is_left, found);
+  return found && v > d[x] + tolerance ? 255 : 0;
+}
+
+}  // namespace
 
 PixelWinners pixelWinners(const CostVolume& costs, bool rgb_is_left) {
   const int w = costs.width, h = costs.height, nd = costs.disparities;
@@ -17,48 +190,10 @@ PixelWinners pixelWinners(const CostVolume& costs, bool rgb_is_left) {
   out.margin.create(h, w, CV_32FC1);
   out.other_disparity.create(h, w, CV_16SC1);
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
-    std::vector<int> row_best;
-    for (int y = rows.start; y < rows.end; ++y) {
-      short* dref = out.disparity.ptr<short>(y);
-      float* mref = out.margin.ptr<float>(y);
-      for (int x = 0; x < w; ++x) {
-        const std::uint8_t* c = costs.at(x, y);
-        int best = 0;
-        for (int d = 1; d < nd; ++d)
-          if (c[d] < c[best]) best = d;
-        if (c[best] >= CostVolume::kMaxCost) {
-          dref[x] = -1;
-          mref[x] = 0.f;
-          continue;
-        }
-        // The second candidate must be a different match, not the winner's own slope.
-        int second = CostVolume::kMaxCost;
-        for (int d = 0; d < nd; ++d)
-          if (d < best - 1 || d > best + 1) second = std::min<int>(second, c[d]);
-        dref[x] = static_cast<short>(best);
-        mref[x] = static_cast<float>(second - c[best]) / static_cast<float>(std::max(second, 1));
-      }
-      // Other view: pixel xo sees reference pixel xo + d (RGB left) or xo - d. Scattered from
-      // the reference pixels in memory order (one sequential pass over the row's costs); the
-      // first of equal costs in d wins, as in the reference view: with RGB left a given xo
-      // meets its candidates in increasing d (strict <), with RGB right in decreasing d (<=).
-      short* doth = out.other_disparity.ptr<short>(y);
-      std::vector<int>& best_cost = row_best;
-      best_cost.assign(w, CostVolume::kMaxCost);
-      std::fill(doth, doth + w, static_cast<short>(-1));
-      for (int x = 0; x < w; ++x) {
-        const std::uint8_t* c = costs.at(x, y);
-        for (int d = 0; d < nd; ++d) {
-          const int xo = rgb_is_left ? x - d : x + d;
-          if (xo < 0 || xo >= w) break;
-          const int v = c[d];
-          if (v < best_cost[xo] || (!rgb_is_left && v == best_cost[xo] && doth[xo] >= 0)) {
-            best_cost[xo] = v;
-            doth[xo] = static_cast<short>(d);
-          }
-        }
-      }
-    }
+    if (nd <= 256)
+      winnersRows<Key16>(costs, rgb_is_left, rows, out);
+    else
+      winnersRows<Key32>(costs, rgb_is_left, rows, out);
   });
   return out;
 }
@@ -66,34 +201,28 @@ PixelWinners pixelWinners(const CostVolume& costs, bool rgb_is_left) {
 cv::Mat leftRightConsistent(const PixelWinners& winners, bool rgb_is_left, int tolerance) {
   const int w = winners.disparity.cols, h = winners.disparity.rows;
   cv::Mat out(h, w, CV_8UC1);
-  for (int y = 0; y < h; ++y) {
-    const short* d = winners.disparity.ptr<short>(y);
-    const short* o = winners.other_disparity.ptr<short>(y);
-    std::uint8_t* m = out.ptr<std::uint8_t>(y);
-    for (int x = 0; x < w; ++x) {
-      m[x] = 0;
-      if (d[x] < 0) continue;
-      const int xo = rgb_is_left ? x - d[x] : x + d[x];
-      if (xo < 0 || xo >= w || o[xo] < 0) continue;
-      if (std::abs(o[xo] - d[x]) <= tolerance) m[x] = 255;
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
+      const short* d = winners.disparity.ptr<short>(y);
+      const short* o = winners.other_disparity.ptr<short>(y);
+      std::uint8_t* m = out.ptr<std::uint8_t>(y);
+      for (int x = 0; x < w; ++x) m[x] = consistentAt(d, o, x, w, rgb_is_left, tolerance);
     }
-  }
+  });
   return out;
 }
 
 cv::Mat occludedInOtherView(const PixelWinners& winners, bool rgb_is_left, int tolerance) {
   const int w = winners.disparity.cols, h = winners.disparity.rows;
-  cv::Mat out = cv::Mat::zeros(h, w, CV_8UC1);
-  for (int y = 0; y < h; ++y) {
-    const short* d = winners.disparity.ptr<short>(y);
-    const short* o = winners.other_disparity.ptr<short>(y);
-    std::uint8_t* m = out.ptr<std::uint8_t>(y);
-    for (int x = 0; x < w; ++x) {
-      if (d[x] < 0) continue;
-      const int xo = rgb_is_left ? x - d[x] : x + d[x];
-      if (xo >= 0 && xo < w && o[xo] > d[x] + tolerance) m[x] = 255;
+  cv::Mat out(h, w, CV_8UC1);
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
+      const short* d = winners.disparity.ptr<short>(y);
+      const short* o = winners.other_disparity.ptr<short>(y);
+      std::uint8_t* m = out.ptr<std::uint8_t>(y);
+      for (int x = 0; x < w; ++x) m[x] = occludedAt(d, o, x, w, rgb_is_left, tolerance);
     }
-  }
+  });
   return out;
 }
 

@@ -39,22 +39,6 @@ class StageClock {
   std::chrono::steady_clock::time_point t_;
 };
 
-// Confidence is NaN exactly where there is no disparity (DESIGN.md); below `min_confidence` both
-// become NaN, so every later stage (NDVI, clouds) drops the point.
-void dropUnconfident(cv::Mat& disparity, cv::Mat& confidence, float min_confidence) {
-  for (int y = 0; y < disparity.rows; ++y) {
-    float* d = disparity.ptr<float>(y);
-    float* c = confidence.ptr<float>(y);
-    for (int x = 0; x < disparity.cols; ++x) {
-      if (std::isnan(c[x])) c[x] = 0.f;  // a subpixel value without a confidence: the lowest
-      if (!std::isfinite(d[x]) || c[x] < min_confidence) {
-        d[x] = std::numeric_limits<float>::quiet_NaN();
-        c[x] = std::numeric_limits<float>::quiet_NaN();
-      }
-    }
-  }
-}
-
 // No more threads than the cores OpenCV sees: TBB would not start the extra ones anyway, and it
 // prints a warning for them that --quiet cannot silence.
 void applyThreads(const Config& config) {

@@ -331,6 +331,13 @@ FusedDisparity fuseDisparity(const PixelWinners& winners, const cv::Mat& consist
 void fillMissingDisparity(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& fillable,
                           const cv::Mat& background, float max_confidence);
 
+/// The last step of the disparity (runPipeline): a NaN confidence (a subpixel value without one)
+/// becomes 0, the lowest; then disparity and confidence become NaN together where the disparity is
+/// not finite or the confidence is below `min_confidence` (DESIGN.md: confidence is NaN exactly
+/// where there is no disparity), so every later stage (NDVI, clouds) drops the point. Both
+/// CV_32FC1 of one size.
+void dropUnconfident(cv::Mat& disparity, cv::Mat& confidence, float min_confidence);
+
 /// CV_8UC1, 255 where the reference winner's match in the other view has a winner larger than
 /// it by more than `tolerance` px: that view sees something nearer there, so the reference pixel
 /// is likely occluded in it (the left-right check's occlusion case, not a mismatch).
