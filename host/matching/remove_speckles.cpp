@@ -1,6 +1,13 @@
 // Small islands of disparity that differ from everything around them are almost always wrong
 // matches (a patch of repeated texture, a glint); real surfaces, a thin post included, are
 // connected over many pixels. Removed here, they are filled from their surroundings afterwards.
+//
+// A flood fill from every unvisited finite pixel in raster order, with one bit per pixel for
+// "visited" (the regions' own labels are never needed), the coordinates carried on the stack
+// (no division per pixel) and only the first max_size pixels of a region remembered: a larger
+// region stays, so its members are not needed. Bit-exact with removeSpecklesReference
+// (tests/test_pixel_stages_speed.cpp): which pixels form a region does not depend on the order
+// they are visited in.
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -14,39 +21,52 @@ int removeSpeckles(cv::Mat& disparity, cv::Mat& confidence, int max_size, float 
             disparity.size() == confidence.size() && max_size >= 0);
   const int w = disparity.cols, h = disparity.rows;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  std::vector<int> label(static_cast<std::size_t>(w) * h, -1), stack, region;
-  int removed = 0, next = 0;
-  auto value = [&](int i) { return disparity.at<float>(i / w, i % w); };
-  for (int seed = 0; seed < w * h; ++seed) {
-    if (label[seed] >= 0 || !std::isfinite(value(seed))) continue;
-    // Flood fill over 4-neighbours whose disparity steps by at most max_step; the region is kept
-    // whole (not stopped at max_size) so the labels stay one per region.
-    region.clear();
-    stack.assign(1, seed);
-    label[seed] = next;
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      region.push_back(i);
-      const int x = i % w, y = i / w;
-      const float v = value(i);
-      const int nb[4] = {x > 0 ? i - 1 : -1, x < w - 1 ? i + 1 : -1, y > 0 ? i - w : -1,
-                         y < h - 1 ? i + w : -1};
-      for (int j : nb) {
-        if (j < 0 || label[j] >= 0) continue;
-        const float u = value(j);
-        if (!std::isfinite(u) || std::fabs(u - v) > max_step) continue;
-        label[j] = next;
-        stack.push_back(j);
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  std::vector<std::uint64_t> visited((n + 63) / 64, 0);
+  auto seen = [&](std::size_t i) { return (visited[i >> 6] >> (i & 63)) & 1; };
+  auto mark = [&](std::size_t i) { visited[i >> 6] |= std::uint64_t{1} << (i & 63); };
+  struct Pixel {
+    int x, y;
+  };
+  std::vector<Pixel> stack, region;
+  region.reserve(static_cast<std::size_t>(max_size));
+  int removed = 0;
+  for (int sy = 0; sy < h; ++sy) {
+    const float* srow = disparity.ptr<float>(sy);
+    for (int sx = 0; sx < w; ++sx) {
+      const std::size_t seed = static_cast<std::size_t>(sy) * w + sx;
+      if (seen(seed) || !std::isfinite(srow[sx])) continue;
+      // Flood fill over 4-neighbours whose disparity steps by at most max_step; the region is
+      // walked whole (not stopped at max_size) so that each pixel is visited once.
+      region.clear();
+      int size = 0;
+      stack.assign(1, {sx, sy});
+      mark(seed);
+      while (!stack.empty()) {
+        const Pixel p = stack.back();
+        stack.pop_back();
+        if (size++ < max_size) region.push_back(p);
+        const float v = disparity.ptr<float>(p.y)[p.x];
+        auto visit = [&](int x, int y) {
+          const std::size_t j = static_cast<std::size_t>(y) * w + x;
+          if (seen(j)) return;
+          const float u = disparity.ptr<float>(y)[x];
+          if (!std::isfinite(u) || std::fabs(u - v) > max_step) return;
+          mark(j);
+          stack.push_back({x, y});
+        };
+        if (p.x > 0) visit(p.x - 1, p.y);
+        if (p.x < w - 1) visit(p.x + 1, p.y);
+        if (p.y > 0) visit(p.x, p.y - 1);
+        if (p.y < h - 1) visit(p.x, p.y + 1);
       }
+      if (size >= max_size) continue;
+      for (const Pixel& p : region) {
+        disparity.ptr<float>(p.y)[p.x] = nan;
+        confidence.ptr<float>(p.y)[p.x] = nan;
+      }
+      removed += size;
     }
-    ++next;
-    if (static_cast<int>(region.size()) >= max_size) continue;
-    for (int i : region) {
-      disparity.at<float>(i / w, i % w) = nan;
-      confidence.at<float>(i / w, i % w) = nan;
-    }
-    removed += static_cast<int>(region.size());
   }
   return removed;
 }
