@@ -2,12 +2,23 @@
 // reliable keeps it, so a 3-7 px post that has no superpixel of its own survives; only the
 // unreliable pixels take a value from their superpixel, and that value is a plane fitted to the
 // superpixel's reliable pixels, so slanted ground is not flattened to one disparity.
+//
+// Three passes, two of them parallel over bands of rows: every pixel's own value (and, counted
+// per band and superpixel, where its reliable pixels are), the plane of each superpixel from its
+// reliable pixels gathered in raster order (a counting sort, each band writing its own slots),
+// then every unreliable pixel from its superpixel's plane or value. Each output pixel is written
+// once, by the thread of its band. The same planes and values as fuseDisparityReference, bit for
+// bit (tests/test_pixel_stages_speed.cpp): the samples reach the RANSAC in the same order, and its
+// arithmetic is unchanged.
 #include <opencv2/core/utility.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
-#include "matching/group_pixels.hpp"
+#include "msstereo/large_buffer.hpp"
+#include "msstereo/matching.hpp"
 
 namespace msstereo {
 namespace {
@@ -23,6 +34,23 @@ struct Sample {
   int x, y;
   float d;
 };
+
+// One superpixel's samples, contiguous in the gathered arrays (one per coordinate, so that the
+// inlier counts, the RANSAC's whole cost, vectorise).
+struct SampleSpan {
+  const int *x, *y;
+  const float* d;
+  int n;
+  std::size_t size() const { return static_cast<std::size_t>(n); }
+  Sample operator[](std::size_t i) const { return {x[i], y[i], d[i]}; }
+};
+
+// The samples within `inlier` of the plane h.
+int countInliers(const Plane& h, const SampleSpan& s, double inlier) {
+  int count = 0;
+  for (int i = 0; i < s.n; ++i) count += std::fabs(h.at(s.x[i], s.y[i]) - s.d[i]) <= inlier;
+  return count;
+}
 
 // Least squares through the given samples (centred coordinates keep the 3x3 system well
 // conditioned); false when the samples are (nearly) collinear.
@@ -51,7 +79,7 @@ bool fitLeastSquares(const std::vector<Sample>& s, Plane& p) {
 
 // RANSAC with a fixed-seed generator per superpixel (same result on every run and thread count),
 // then least squares on the inliers of the best hypothesis.
-Plane fitPlane(const std::vector<Sample>& s, double inlier, unsigned seed) {
+Plane fitPlane(const SampleSpan& s, double inlier, unsigned seed) {
   Plane best;
   const int n = static_cast<int>(s.size());
   constexpr int kIterations = 24;
@@ -62,9 +90,9 @@ Plane fitPlane(const std::vector<Sample>& s, double inlier, unsigned seed) {
   };
   int best_inliers = -1;
   for (int it = 0; it < kIterations; ++it) {
-    const Sample& p0 = s[next() % n];
-    const Sample& p1 = s[next() % n];
-    const Sample& p2 = s[next() % n];
+    const Sample p0 = s[next() % n];
+    const Sample p1 = s[next() % n];
+    const Sample p2 = s[next() % n];
     const double ux = p1.x - p0.x, uy = p1.y - p0.y, ud = p1.d - p0.d;
     const double vx = p2.x - p0.x, vy = p2.y - p0.y, vd = p2.d - p0.d;
     const double det = ux * vy - uy * vx;
@@ -76,18 +104,16 @@ Plane fitPlane(const std::vector<Sample>& s, double inlier, unsigned seed) {
       h.b = (vd * ux - ud * vx) / det;
       h.c = p0.d - h.a * p0.x - h.b * p0.y;
     }
-    int count = 0;
-    for (const auto& q : s) count += std::fabs(h.at(q.x, q.y) - q.d) <= inlier;
+    const int count = countInliers(h, s, inlier);
     if (count > best_inliers) best_inliers = count, best = h;
   }
   std::vector<Sample> in;
   in.reserve(best_inliers);
-  for (const auto& q : s)
-    if (std::fabs(best.at(q.x, q.y) - q.d) <= inlier) in.push_back(q);
+  for (int i = 0; i < n; ++i)
+    if (std::fabs(best.at(s.x[i], s.y[i]) - s.d[i]) <= inlier) in.push_back(s[i]);
   Plane refined;
   if (!fitLeastSquares(in, refined)) return best;
-  int count = 0;
-  for (const auto& q : s) count += std::fabs(refined.at(q.x, q.y) - q.d) <= inlier;
+  int count = countInliers(refined, s, inlier);
   if (count < best_inliers) refined = best, count = best_inliers;
   refined.support = static_cast<double>(count) / n;
   refined.valid = true;
@@ -99,65 +125,132 @@ Plane fitPlane(const std::vector<Sample>& s, double inlier, unsigned seed) {
 FusedDisparity fuseDisparity(const PixelWinners& winners, const cv::Mat& consistent,
                              const Superpixels& superpixels, const SuperpixelDisparity& fallback,
                              const cv::Mat& invalid_mask, const PixelMatchConfig& config) {
-  const int w = winners.disparity.cols, h = winners.disparity.rows;
+  const int w = winners.disparity.cols, h = winners.disparity.rows, count = superpixels.count;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   FusedDisparity out;
   out.disparity.create(h, w, CV_32FC1);
   out.confidence.create(h, w, CV_32FC1);
-  out.own = cv::Mat::zeros(h, w, CV_8UC1);
-  out.disparity.setTo(nan);
-  out.confidence.setTo(nan);
-
-  auto reliable = [&](int x, int y) {
-    return consistent.at<std::uint8_t>(y, x) != 0 &&
-           winners.margin.at<float>(y, x) >= static_cast<float>(config.uniqueness);
-  };
+  out.own.create(h, w, CV_8UC1);
+  const float uniqueness = static_cast<float>(config.uniqueness);
   const bool fill = config.fill == "plane";
   const float margin_full = static_cast<float>(std::max(1e-6, config.margin_full));
+  const int bands = std::max(1, std::min(h, std::max(1, cv::getNumThreads()) * 4));
+  auto bandRows = [&](int b) { return cv::Range(h * b / bands, h * (b + 1) / bands); };
 
-  std::vector<int> start, order;
-  groupPixels(superpixels, invalid_mask, start, order);
-  cv::parallel_for_(cv::Range(0, superpixels.count), [&](const cv::Range& range) {
-    std::vector<Sample> samples;
-    for (int k = range.start; k < range.end; ++k) {
-      const int b = start[k], e = start[k + 1];
-      if (b == e) continue;
-      samples.clear();
-      for (int i = b; i < e; ++i) {
-        const int x = order[i] % w, y = order[i] / w;
-        if (!reliable(x, y)) continue;
-        samples.push_back({x, y, static_cast<float>(winners.disparity.at<short>(y, x))});
-      }
-      Plane plane;
-      if (fill && static_cast<int>(samples.size()) >= config.plane_min_pixels)
-        plane = fitPlane(samples, config.plane_inlier, static_cast<unsigned>(k));
-      const double coverage = static_cast<double>(samples.size()) / (e - b);
-      const float plane_conf = static_cast<float>(0.5 * plane.support * std::sqrt(coverage));
-      const float sp_value =
-          k < static_cast<int>(fallback.disparity.size()) ? fallback.disparity[k] : nan;
-      const float sp_conf = k < static_cast<int>(fallback.confidence.size())
-                                ? 0.1f * std::min(1.f, std::max(0.f, fallback.confidence[k]))
-                                : 0.f;
-      for (int i = b; i < e; ++i) {
-        const int x = order[i] % w, y = order[i] / w;
-        float& d = out.disparity.at<float>(y, x);
-        float& c = out.confidence.at<float>(y, x);
-        if (reliable(x, y)) {
-          d = winners.disparity.at<short>(y, x);
-          c = 0.5f + 0.5f * std::min(1.f, winners.margin.at<float>(y, x) / margin_full);
-          out.own.at<std::uint8_t>(y, x) = 255;
-        } else if (!fill) {
-          continue;
-        } else if (plane.valid) {
-          d = static_cast<float>(std::max(0.0, plane.at(x, y)));
-          c = plane_conf;
-        } else if (std::isfinite(sp_value)) {
-          d = sp_value;
-          c = sp_conf;
+  // Pass 1: the own winners; per band and superpixel, the valid pixels and the reliable ones.
+  std::vector<int> valid_count(static_cast<std::size_t>(bands) * count, 0);
+  std::vector<int> slot(static_cast<std::size_t>(bands) * count, 0);
+  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
+    for (int b = r.start; b < r.end; ++b) {
+      int* valid = valid_count.data() + static_cast<std::size_t>(b) * count;
+      int* reliable = slot.data() + static_cast<std::size_t>(b) * count;
+      const cv::Range rows = bandRows(b);
+      for (int y = rows.start; y < rows.end; ++y) {
+        const short* wd = winners.disparity.ptr<short>(y);
+        const float* wm = winners.margin.ptr<float>(y);
+        const std::uint8_t* cons = consistent.ptr<std::uint8_t>(y);
+        const std::uint8_t* inv =
+            invalid_mask.empty() ? nullptr : invalid_mask.ptr<std::uint8_t>(y);
+        const int* label = superpixels.labels.ptr<int>(y);
+        float* d = out.disparity.ptr<float>(y);
+        float* c = out.confidence.ptr<float>(y);
+        std::uint8_t* own = out.own.ptr<std::uint8_t>(y);
+        for (int x = 0; x < w; ++x) {
+          const bool is_valid = !inv || !inv[x];
+          const bool is_reliable = is_valid && cons[x] != 0 && wm[x] >= uniqueness;
+          d[x] = is_reliable ? static_cast<float>(wd[x]) : nan;
+          c[x] = is_reliable ? 0.5f + 0.5f * std::min(1.f, wm[x] / margin_full) : nan;
+          own[x] = is_reliable ? 255 : 0;
+          if (is_valid) ++valid[label[x]];
+          if (is_reliable) ++reliable[label[x]];
         }
       }
     }
   });
+  // Slots: superpixel k's reliable pixels are sample_*[start[k] .. start[k + 1]), band by band.
+  std::vector<int> start(static_cast<std::size_t>(count) + 1, 0), valid_total(count, 0);
+  for (int k = 0, next = 0; k < count; ++k) {
+    start[k] = next;
+    for (int b = 0; b < bands; ++b) {
+      const std::size_t i = static_cast<std::size_t>(b) * count + k;
+      const int n = slot[i];
+      slot[i] = next;
+      next += n;
+      valid_total[k] += valid_count[i];
+    }
+    start[k + 1] = next;
+  }
+  // On huge pages: a fresh 12 MB of ordinary pages (1280x1024) cost more in page faults than
+  // the whole fusion on the development VM.
+  LargeBuffer<int> sample_x(static_cast<std::size_t>(start[count])), sample_y(sample_x.size());
+  LargeBuffer<float> sample_d(sample_x.size());
+  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
+    for (int b = r.start; b < r.end; ++b) {
+      int* next = slot.data() + static_cast<std::size_t>(b) * count;
+      const cv::Range rows = bandRows(b);
+      for (int y = rows.start; y < rows.end; ++y) {
+        const std::uint8_t* own = out.own.ptr<std::uint8_t>(y);
+        const short* wd = winners.disparity.ptr<short>(y);
+        const int* label = superpixels.labels.ptr<int>(y);
+        for (int x = 0; x < w; ++x)
+          if (own[x]) {
+            const int i = next[label[x]]++;
+            sample_x[i] = x, sample_y[i] = y, sample_d[i] = static_cast<float>(wd[x]);
+          }
+      }
+    }
+  });
+
+  // Pass 2: each superpixel's plane (or value) for its unreliable pixels.
+  struct Fill {
+    Plane plane;
+    float plane_conf = 0.f, value = 0.f, value_conf = 0.f;
+  };
+  std::vector<Fill> fills(fill ? count : 0);
+  if (fill)
+    cv::parallel_for_(cv::Range(0, count), [&](const cv::Range& range) {
+      for (int k = range.start; k < range.end; ++k) {
+        if (valid_total[k] == 0) continue;
+        const SampleSpan s{sample_x.data() + start[k], sample_y.data() + start[k],
+                           sample_d.data() + start[k], start[k + 1] - start[k]};
+        Fill& f = fills[k];
+        if (s.size() >= static_cast<std::size_t>(config.plane_min_pixels))
+          f.plane = fitPlane(s, config.plane_inlier, static_cast<unsigned>(k));
+        const double coverage = static_cast<double>(s.size()) / valid_total[k];
+        f.plane_conf = static_cast<float>(0.5 * f.plane.support * std::sqrt(coverage));
+        f.value = k < static_cast<int>(fallback.disparity.size()) ? fallback.disparity[k] : nan;
+        f.value_conf = k < static_cast<int>(fallback.confidence.size())
+                           ? 0.1f * std::min(1.f, std::max(0.f, fallback.confidence[k]))
+                           : 0.f;
+      }
+    });
+
+  // Pass 3: the unreliable valid pixels from their superpixel.
+  if (fill)
+    cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
+      for (int b = r.start; b < r.end; ++b) {
+        const cv::Range rows = bandRows(b);
+        for (int y = rows.start; y < rows.end; ++y) {
+          const std::uint8_t* inv =
+              invalid_mask.empty() ? nullptr : invalid_mask.ptr<std::uint8_t>(y);
+          const std::uint8_t* own = out.own.ptr<std::uint8_t>(y);
+          const int* label = superpixels.labels.ptr<int>(y);
+          float* d = out.disparity.ptr<float>(y);
+          float* c = out.confidence.ptr<float>(y);
+          for (int x = 0; x < w; ++x) {
+            if (own[x] || (inv && inv[x])) continue;
+            const Fill& f = fills[label[x]];
+            if (f.plane.valid) {
+              d[x] = static_cast<float>(std::max(0.0, f.plane.at(x, y)));
+              c[x] = f.plane_conf;
+            } else if (std::isfinite(f.value)) {
+              d[x] = f.value;
+              c[x] = f.value_conf;
+            }
+          }
+        }
+      }
+    });
   return out;
 }
 
