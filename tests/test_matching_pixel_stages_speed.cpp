@@ -1,0 +1,90 @@
+// The fast forms of matcher v2's per-pixel stages (pixelWinners, leftRightConsistent,
+// occludedInOtherView, fuseDisparity, removeSpeckles, fillMissingDisparity, dropUnconfident) give
+// the same result as the scalar loops they replaced (host/matching/pixel_stages_reference.cpp),
+// every element bit for bit, on random inputs of odd sizes (around the vector widths, with ties
+// and kMaxCost entries). Core only: the aarch64 cross test runs it (NEON lowering of the vector
+// code). The real pair: test_pixel_stages_speed.cpp.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "pixel_stages_parity.hpp"
+
+namespace {
+
+using msstereo::CostVolume;
+using namespace msstereo::test;
+
+TEST(SpeedPixelWinners, EqualsReferenceOnRandomVolumes) {
+  cv::RNG rng(1313);
+  const cv::Size sizes[] = {{1, 1},  {2, 3},  {15, 2}, {16, 3}, {17, 2}, {31, 3},
+                            {32, 2}, {33, 3}, {47, 5}, {64, 2}, {97, 3}, {130, 2}};
+  for (const cv::Size s : sizes)
+    for (const int nd : {1, 2, 17, 101, 300})
+      for (const int levels : {3, 40}) {
+        const std::string what = std::to_string(s.width) + "x" + std::to_string(s.height) + " nd " +
+                                 std::to_string(nd) + " levels " + std::to_string(levels);
+        // The invalid triangle of either view (the other view's costs are read along it).
+        expectWinnersEqual(tiedVolume(s.width, s.height, nd, rng, 0.1, levels, true), what);
+        expectWinnersEqual(tiedVolume(s.width, s.height, nd, rng, 0.1, levels, false), what);
+        // Whole pixels of kMaxCost: no winner in either view.
+        expectWinnersEqual(tiedVolume(s.width, s.height, nd, rng, 0.95, levels, true),
+                           what + " mostly kMaxCost");
+      }
+}
+
+TEST(SpeedPixelWinners, EqualsReferenceOnAllEqualAndAllMaxCosts) {
+  for (const std::uint8_t value :
+       {std::uint8_t{0}, std::uint8_t{7}, std::uint8_t{254}, std::uint8_t{CostVolume::kMaxCost}}) {
+    CostVolume v;
+    v.width = 37, v.height = 3, v.disparities = 33;
+    v.cost.assign(static_cast<std::size_t>(v.width) * v.height * v.disparities, value);
+    expectWinnersEqual(v, "all " + std::to_string(value));
+  }
+}
+
+TEST(SpeedFillHoles, EqualsReferenceOnRandomMaps) {
+  cv::RNG rng(99);
+  const cv::Size sizes[] = {{1, 1},  {2, 3},  {3, 2},  {15, 4},  {16, 5},  {17, 3},
+                            {31, 7}, {32, 6}, {33, 9}, {61, 37}, {128, 3}, {3, 70}};
+  for (const cv::Size s : sizes) {
+    cv::Mat d, c;
+    blockyDisparity(s, rng, d, c);
+    const std::string what = std::to_string(s.width) + "x" + std::to_string(s.height);
+    const cv::Mat all(s, CV_8UC1, cv::Scalar(255));
+    const cv::Mat fillable = randomMask(s, rng, 0.9), background = randomMask(s, rng, 0.3);
+    for (const int speckle : {0, 1, 4, 20, 100000}) {
+      expectFillEqual(d, c, all, cv::Mat(), speckle, 1.f,
+                      what + " speckle " + std::to_string(speckle));
+      expectFillEqual(d, c, fillable, background, speckle, 0.5f,
+                      what + " masks speckle " + std::to_string(speckle));
+    }
+  }
+}
+
+TEST(SpeedFillHoles, EqualsReferenceWithoutAnyDisparity) {
+  const cv::Size s(23, 5);
+  const cv::Mat d(s, CV_32FC1, cv::Scalar(kNaN)), c(s, CV_32FC1, cv::Scalar(kNaN));
+  cv::RNG rng(3);
+  expectFillEqual(d, c, randomMask(s, rng, 0.8), randomMask(s, rng, 0.5), 50, 1.f, "all NaN");
+}
+
+TEST(SpeedFusePlanes, EqualsReferenceOnRandomSuperpixels) {
+  cv::RNG rng(2024);
+  const cv::Size sizes[] = {{1, 1}, {2, 3}, {15, 4}, {16, 5}, {17, 3}, {33, 9}, {61, 37}, {97, 41}};
+  for (const cv::Size s : sizes)
+    for (int rep = 0; rep < 3; ++rep) {
+      const FuseInputs in = randomFuseInputs(s, rng);
+      const std::string what = std::to_string(s.width) + "x" + std::to_string(s.height);
+      msstereo::PixelMatchConfig config;
+      expectFuseEqual(in, in.invalid, config, what);
+      expectFuseEqual(in, cv::Mat(), config, what + " no invalid");
+      config.plane_min_pixels = 3;
+      config.uniqueness = 0.2;
+      expectFuseEqual(in, in.invalid, config, what + " small planes");
+      config.fill = "none";
+      expectFuseEqual(in, in.invalid, config, what + " fill none");
+    }
+}
+
+}  // namespace
