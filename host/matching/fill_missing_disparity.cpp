@@ -18,7 +18,6 @@
 #include <limits>
 #include <vector>
 
-#include "msstereo/large_buffer.hpp"
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
@@ -80,7 +79,7 @@ inline float walkWithEnd(const Map& map, WalkEnd& e, int x, int y, int sx, int s
 
 void fillBand(const Map& map, const cv::Mat& disparity, const cv::Mat& fillable,
               const cv::Mat& background, float max_confidence, const cv::Range& rows,
-              LargeBuffer<Filled>& out) {
+              std::vector<Filled>& out) {
   const int w = map.width(), h = map.height();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   // The walks up: the carried value of each direction at the row above, per column: for the
@@ -161,15 +160,19 @@ void fillMissingDisparity(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat
   const Map map(disparity, fillable);
   // A few bands per thread: each starts with walks up from its first row.
   const int bands = std::min(h, std::max(1, cv::getNumThreads()) * 4);
-  // On huge pages once large (page faults of ordinary pages cost more than the fill itself on the
-  // development VM where most pixels are holes).
-  std::vector<LargeBuffer<Filled>> filled(bands);
+  // Kept from call to call on the calling thread (the pipeline's): fresh pages cost more than
+  // the fill itself on the development VM where most pixels are holes.
+  // (The reference, not the thread_local's name, is what the worker threads see.)
+  thread_local std::vector<std::vector<Filled>> kept;
+  std::vector<std::vector<Filled>>& filled = kept;
+  filled.resize(static_cast<std::size_t>(bands));
+  for (std::vector<Filled>& band : filled) band.clear();
   cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
     for (int b = r.start; b < r.end; ++b)
       fillBand(map, disparity, fillable, background, max_confidence,
                cv::Range(h * b / bands, h * (b + 1) / bands), filled[b]);
   });
-  for (const LargeBuffer<Filled>& band : filled)
+  for (const std::vector<Filled>& band : filled)
     for (const Filled& p : band) {
       disparity.at<float>(p.y, p.x) = p.disparity;
       confidence.at<float>(p.y, p.x) = p.confidence;

@@ -17,7 +17,6 @@
 #include <limits>
 #include <vector>
 
-#include "msstereo/large_buffer.hpp"
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
@@ -180,10 +179,16 @@ FusedDisparity fuseDisparity(const PixelWinners& winners, const cv::Mat& consist
     }
     start[k + 1] = next;
   }
-  // On huge pages: a fresh 12 MB of ordinary pages (1280x1024) cost more in page faults than
-  // the whole fusion on the development VM.
-  LargeBuffer<int> sample_x(static_cast<std::size_t>(start[count])), sample_y(sample_x.size());
-  LargeBuffer<float> sample_d(sample_x.size());
+  // Kept from call to call on the calling thread (the pipeline's): a fresh 12 MB (1280x1024)
+  // cost more in page faults than the whole fusion on the development VM (20 ms).
+  // (References, not the thread_locals' names, are what the worker threads see.)
+  thread_local std::vector<int> kept_x, kept_y;
+  thread_local std::vector<float> kept_d;
+  std::vector<int>&sample_x = kept_x, &sample_y = kept_y;
+  std::vector<float>& sample_d = kept_d;
+  const std::size_t samples = static_cast<std::size_t>(start[count]);
+  if (sample_x.size() < samples) sample_x.resize(samples), sample_y.resize(samples);
+  if (sample_d.size() < samples) sample_d.resize(samples);
   cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
     for (int b = r.start; b < r.end; ++b) {
       int* next = slot.data() + static_cast<std::size_t>(b) * count;
