@@ -6,6 +6,9 @@
 // code). The real pair: test_pixel_stages_speed.cpp.
 #include <gtest/gtest.h>
 
+#include <opencv2/core/utility.hpp>
+
+#include <algorithm>
 #include <string>
 
 #include "pixel_stages_parity.hpp"
@@ -85,6 +88,26 @@ TEST(SpeedFusePlanes, EqualsReferenceOnRandomSuperpixels) {
       config.fill = "none";
       expectFuseEqual(in, in.invalid, config, what + " fill none");
     }
+}
+
+TEST(SpeedPixelStages, EqualsReferenceWithOneThreadAndAll) {
+  // The fast forms split rows into bands by thread count; the result must not depend on it.
+  const int threads = cv::getNumThreads();
+  cv::RNG rng(77);
+  const cv::Size s(83, 29);
+  const CostVolume v = tiedVolume(s.width, s.height, 37, rng, 0.1, 5, true);
+  cv::Mat d, c;
+  blockyDisparity(s, rng, d, c);
+  const FuseInputs in = randomFuseInputs(s, rng);
+  const cv::Mat fillable = randomMask(s, rng, 0.9), background = randomMask(s, rng, 0.3);
+  for (const int n : {1, std::max(2, cv::getNumberOfCPUs())}) {
+    cv::setNumThreads(n);
+    const std::string what = std::to_string(n) + " threads";
+    expectWinnersEqual(v, what);
+    expectFuseEqual(in, in.invalid, msstereo::PixelMatchConfig{}, what);
+    expectFillEqual(d, c, fillable, background, 20, 1.f, what);
+  }
+  cv::setNumThreads(threads);
 }
 
 }  // namespace
