@@ -3,9 +3,9 @@
 // (getrusage) in the third of three frames. With glibc's default, dynamic policy the heap's free
 // top (96 MB) is above the trim threshold (twice the largest block freed from a mapping), so it is
 // given back to the kernel after every frame and faulted in again: about 24 000 faults a frame.
-// Each ctest case runs in its own process, so the default policy is in force before the call.
 #include <gtest/gtest.h>
 
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <cstdlib>
@@ -49,9 +49,12 @@ TEST(PipelineRetainMemory, FreedFrameMemoryIsReusedWithoutPageFaults) {
   const int blocks = 4;
   const std::size_t bytes = 24u << 20;
   const long pages = static_cast<long>(blocks * bytes / 4096);
-  // Glibc's default first: the frame's memory is faulted in again (otherwise the check below
-  // could not fail and would prove nothing).
-  ASSERT_GT(faultsOfThirdFrame(blocks, bytes), pages / 2) << "the default policy kept the memory";
+  // A policy that gives freed memory back first (fixed 128 KB thresholds, what glibc starts
+  // with; set here because an earlier test in this process may have called retainFreedMemory):
+  // the frame's memory is faulted in again, otherwise the check below could not fail.
+  mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 128 * 1024);
+  ASSERT_GT(faultsOfThirdFrame(blocks, bytes), pages / 2) << "the memory was kept without the call";
   msstereo::retainFreedMemory();
   EXPECT_LT(faultsOfThirdFrame(blocks, bytes), pages / 20) << "faults of a frame of 4 x 24 MB";
 }
