@@ -54,6 +54,9 @@ void applyThreads(const Config& config) {
 
 // Highest confidence of a guessed (filled) pixel: below the superpixel value's 0.1 * support.
 constexpr float kFilledConfidence = 0.05f;
+// Lowest confidence of a pixel's own accepted winner (0.5 + 0.5 * its scaled margin); a
+// superpixel plane reaches it only when every pixel of the superpixel is a reliable inlier.
+constexpr float kReliableConfidence = 0.5f;
 // Neighbours this close (px) belong to one surface for the speckle test; the left-right check's
 // default tolerance.
 constexpr float kSpeckleStep = 1.f;
@@ -306,6 +309,8 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
     if (config.pixel.speckle_size > 0)
       removeSpeckles(r.disparity, r.confidence, config.pixel.speckle_size, kSpeckleStep);
     fillMissingDisparity(r.disparity, r.confidence, fillable, occluded, kFilledConfidence);
+    extendEdgeBand(r.disparity, r.confidence, fillable, rgb_is_left, config.max_disparity,
+                   kReliableConfidence, kFilledConfidence);
   }
   dropUnconfident(r.disparity, r.confidence, static_cast<float>(config.pixel.min_confidence));
   clock.lap("fill_holes");

@@ -331,6 +331,16 @@ FusedDisparity fuseDisparity(const PixelWinners& winners, const cv::Mat& consist
 void fillMissingDisparity(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& fillable,
                           const cv::Mat& background, float max_confidence);
 
+/// The band of `band` columns at the NIR-facing edge (RGB left: the left edge): a pixel there
+/// may match outside the NIR image, where the cost volume knows nothing. Per row, the pixels of
+/// the band before the row's first reliable pixel (confidence >= reliable_confidence, its match
+/// inside the image: x >= d with RGB left, x + d < width with RGB right) that have a disparity
+/// below that confidence, and where fillable != 0 (CV_8UC1, or empty = everywhere), take that
+/// pixel's disparity and the confidence max_confidence (a guess; README "Matcher v2"). Rows
+/// without such a pixel are left as they are.
+void extendEdgeBand(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& fillable,
+                    bool rgb_is_left, int band, float reliable_confidence, float max_confidence);
+
 /// The last step of the disparity (runPipeline): a NaN confidence (a subpixel value without one)
 /// becomes 0, the lowest; then disparity and confidence become NaN together where the disparity is
 /// not finite or the confidence is below `min_confidence` (DESIGN.md: confidence is NaN exactly
