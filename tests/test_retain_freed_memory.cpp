@@ -44,7 +44,9 @@ long faultsOfThirdFrame(int blocks, std::size_t bytes) {
 
 }  // namespace
 
-#if defined(__GLIBC__)
+// Only with glibc's own malloc: under AddressSanitizer its allocator serves every block and
+// mallopt has nothing to act on.
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
 TEST(PipelineRetainMemory, FreedFrameMemoryIsReusedWithoutPageFaults) {
   const int blocks = 4;
   const std::size_t bytes = 24u << 20;

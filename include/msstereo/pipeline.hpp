@@ -44,11 +44,11 @@ struct PipelineResult {
 /// The pipeline with its working memory: the cost volumes (hundreds of MB at 1280x1024) are kept
 /// between frames, so only the first frame pays for allocating them. Not thread-safe: one
 /// Pipeline per thread.
-/// Process-wide, glibc only (elsewhere nothing): memory a frame frees stays with the process for
-/// the next frame (mallopt: blocks up to 32 MB from the heap, no trimming below 1 GB free), instead
-/// of going back to the kernel and being page-faulted in again each frame (~9 % of a 1280x1024
-/// frame on the development VM). Pipeline::prepare calls it; a program that wants glibc's default
-/// policy can call mallopt itself afterwards.
+/// Process-wide, glibc's malloc only (elsewhere, and under AddressSanitizer, nothing): memory a
+/// frame frees stays with the process for the next frame (mallopt: blocks up to 32 MB from the
+/// heap, no trimming below 1 GB free), instead of going back to the kernel and being page-faulted
+/// in again each frame (~9 % of a 1280x1024 frame on the development VM). Pipeline::prepare calls
+/// it; a program that wants glibc's default policy can call mallopt itself afterwards.
 void retainFreedMemory();
 
 class Pipeline {
