@@ -89,7 +89,7 @@ if(MSSTEREO_BUILD_BENCH)
   # The nodelet's cost over `process` per frame (tools/ros_bench.sh runs it beside a roscore).
   add_executable(msstereo_ros_bench bench/publish_overhead_bench.cpp)
   target_link_libraries(msstereo_ros_bench PRIVATE msstereo_ros benchmark::benchmark)
-  target_include_directories(msstereo_ros_bench PRIVATE ${CMAKE_SOURCE_DIR}/bench)
+  target_include_directories(msstereo_ros_bench PRIVATE ${CMAKE_SOURCE_DIR}/bench ${CMAKE_SOURCE_DIR}/host)
 endif()
 
 if(MSSTEREO_BUILD_TESTS)
