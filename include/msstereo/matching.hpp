@@ -333,8 +333,10 @@ void fillMissingDisparity(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat
 
 /// The band of `band` columns at the NIR-facing edge (RGB left: the left edge): a pixel there
 /// may match outside the NIR image, where the cost volume knows nothing. Per row, the pixels of
-/// the band before the row's first reliable pixel (confidence >= reliable_confidence, its match
-/// inside the image: x >= d with RGB left, x + d < width with RGB right) that have a disparity
+/// the band before the row's first anchor (a reliable pixel: confidence >= reliable_confidence,
+/// its match inside the image: x >= d with RGB left, x + d < width with RGB right, and of the 16
+/// pixels from it towards the interior at least 8 reliable, 80 % of those within 1 px of its
+/// disparity: a lone reliable pixel in the band is often a chance match) that have a disparity
 /// below that confidence, and where fillable != 0 (CV_8UC1, or empty = everywhere), take that
 /// pixel's disparity and the confidence max_confidence (a guess; README "Matcher v2"). Rows
 /// without such a pixel are left as they are.
