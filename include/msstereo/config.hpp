@@ -186,6 +186,9 @@ struct PixelMatchConfig {
   bool fill_occluded = true;    ///< with fill_holes: a rejected pixel whose match in the other
                                 ///< view sees something nearer (occluded there) is emptied and
                                 ///< filled from the background side instead of the plane
+  bool refine_guesses = true;   ///< with fill_holes: every other guess then takes the median of
+                                ///< the reliable disparities within 10 px, weighted by colour
+                                ///< likeness (refineGuesses)
   double min_confidence = 0.0;  ///< output: disparities of lower confidence are dropped (NaN);
                                 ///< applies to the paper's path too (its superpixel confidence)
 };

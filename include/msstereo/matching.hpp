@@ -331,6 +331,18 @@ FusedDisparity fuseDisparity(const PixelWinners& winners, const cv::Mat& consist
 void fillMissingDisparity(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& fillable,
                           const cv::Mat& background, float max_confidence);
 
+/// A second opinion on the guesses fillMissingDisparity leaves (a pixel with a disparity and a
+/// confidence below max_confidence; one that all 8 lines agreed on has max_confidence and is
+/// kept). Each takes
+/// the weighted median of the reliable disparities (confidence >= reliable_confidence) at every
+/// second pixel within +-10 px (at even offsets), each weighted by exp(-(|dB| + |dG| + |dR|) /
+/// 20) of its colour in `bgr` (CV_8UC3, the reference view) against the guess's, in 1 px bins
+/// up to max_disparity + 1 (the first bin where the running weight reaches half the total). The
+/// new confidence is max_confidence times the weight share within 1 px of the median. A guess
+/// with no reliable pixel of a similar colour around it keeps its value (README "Matcher v2").
+void refineGuesses(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& bgr, int max_disparity,
+                   float reliable_confidence, float max_confidence);
+
 /// The band of `band` columns at the NIR-facing edge (RGB left: the left edge): a pixel there
 /// may match outside the NIR image, where the cost volume knows nothing. Per row, the pixels of
 /// the band before the row's first anchor (a reliable pixel: confidence >= reliable_confidence,
