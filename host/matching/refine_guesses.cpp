@@ -3,15 +3,15 @@
 // side more lines reach. Here every guess takes the weighted median of the reliable disparities
 // around it, each weighted by how close its colour is to the hole's (a pixel of the same colour
 // most likely lies on the same surface). Measured on the 8 xspectral-middlebury sets (README
-// "Matcher v2"): guesses are 13-25 % of the matchable pixels and 36-52 % of them were wrong.
-//
-// Occluded pixels are left to the fill's far-side rule: the surface that hides them in the NIR view
-// is nearer and lies right beside them, often in a similar colour, and took 2-7 % more of them
-// when they were included (art, laundry, reindeer).
+// "Matcher v2"): guesses are 13-25 % of the matchable pixels and 36-52 % of them were wrong;
+// with this step the mean bad-2 went from 28.5 to 27.9 %, the warped sets' from 11.0 to 10.9 %
+// and their thin posts from 80.1 to 80.9 % within 2 px. Many guesses move both ways (teddy:
+// 3494 made right, 2919 made wrong): the median is a better guess on average, not an oracle.
 //
 // The pixels the fill took from the far side as occluded (occludedInOtherView) are refined too:
 // keeping their far-side value undid most of the gain (dev suite, Middlebury mean 27.9 -> 28.4 %),
-// as many of them are not occluded at all.
+// as many of them are not occluded at all (those truly occluded lose 1-2 points, art, laundry,
+// reindeer: their nearer neighbour often has a similar colour).
 //
 // Only guesses change (confidence < max_confidence); reliable pixels, the only ones read, keep
 // theirs, so the rows are independent and run in parallel.
