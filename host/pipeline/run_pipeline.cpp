@@ -310,8 +310,8 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
       removeSpeckles(r.disparity, r.confidence, config.pixel.speckle_size, kSpeckleStep);
     fillMissingDisparity(r.disparity, r.confidence, fillable, occluded, kFilledConfidence);
     if (config.pixel.refine_guesses)
-      refineGuesses(r.disparity, r.confidence, r.rgb8, config.max_disparity,
-                    kReliableConfidence, kFilledConfidence);
+      refineGuesses(r.disparity, r.confidence, r.rgb8, config.max_disparity, kReliableConfidence,
+                    kFilledConfidence);
     extendEdgeBand(r.disparity, r.confidence, fillable, rgb_is_left, config.max_disparity,
                    kReliableConfidence, kFilledConfidence);
   }
