@@ -1,0 +1,101 @@
+// The default matcher on every scored case of ../shared/data, scored the way
+// ../shared/tools/dev_suite.sh scores it (xspectral-middlebury: bad-2 over all known pixels;
+// xspectral-warped: bad-2 over the non-occluded pixels, and the thin posts' share within 2 px,
+// a missing estimate counting as a miss). Floors: the means measured on 2026-12-22 (Middlebury
+// 27.9 %, warped 10.9 %, thin 80.9 %) with a margin of about half a point, so that a change that
+// loses accuracy on the whole set fails here, not only in the dev suite.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
+
+#include "msstereo/evaluate.hpp"
+#include "msstereo/pipeline.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kData = MSSTEREO_DATA_DIR;
+
+int maxDisparityOf(const fs::path& dir) {
+  std::ifstream meta(dir / "meta.txt");
+  std::string line;
+  while (std::getline(meta, line))
+    if (line.rfind("max_disparity ", 0) == 0) return std::stoi(line.substr(14));
+  return 0;
+}
+
+struct Scores {
+  double bad2 = 0, thin = -1;
+};
+
+Scores scoreCase(const fs::path& dir) {
+  const cv::Mat rgb = cv::imread((dir / "rgb.png").string(), cv::IMREAD_COLOR);
+  const cv::Mat nir = cv::imread((dir / "nir.png").string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat gt = msstereo::readDisparityMap((dir / "gt.pfm").string(), {}, "gt");
+  cv::Mat mask;
+  if (fs::exists(dir / "nonocc.png"))
+    mask = cv::imread((dir / "nonocc.png").string(), cv::IMREAD_GRAYSCALE);
+  msstereo::Config config;
+  config.max_disparity = maxDisparityOf(dir);
+  EXPECT_GT(config.max_disparity, 0) << dir / "meta.txt";
+  const msstereo::PipelineResult r = msstereo::runPipeline(rgb, nir, config, true);
+  Scores s;
+  s.bad2 = msstereo::scoreDisparity(r.disparity, gt, mask).bad2;
+  if (fs::exists(dir / "thin_mask.png")) {
+    const cv::Mat thin = cv::imread((dir / "thin_mask.png").string(), cv::IMREAD_GRAYSCALE);
+    s.thin = 100.0 - msstereo::scoreDisparity(r.disparity, gt, thin).bad2;
+  }
+  return s;
+}
+
+std::vector<fs::path> casesOf(const fs::path& group) {
+  std::vector<fs::path> cases;
+  for (const auto& entry : fs::directory_iterator(group))
+    if (fs::exists(entry.path() / "gt.pfm")) cases.push_back(entry.path());
+  std::sort(cases.begin(), cases.end());
+  return cases;
+}
+
+Scores scoreAndPrint(const fs::path& dir) {
+  const Scores s = scoreCase(dir);
+  std::printf("%-12s bad-2 %5.1f %%  thin %5.1f %%\n", dir.filename().c_str(), s.bad2, s.thin);
+  return s;
+}
+
+}  // namespace
+
+TEST(MatcherFloorsRealData, MiddleburyMeanBad2) {
+  const fs::path group = kData / "xspectral-middlebury";
+  if (!fs::exists(group)) GTEST_SKIP() << "data missing: " << group;
+  const std::vector<fs::path> cases = casesOf(group);
+  ASSERT_EQ(cases.size(), 8u) << group;
+  double bad2 = 0;
+  for (const fs::path& c : cases) bad2 += scoreAndPrint(c).bad2 / cases.size();
+  RecordProperty("mean_bad2", std::to_string(bad2));
+  EXPECT_LE(bad2, 28.5);
+}
+
+TEST(MatcherFloorsRealData, WarpedMeanBad2AndThinPosts) {
+  const fs::path group = kData / "xspectral-warped";
+  if (!fs::exists(group)) GTEST_SKIP() << "data missing: " << group;
+  const std::vector<fs::path> cases = casesOf(group);
+  ASSERT_EQ(cases.size(), 5u) << group;
+  double bad2 = 0, thin = 0;
+  for (const fs::path& c : cases) {
+    const Scores s = scoreAndPrint(c);
+    ASSERT_GE(s.thin, 0) << c << " has no thin_mask.png";
+    bad2 += s.bad2 / cases.size();
+    thin += s.thin / cases.size();
+  }
+  RecordProperty("mean_bad2", std::to_string(bad2));
+  RecordProperty("mean_thin", std::to_string(thin));
+  EXPECT_LE(bad2, 11.5);
+  EXPECT_GE(thin, 80.0);
+}
