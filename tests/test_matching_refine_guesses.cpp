@@ -1,19 +1,14 @@
 // refineGuesses: every guess takes the colour-weighted median of the reliable disparities around
-// it. Checked against a plain double-precision definition on random odd-sized maps, on a
-// two-colour scene, and on real cross-spectral pairs, where it must beat the 8-line fill.
+// it. Checked against a plain double-precision definition on random odd-sized maps and on a
+// two-colour scene (core only: also run on aarch64 under qemu, for the vector code);
+// test_refine_guesses_real_data.cpp holds the real pairs.
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
 #include <limits>
 #include <random>
 
 #include "msstereo/matching.hpp"
-#include "msstereo/pipeline.hpp"
-#include "test_real_cases.hpp"
-
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -148,40 +143,4 @@ TEST(RefineGuesses, GuessesTakeTheSurfaceOfTheirOwnColour) {
       EXPECT_EQ(d.at<float>(y, x), x >= 30 ? 30.f : 10.f) << x << "," << y;
       EXPECT_GT(c.at<float>(y, x), 0.9f * kGuess) << "all samples of its colour agree";
     }
-}
-
-TEST(RefineGuesses, BeatsTheEightLineFillOnRealPairs) {
-  // The default pipeline with and without the second opinion: of the scored pixels (all known
-  // ones; non-occluded ones where the case has a mask) it turns from wrong to right (within 2 px)
-  // more than from right to wrong. Measured 2026-12-22 (right / wrong): teddy 3494 / 2919,
-  // epfl-0031 1344 / 476.
-  for (const char* name : {"xspectral-middlebury/teddy", "xspectral-warped/epfl-0031"}) {
-    const fs::path dir = fs::path(MSSTEREO_DATA_DIR) / name;
-    msstereo::test::RealCase real;
-    if (!msstereo::test::readRealCase(dir, real)) GTEST_SKIP() << "data missing: " << dir;
-    msstereo::Config config;
-    config.max_disparity = 64;
-    const msstereo::PipelineResult with = msstereo::runPipeline(real.rgb, real.nir, config, true);
-    config.pixel.refine_guesses = false;
-    const msstereo::PipelineResult without =
-        msstereo::runPipeline(real.rgb, real.nir, config, true);
-    long made_right = 0, made_wrong = 0;
-    for (int y = 0; y < real.gt.rows; ++y)
-      for (int x = 0; x < real.gt.cols; ++x) {
-        const float g = real.gt.at<float>(y, x), a = without.disparity.at<float>(y, x),
-                    b = with.disparity.at<float>(y, x);
-        if (!(a == b) && std::isfinite(a))
-          ASSERT_LE(with.confidence.at<float>(y, x), kGuess) << "only guesses move";
-        if (!std::isfinite(g) || (!real.nonocc.empty() && !real.nonocc.at<std::uint8_t>(y, x)))
-          continue;
-        const bool right_before = std::fabs(a - g) <= 2.f, right_after = std::fabs(b - g) <= 2.f;
-        made_right += right_after && !right_before;
-        made_wrong += right_before && !right_after;
-      }
-    RecordProperty(std::string(name) + " made right", std::to_string(made_right));
-    RecordProperty(std::string(name) + " made wrong", std::to_string(made_wrong));
-    std::printf("%s: made right %ld, made wrong %ld\n", name, made_right, made_wrong);
-    EXPECT_GT(made_right, 100) << name;
-    EXPECT_GE(made_right, 11 * made_wrong / 10) << name;
-  }
 }
