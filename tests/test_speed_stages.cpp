@@ -11,6 +11,7 @@
 
 #include "msstereo/matching.hpp"
 #include "msstereo/vegetation.hpp"
+#include "stats_reference.hpp"
 
 namespace {
 
@@ -72,56 +73,6 @@ TEST(SpeedNdvi, FromImagesEqualsFloatPathFor8And16Bit) {
   EXPECT_ANY_THROW(msstereo::computeNdviFromImages(d, rgb8, rgb8, true, 0.02));
 }
 
-// The statistics as first written: doubles per pixel, cos/sin per pixel, neighbours collected
-// per boundary pixel.
-msstereo::SuperpixelStats referenceStats(const msstereo::Superpixels& sp, const cv::Mat& rgb8) {
-  const int n = sp.count;
-  msstereo::SuperpixelStats s;
-  s.pixel_count.assign(n, 0);
-  s.mean_bgr.assign(n, cv::Vec3f(0, 0, 0));
-  s.color_variance.assign(n, 0.f);
-  s.mean_hue.assign(n, 0.f);
-  s.hue_concentration.assign(n, 0.f);
-  s.neighbours.assign(n, {});
-  cv::Mat hsv;
-  cv::cvtColor(rgb8, hsv, cv::COLOR_BGR2HSV_FULL);
-  std::vector<cv::Vec3d> sum(n, cv::Vec3d(0, 0, 0)), sq(n, cv::Vec3d(0, 0, 0));
-  std::vector<double> hc(n, 0.0), hs(n, 0.0);
-  for (int y = 0; y < rgb8.rows; ++y)
-    for (int x = 0; x < rgb8.cols; ++x) {
-      const int k = sp.labels.at<int>(y, x);
-      const cv::Vec3b c = rgb8.at<cv::Vec3b>(y, x), h = hsv.at<cv::Vec3b>(y, x);
-      ++s.pixel_count[k];
-      for (int ch = 0; ch < 3; ++ch) sum[k][ch] += c[ch], sq[k][ch] += double(c[ch]) * c[ch];
-      const double angle = h[0] * (2.0 * M_PI / 256.0), sat = h[1] / 255.0;
-      hc[k] += sat * std::cos(angle);
-      hs[k] += sat * std::sin(angle);
-      for (const cv::Point o : {cv::Point(1, 0), cv::Point(0, 1)}) {
-        if (x + o.x >= rgb8.cols || y + o.y >= rgb8.rows) continue;
-        const int m = sp.labels.at<int>(y + o.y, x + o.x);
-        if (m != k) s.neighbours[k].push_back(m), s.neighbours[m].push_back(k);
-      }
-    }
-  for (int k = 0; k < n; ++k) {
-    auto& nb = s.neighbours[k];
-    std::sort(nb.begin(), nb.end());
-    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-    const double cnt = std::max(1, s.pixel_count[k]);
-    double var = 0;
-    for (int ch = 0; ch < 3; ++ch) {
-      const double m = sum[k][ch] / cnt;
-      s.mean_bgr[k][ch] = static_cast<float>(m);
-      var += std::max(0.0, sq[k][ch] / cnt - m * m);
-    }
-    s.color_variance[k] = static_cast<float>(var / 3.0);
-    double deg = std::atan2(hs[k], hc[k]) * 180.0 / M_PI;
-    if (deg < 0) deg += 360.0;
-    s.mean_hue[k] = static_cast<float>(deg);
-    s.hue_concentration[k] = static_cast<float>(std::hypot(hc[k], hs[k]) / cnt);
-  }
-  return s;
-}
-
 TEST(SpeedSuperpixelStats, EqualsPerPixelReferenceOnRandomLabels) {
   const cv::Size size(97, 53);
   cv::RNG rng(11);
@@ -136,7 +87,7 @@ TEST(SpeedSuperpixelStats, EqualsPerPixelReferenceOnRandomLabels) {
   for (int i = 0; i < 50; ++i)
     sp.labels.at<int>(rng.uniform(0, size.height), rng.uniform(0, size.width)) = rng.uniform(0, 39);
   const auto got = msstereo::computeSuperpixelStats(sp, rgb);
-  const auto want = referenceStats(sp, rgb);
+  const auto want = msstereo::test::referenceStats(sp, rgb);
   EXPECT_EQ(got.pixel_count, want.pixel_count);
   EXPECT_EQ(got.neighbours, want.neighbours);
   for (int k = 0; k < sp.count; ++k) {
@@ -144,6 +95,40 @@ TEST(SpeedSuperpixelStats, EqualsPerPixelReferenceOnRandomLabels) {
     EXPECT_EQ(got.color_variance[k], want.color_variance[k]) << k;
     EXPECT_EQ(got.mean_hue[k], want.mean_hue[k]) << k;
     EXPECT_EQ(got.hue_concentration[k], want.hue_concentration[k]) << k;
+  }
+}
+
+// The row bands (one per thread): labels that continue from one band into the next, and one that
+// leaves a band out (its hue sum goes on in raster order over three bands), over thread counts.
+TEST(SpeedSuperpixelStats, BandsEqualReferenceOverThreadCounts) {
+  const cv::Size size(83, 61);
+  cv::RNG rng(12);
+  cv::Mat rgb(size, CV_8UC3);
+  rng.fill(rgb, cv::RNG::UNIFORM, 0, 256);
+  msstereo::Superpixels sp;
+  sp.count = 60;
+  sp.labels.create(size, CV_32SC1);
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x)
+      sp.labels.at<int>(y, x) = x < 3                            ? 57
+                                : (x > 79 && (y < 12 || y > 50)) ? 58
+                                                                 : (y / 13) * 8 + x / 11;
+  for (int i = 0; i < 60; ++i)
+    sp.labels.at<int>(rng.uniform(0, size.height), rng.uniform(0, size.width)) = rng.uniform(0, 57);
+  const auto want = msstereo::test::referenceStats(sp, rgb);
+  const int threads = cv::getNumThreads();
+  for (const int t : {1, 2, 3, 4, 9}) {
+    cv::setNumThreads(t);
+    const auto got = msstereo::computeSuperpixelStats(sp, rgb);
+    cv::setNumThreads(threads);
+    ASSERT_EQ(got.pixel_count, want.pixel_count) << t;
+    ASSERT_EQ(got.neighbours, want.neighbours) << t;
+    for (int k = 0; k < sp.count; ++k) {
+      ASSERT_EQ(got.mean_bgr[k], want.mean_bgr[k]) << t << " " << k;
+      ASSERT_EQ(got.color_variance[k], want.color_variance[k]) << t << " " << k;
+      ASSERT_EQ(got.mean_hue[k], want.mean_hue[k]) << t << " " << k;
+      ASSERT_EQ(got.hue_concentration[k], want.hue_concentration[k]) << t << " " << k;
+    }
   }
 }
 

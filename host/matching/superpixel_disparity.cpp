@@ -8,6 +8,13 @@
 //  4. the bin with the highest count wins and the superpixel gets the mean disparity inside it.
 // Our choice: the bin is a window of the bin width slid over the disparity range, so a peak that
 // straddles two fixed bins is not split in half.
+//
+// Speed: steps 1 and 2 are one streaming pass over the volume in row bands (cv::parallel_for_),
+// each band adding its pixels' minima straight into its own per-superpixel histograms (integer
+// counts and cost sums, so neither the band split nor the pixel order changes a sum); steps 3
+// and 4 read the bands' histograms per superpixel. The per-pixel scan is vectorised (GCC/Clang
+// vector extensions: AVX2/AVX-512 on x86, NEON on aarch64) and reads the costs in place. Bit-exact
+// with the scalar loops it replaced (tests/test_matching_superpixel_vector.cpp).
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
@@ -15,116 +22,284 @@
 #include <cstring>
 #include <limits>
 
-#include "matching/group_pixels.hpp"
+#if defined(__AVX2__) || defined(__AVX512BW__)
+#include <immintrin.h>
+#endif
+
+#include "msstereo/matching.hpp"
 
 namespace msstereo {
 namespace {
 
-// The per-pixel scan in vector steps (GCC/Clang vector extensions: AVX2 on x86, NEON pairs on
-// aarch64): the scalar loops over the 101 costs of every pixel took most of this stage.
-typedef std::uint8_t v32b __attribute__((vector_size(32)));
-constexpr int kLanes = 32;
+// 64 lanes: one AVX-512 register, two AVX2 registers, four NEON registers; two steps cover the
+// usual 101 disparities.
+typedef std::uint8_t vbytes __attribute__((vector_size(64)));
+constexpr int kLanes = 64;
 
-inline v32b loadBytes(const std::uint8_t* p) {
-  v32b v;
+inline vbytes loadBytes(const std::uint8_t* p) {
+  vbytes v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
 
-// A pixel's costs between two sentinels of kMaxCost (so d = 0 and d = nd - 1 need no test of
-// their own, as `v <= kMaxCost` always holds), padded with kMaxCost to whole vectors.
-class PaddedCosts {
- public:
-  explicit PaddedCosts(int nd)
-      : nd_(nd), buf_((nd + kLanes - 1) / kLanes * kLanes + kLanes + 2, CostVolume::kMaxCost) {}
+inline vbytes vmin(vbytes a, vbytes b) {
+  return a < b ? a : b;
+}
 
-  /// Copies the costs in; returns their minimum.
-  int load(const std::uint8_t* c) {
-    std::memcpy(buf_.data() + 1, c, static_cast<std::size_t>(nd_));
-    v32b m = loadBytes(buf_.data() + 1);
-    for (int d = kLanes; d < nd_; d += kLanes) {
-      const v32b v = loadBytes(buf_.data() + 1 + d);
-      m = m < v ? m : v;
-    }
-    // The smallest lane by halving (the lane-by-lane loop was a fifth of the stage).
-    auto vmin = [](v32b a, v32b b) { return a < b ? a : b; };
-    m = vmin(
-        m, __builtin_shufflevector(m, m, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30,
-                                   31, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
-    m = vmin(m,
-             __builtin_shufflevector(m, m, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7, 24,
-                                     25, 26, 27, 28, 29, 30, 31, 16, 17, 18, 19, 20, 21, 22, 23));
-    m = vmin(m,
-             __builtin_shufflevector(m, m, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11, 20,
-                                     21, 22, 23, 16, 17, 18, 19, 28, 29, 30, 31, 24, 25, 26, 27));
-    m = vmin(m,
-             __builtin_shufflevector(m, m, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13, 18,
-                                     19, 16, 17, 22, 23, 20, 21, 26, 27, 24, 25, 30, 31, 28, 29));
-    m = vmin(m,
-             __builtin_shufflevector(m, m, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14, 17,
-                                     16, 19, 18, 21, 20, 23, 22, 25, 24, 27, 26, 29, 28, 31, 30));
-    return m[0];
+// The smallest lane, by halving (in registers: halves taken by shuffles, not through memory,
+// whose narrower reloads of a wide store stall).
+inline int hmin(vbytes m) {
+  typedef std::uint8_t v32 __attribute__((vector_size(32)));
+  typedef std::uint8_t v16 __attribute__((vector_size(16)));
+  const v32 lo =
+      __builtin_shufflevector(m, m, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17,
+                              18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31);
+  const v32 hi =
+      __builtin_shufflevector(m, m, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47,
+                              48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63);
+  const v32 q = lo < hi ? lo : hi;
+  const v16 a0 =
+      __builtin_shufflevector(q, q, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const v16 a1 =
+      __builtin_shufflevector(q, q, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31);
+  v16 a = a0 < a1 ? a0 : a1;
+  auto step = [](v16 v, v16 w) { return v < w ? v : w; };
+  a = step(a, __builtin_shufflevector(a, a, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7));
+  a = step(a, __builtin_shufflevector(a, a, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11));
+  a = step(a, __builtin_shufflevector(a, a, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13));
+  a = step(a, __builtin_shufflevector(a, a, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14));
+  return a[0];
+}
+
+// Bit i set where lane i is all ones (the lanes of a comparison are 0 or 0xFF).
+inline std::uint64_t laneBits(vbytes v) {
+#if defined(__AVX512BW__)
+  __m512i m;
+  std::memcpy(&m, &v, sizeof m);
+  return static_cast<std::uint64_t>(_mm512_movepi8_mask(m));
+#elif defined(__AVX2__)
+  __m256i lo, hi;
+  std::memcpy(&lo, &v, sizeof lo);
+  std::memcpy(&hi, reinterpret_cast<const char*>(&v) + 32, sizeof hi);
+  return static_cast<std::uint32_t>(_mm256_movemask_epi8(lo)) |
+         (static_cast<std::uint64_t>(static_cast<std::uint32_t>(_mm256_movemask_epi8(hi))) << 32);
+#else
+  // Portable: each 64-bit word's eight 0/1 bytes gathered into its top byte by one multiply (the
+  // eight partial products land on distinct bits, so nothing carries).
+  static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "lane order of the words");
+  std::uint64_t words[8];
+  std::memcpy(words, &v, sizeof words);
+  std::uint64_t bits = 0;
+  for (int w = 0; w < 8; ++w)
+    bits |= (((words[w] & 0x0101010101010101ull) * 0x0102040810204080ull) >> 56) << (8 * w);
+  return bits;
+#endif
+}
+
+// The lane masks of a pixel's costs in vector steps: which lanes are disparities (< nd), and the
+// lanes whose left (d = 0) or right (d = nd - 1) neighbour is outside the costs.
+struct ChunkMasks {
+  int chunks = 0;
+  std::vector<vbytes> inside, no_left, no_right;
+  vbytes lane;  // 0, 1, ..., kLanes - 1
+  explicit ChunkMasks(int nd)
+      : chunks((nd + kLanes - 1) / kLanes), inside(chunks), no_left(chunks), no_right(chunks) {
+    for (int l = 0; l < kLanes; ++l) lane[l] = static_cast<std::uint8_t>(l);
+    for (int i = 0; i < chunks; ++i)
+      for (int l = 0; l < kLanes; ++l) {
+        const int d = i * kLanes + l;
+        inside[i][l] = d < nd ? 0xFF : 0;
+        no_left[i][l] = d == 0 ? 0xFF : 0;
+        no_right[i][l] = d == nd - 1 ? 0xFF : 0;
+      }
   }
+};
 
-  /// The `keep` lowest (cost, d) pairs, ascending, of the local minima (no neighbour lower) with
-  /// a cost <= limit, into `minima` (cleared first). Kept sorted while scanning: a plateau of equal
-  /// costs makes every one of its disparities a local minimum, and sorting them all afterwards
-  /// took most of the stage.
-  void lowestLocalMinima(int limit, int keep, std::vector<std::pair<int, int>>& minima) const {
-    minima.clear();
-    const std::uint8_t* c = buf_.data() + 1;
-    const v32b lim = v32b{} + static_cast<std::uint8_t>(std::min(limit, 255));
-    for (int d = 0; d < nd_; d += kLanes) {
-      const v32b v = loadBytes(c + d), l = loadBytes(c + d - 1), r = loadBytes(c + d + 1);
-      const v32b hit = (v <= lim) & (v <= l) & (v <= r);
-      // Lane i is byte i of the words (little-endian: x86, aarch64 Linux).
-      static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "lane order of the hit words");
-      std::uint64_t words[kLanes / 8];
-      std::memcpy(words, &hit, sizeof words);
-      for (int w = 0; w < kLanes / 8; ++w) {
-        for (std::uint64_t bits = words[w]; bits != 0;) {
-          const int byte = __builtin_ctzll(bits) / 8;
-          bits &= ~(std::uint64_t{0xFF} << (byte * 8));
-          const int i = d + w * 8 + byte;
-          if (i >= nd_) return;
-          // d grows during the scan, so the new pair goes after the kept ones of equal cost,
-          // and is not kept if the list is full and none costs more.
-          const int v = c[i];
-          if (static_cast<int>(minima.size()) == keep) {
-            if (v >= minima.back().first) continue;
-            minima.pop_back();
-          }
-          const auto at = std::upper_bound(
-              minima.begin(), minima.end(), v,
-              [](int cost, const std::pair<int, int>& m) { return cost < m.first; });
-          minima.insert(at, {v, i});
+// A band has at most kMaxBandPixels pixels, so a cost sum (255 per pixel at most) fits 32 bits.
+constexpr std::int64_t kMaxBandPixels = std::int64_t{1} << 24;
+
+typedef std::uint16_t vwords __attribute__((vector_size(2 * kLanes)));
+typedef std::uint32_t vdwords __attribute__((vector_size(4 * kLanes)));
+
+// Lane masks (0xFF: kept) of one pixel's minima: its local minima (no neighbour lower) with a
+// cost <= best + tolerance, or the `keep` lowest (cost, d) pairs of them where there are more.
+// Returns the pixel's best cost; kMaxCost (no disparity inside the NIR image): no mask written.
+// `c` must be readable from c - 1 to c + chunks * kLanes (the bytes outside the pixel's nd are
+// masked); `v` receives the costs, `kept` the masks (chunks elements each); `scratch` has
+// 2 * chunks elements. kChunks: masks.chunks where known at compile time (the loops unrolled,
+// the vectors in registers), 0 otherwise.
+template <int kChunks>
+inline int keptMinima(const std::uint8_t* c, const ChunkMasks& masks, int tolerance, int keep,
+                      vbytes* v, vbytes* kept, vbytes* scratch) {
+  const int chunks = kChunks > 0 ? kChunks : masks.chunks;
+  v[0] = loadBytes(c);
+  vbytes m = v[0] | ~masks.inside[0];
+  for (int i = 1; i < chunks; ++i) {
+    v[i] = loadBytes(c + i * kLanes);
+    m = vmin(m, v[i] | ~masks.inside[i]);
+  }
+  const int best = hmin(m);
+  if (best >= CostVolume::kMaxCost) return best;
+  const vbytes lim = vbytes{} + static_cast<std::uint8_t>(std::min(best + tolerance, 255));
+  int total = 0;
+  for (int i = 0; i < chunks; ++i) {
+    const std::uint8_t* p = c + i * kLanes;
+    const vbytes l = loadBytes(p - 1) | masks.no_left[i];
+    const vbytes r = loadBytes(p + 1) | masks.no_right[i];
+    kept[i] = (v[i] <= lim) & (v[i] <= l) & (v[i] <= r) & masks.inside[i];
+    total += __builtin_popcountll(laneBits(kept[i]));
+  }
+  if (total <= keep) return best;  // all of them (the usual case)
+  // More than `keep`: the `keep` lowest (cost, d) pairs, cost level by cost level (the least cost
+  // of the hits not taken yet, then its hits in d order), so equal costs go to the lower d.
+  vbytes* const r = scratch;           // hits not taken yet
+  vbytes* const t = scratch + chunks;  // taken
+  for (int i = 0; i < chunks; ++i) {
+    r[i] = kept[i];
+    t[i] = vbytes{};
+  }
+  for (int need = keep; need > 0;) {
+    vbytes lowest = v[0] | ~r[0];
+    for (int i = 1; i < chunks; ++i) lowest = vmin(lowest, v[i] | ~r[i]);
+    const vbytes level = vbytes{} + static_cast<std::uint8_t>(hmin(lowest));
+    for (int i = 0; i < chunks && need > 0; ++i) {
+      vbytes at_level = (v[i] == level) & r[i];
+      r[i] &= ~at_level;
+      std::uint64_t b = laneBits(at_level);
+      const int count = __builtin_popcountll(b);
+      if (count > need) {  // only the lowest `need` lanes of this level: up to the need-th
+        for (int j = 1; j < need; ++j) b &= b - 1;
+        at_level &= masks.lane <= static_cast<std::uint8_t>(__builtin_ctzll(b));
+        need = 0;
+      } else {
+        need -= count;
+      }
+      t[i] |= at_level;
+    }
+  }
+  for (int i = 0; i < chunks; ++i) kept[i] = t[i];
+  return best;
+}
+
+// One band's histograms: its superpixels in order of appearance (slot[label], -1: none of its
+// pixels in the band), per slot `lanes` counts then `lanes` cost sums of the minima per
+// disparity, the sum of the best costs and the number of voters.
+struct BandHistograms {
+  std::vector<int> slot;
+  std::vector<std::uint32_t> hist;  // slot * 2 * lanes + (0: count, lanes: cost sum) + d
+  std::vector<std::int64_t> best_sum;
+  std::vector<int> voters;
+};
+
+// What every band's scan reads.
+struct BandScan {
+  const CostVolume& costs;
+  const Superpixels& superpixels;
+  const cv::Mat& invalid_mask;
+  const ChunkMasks& masks;
+  int tolerance, keep, superpixel_count, bands;
+};
+
+// Rows y0..y1-1 into `bh`. A run of pixels of one superpixel is summed in 8/16-bit lanes (at most
+// 255 pixels: 255 * 255 fits 16 bits), then added to its histogram.
+template <int kChunks>
+void scanBand(const BandScan& scan, int y0, int y1, BandHistograms& bh) {
+  const CostVolume& costs = scan.costs;
+  const ChunkMasks& masks = scan.masks;
+  const int nd = costs.disparities, w = costs.width, n = scan.superpixel_count;
+  const int chunks = kChunks > 0 ? kChunks : masks.chunks, lanes = chunks * kLanes;
+  const std::uint8_t* const volume_begin = costs.cost.data();
+  const std::uint8_t* const volume_end =
+      volume_begin + static_cast<std::size_t>(w) * costs.height * nd;
+  const std::size_t reach = static_cast<std::size_t>(chunks) * kLanes;
+  // Pixels whose vector reads would leave the volume (its first and last ones) are read from a
+  // copy between kMaxCost bytes.
+  std::vector<std::uint8_t> padded(reach + 2 * kLanes, CostVolume::kMaxCost);
+  constexpr int kFixed = kChunks > 0 ? kChunks : 1;
+  vbytes v_fixed[kFixed], kept_fixed[kFixed], count_fixed[kFixed], scratch_fixed[2 * kFixed];
+  vwords cost_fixed[kFixed];
+  std::vector<vbytes> v_dyn, kept_dyn, count_dyn, scratch_dyn;
+  std::vector<vwords> cost_dyn;
+  if (kChunks == 0) {
+    v_dyn.resize(chunks);
+    kept_dyn.resize(chunks);
+    count_dyn.resize(chunks);
+    scratch_dyn.resize(2 * chunks);
+    cost_dyn.resize(chunks);
+  }
+  vbytes* const v = kChunks > 0 ? v_fixed : v_dyn.data();
+  vbytes* const kept = kChunks > 0 ? kept_fixed : kept_dyn.data();
+  vbytes* const run_count = kChunks > 0 ? count_fixed : count_dyn.data();
+  vbytes* const scratch = kChunks > 0 ? scratch_fixed : scratch_dyn.data();
+  vwords* const run_cost = kChunks > 0 ? cost_fixed : cost_dyn.data();
+
+  bh.slot.assign(n, -1);
+  // About as many superpixels as rows in the band allow, more on the band's border.
+  const std::size_t expected = static_cast<std::size_t>(n) / scan.bands + 64;
+  bh.hist.reserve(expected * 2 * lanes);
+  bh.best_sum.reserve(expected);
+  bh.voters.reserve(expected);
+  int s = -1, run = 0, run_voters = 0;
+  std::int64_t run_best = 0;
+  for (int i = 0; i < chunks; ++i) {
+    run_count[i] = vbytes{};
+    run_cost[i] = vwords{};
+  }
+  auto flush = [&] {
+    if (s < 0 || run == 0) return;
+    std::uint32_t* hk = bh.hist.data() + static_cast<std::size_t>(s) * 2 * lanes;
+    for (int i = 0; i < chunks; ++i) {
+      vdwords cnt, sum;
+      std::memcpy(&cnt, hk + i * kLanes, sizeof cnt);
+      std::memcpy(&sum, hk + lanes + i * kLanes, sizeof sum);
+      cnt += __builtin_convertvector(run_count[i], vdwords);
+      sum += __builtin_convertvector(run_cost[i], vdwords);
+      std::memcpy(hk + i * kLanes, &cnt, sizeof cnt);
+      std::memcpy(hk + lanes + i * kLanes, &sum, sizeof sum);
+      run_count[i] = vbytes{};
+      run_cost[i] = vwords{};
+    }
+    bh.best_sum[s] += run_best;
+    bh.voters[s] += run_voters;
+    run = run_voters = 0;
+    run_best = 0;
+  };
+  int last_label = -1;
+  for (int y = y0; y < y1; ++y) {
+    const int* lab = scan.superpixels.labels.ptr<int>(y);
+    const std::uint8_t* inv =
+        scan.invalid_mask.empty() ? nullptr : scan.invalid_mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) {
+      if (inv && inv[x]) continue;
+      const int k = lab[x];
+      if (k != last_label || run == 255) {
+        flush();
+        last_label = k;
+        s = bh.slot[k];
+        if (s < 0) {
+          s = bh.slot[k] = static_cast<int>(bh.voters.size());
+          bh.voters.push_back(0);
+          bh.best_sum.push_back(0);
+          bh.hist.resize(bh.hist.size() + 2 * lanes, 0);
         }
       }
+      const std::uint8_t* c = costs.at(x, y);
+      if (c == volume_begin || c + reach + 1 > volume_end) {
+        std::memcpy(padded.data() + kLanes, c, static_cast<std::size_t>(nd));
+        c = padded.data() + kLanes;
+      }
+      ++run;
+      const int best = keptMinima<kChunks>(c, masks, scan.tolerance, scan.keep, v, kept, scratch);
+      if (best >= CostVolume::kMaxCost) continue;  // no disparity inside the NIR image
+      for (int i = 0; i < chunks; ++i) {
+        run_count[i] -= kept[i];  // 0xFF = -1: one more
+        run_cost[i] += __builtin_convertvector(v[i] & kept[i], vwords);
+      }
+      run_best += best;
+      ++run_voters;
     }
   }
-
- private:
-  int nd_;
-  std::vector<std::uint8_t> buf_;
-};
-
-// A pixel's best cost and its kept minima (cost, d), the lowest (cost, d) pairs first.
-struct PixelMinima {
-  static constexpr int kKept = 4;  // max_minima_per_pixel up to this uses the records
-  std::uint8_t best, n;
-  std::uint8_t cost[kKept];
-  std::uint16_t d[kKept];
-};
-
-// Step 1 of the stage for one pixel: its best cost (kMaxCost: no disparity inside the NIR image,
-// minima left empty) and its local minima within `tolerance` of it, at most max_minima of them.
-int pixelMinima(const std::uint8_t* c, int tolerance, int max_minima, PaddedCosts& padded,
-                std::vector<std::pair<int, int>>& minima) {
-  minima.clear();
-  const int best = padded.load(c);
-  if (best >= CostVolume::kMaxCost) return best;
-  padded.lowestLocalMinima(best + tolerance, max_minima, minima);
-  return best;
+  flush();
 }
 
 }  // namespace
@@ -132,91 +307,98 @@ int pixelMinima(const std::uint8_t* c, int tolerance, int max_minima, PaddedCost
 SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixels& superpixels,
                                         const cv::Mat& invalid_mask,
                                         const SuperpixelMatchConfig& config) {
-  const int nd = costs.disparities, n = superpixels.count;
+  const int nd = costs.disparities, n = superpixels.count, w = costs.width, h = costs.height;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   SuperpixelDisparity out;
   out.disparity.assign(n, nan);
   out.confidence.assign(n, 0.f);
   out.best_cost.assign(n, static_cast<float>(CostVolume::kMaxCost));
+  if (n <= 0 || nd <= 0 || w <= 0 || h <= 0) return out;
+  CV_Assert(superpixels.labels.type() == CV_32SC1 && superpixels.labels.cols == w &&
+            superpixels.labels.rows == h);
+  CV_Assert(invalid_mask.empty() ||
+            (invalid_mask.type() == CV_8UC1 && invalid_mask.cols == w && invalid_mask.rows == h));
 
-  std::vector<int> start, order;
-  groupPixels(superpixels, invalid_mask, start, order);
   const int minima_tol =
       static_cast<int>(std::lround(config.minima_tolerance * CostVolume::kMaxCost));
   const double cost_tol = config.cost_tolerance * CostVolume::kMaxCost;
   const int bin_width =
       std::max(1, (nd + config.histogram_bins - 1) / std::max(1, config.histogram_bins));
-  const int max_minima = std::max(1, config.max_minima_per_pixel);
+  // A pixel has at most nd local minima.
+  const int keep = std::min(std::max(1, config.max_minima_per_pixel), nd);
 
-  // The pixels' minima first, in raster order: one streaming pass over the volume. Read in the
-  // superpixels' order instead, each row of a superpixel is another part of the 131 MB volume,
-  // and the cache misses took most of the stage. The sums below are of integers, so the order
-  // in which the pixels reach them changes nothing.
-  const bool records = max_minima <= PixelMinima::kKept;
-  std::vector<PixelMinima> pixel_minima;
-  if (records) {
-    pixel_minima.resize(static_cast<std::size_t>(costs.width) * costs.height);
-    cv::parallel_for_(cv::Range(0, costs.height), [&](const cv::Range& rows) {
-      std::vector<std::pair<int, int>> minima;
-      PaddedCosts padded(nd);
-      for (int y = rows.start; y < rows.end; ++y)
-        for (int x = 0; x < costs.width; ++x) {
-          PixelMinima& r = pixel_minima[static_cast<std::size_t>(y) * costs.width + x];
-          r.best = static_cast<std::uint8_t>(
-              pixelMinima(costs.at(x, y), minima_tol, max_minima, padded, minima));
-          r.n = static_cast<std::uint8_t>(minima.size());
-          for (int j = 0; j < r.n; ++j) {
-            r.cost[j] = static_cast<std::uint8_t>(minima[j].first);
-            r.d[j] = static_cast<std::uint16_t>(minima[j].second);
+  // Bands: a few per thread (the sky and the excluded columns make some rows cheap), each small
+  // enough for 32-bit sums.
+  const int min_bands =
+      static_cast<int>((static_cast<std::int64_t>(w) * h + kMaxBandPixels - 1) / kMaxBandPixels);
+  const int bands = std::min(h, std::max(min_bands, 4 * std::max(1, cv::getNumThreads())));
+  const int band_rows = (h + bands - 1) / bands;
+  CV_Assert(static_cast<std::int64_t>(band_rows) * w <= kMaxBandPixels);
+  std::vector<BandHistograms> hist(bands);
+
+  const ChunkMasks masks(nd);
+
+  const int lanes = masks.chunks * kLanes;
+  const BandScan scan{costs, superpixels, invalid_mask, masks, minima_tol, keep, n, bands};
+  cv::parallel_for_(
+      cv::Range(0, bands),
+      [&](const cv::Range& range) {
+        for (int b = range.start; b < range.end; ++b) {
+          const int y0 = b * band_rows, y1 = std::min(h, y0 + band_rows);
+          switch (masks.chunks) {
+            case 1:
+              scanBand<1>(scan, y0, y1, hist[b]);
+              break;
+            case 2:
+              scanBand<2>(scan, y0, y1, hist[b]);
+              break;
+            default:
+              scanBand<0>(scan, y0, y1, hist[b]);
           }
         }
-    });
-  }
+      },
+      bands);
 
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
     std::vector<int> count(nd);
-    std::vector<double> cost_sum(nd);
-    std::vector<std::pair<int, int>> minima;  // (cost, d)
-    PaddedCosts padded(nd);
+    std::vector<double> cost_sum(nd), mean(nd);
     for (int k = range.start; k < range.end; ++k) {
-      const int b = start[k], e = start[k + 1];
-      if (b == e) continue;
-      std::fill(count.begin(), count.end(), 0);
-      std::fill(cost_sum.begin(), cost_sum.end(), 0.0);
-      double best_sum = 0;
+      std::int64_t best_sum = 0;
       int voters = 0;
-      for (int i = b; i < e; ++i) {
-        const int p = order[i];
-        int best;
-        if (records) {
-          const PixelMinima& r = pixel_minima[p];
-          best = r.best;
-          for (int j = 0; j < r.n; ++j) {
-            ++count[r.d[j]];
-            cost_sum[r.d[j]] += r.cost[j];
+      bool first = true;
+      for (const BandHistograms& bh : hist) {
+        const int s = bh.slot[k];
+        if (s < 0) continue;
+        const std::uint32_t* cnt = bh.hist.data() + static_cast<std::size_t>(s) * 2 * lanes;
+        const std::uint32_t* sum = cnt + lanes;
+        if (first) {
+          for (int d = 0; d < nd; ++d) {
+            count[d] = static_cast<int>(cnt[d]);
+            cost_sum[d] = static_cast<double>(sum[d]);
           }
+          first = false;
         } else {
-          best = pixelMinima(costs.at(p % costs.width, p / costs.width), minima_tol, max_minima,
-                             padded, minima);
-          for (const auto& m : minima) {
-            ++count[m.second];
-            cost_sum[m.second] += m.first;
+          for (int d = 0; d < nd; ++d) {
+            count[d] += static_cast<int>(cnt[d]);
+            cost_sum[d] += static_cast<double>(sum[d]);
           }
         }
-        if (best >= CostVolume::kMaxCost) continue;  // no disparity lands inside the NIR image
-        best_sum += best;
-        ++voters;
+        best_sum += bh.best_sum[s];
+        voters += bh.voters[s];
       }
       if (voters == 0) continue;
-      out.best_cost[k] = static_cast<float>(best_sum / voters);
+      out.best_cost[k] = static_cast<float>(static_cast<double>(best_sum) / voters);
 
       double min_mean = std::numeric_limits<double>::infinity();
       for (int d = 0; d < nd; ++d)
-        if (count[d] > 0) min_mean = std::min(min_mean, cost_sum[d] / count[d]);
+        if (count[d] > 0) {
+          mean[d] = cost_sum[d] / count[d];
+          min_mean = std::min(min_mean, mean[d]);
+        }
       // Second histogram: count-weighted, only disparities whose mean cost is near the minimum.
       std::vector<int>& weight = count;
       for (int d = 0; d < nd; ++d)
-        if (count[d] > 0 && cost_sum[d] / count[d] > min_mean + cost_tol) weight[d] = 0;
+        if (count[d] > 0 && mean[d] > min_mean + cost_tol) weight[d] = 0;
       int window = 0, best_window = -1, best_start = 0;
       for (int d = 0; d < nd; ++d) {
         window += weight[d];

@@ -1,5 +1,12 @@
 // generateStatisticsForSuperpixels of Algorithm 2: mean and variance of colour, pixel count and
 // adjacency, plus the mean hue the first refinement compares (circular mean, since hue wraps).
+//
+// Speed: two passes over the pixels at the same time (cv::parallel_for_ with two tasks), each
+// with outputs of its own: the HSV conversion and the hue vectors (doubles, summed in raster order
+// as first written), and the counts, colour sums (integers) and neighbours. A run of pixels of one
+// label is summed in registers. The per-superpixel results are then computed in parallel.
+// Bit-exact with the single pass (tests/test_speed_stages.cpp, tests/test_speed_real_data.cpp).
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -9,9 +16,88 @@
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
+namespace {
+
+// Rows converted to HSV at a time (a small buffer instead of an HSV image).
+constexpr int kHsvRows = 16;
+
+// Hue vector sums per label, weighted by saturation, in raster order.
+void hueSums(const Superpixels& superpixels, const cv::Mat& rgb8, std::vector<double>& hue_c,
+             std::vector<double>& hue_s) {
+  // cos/sin of the 256 possible hues and the saturations / 255 from tables (the same values the
+  // per-pixel calls and divisions gave).
+  double cos_tab[256], sin_tab[256], sat_tab[256];
+  for (int v = 0; v < 256; ++v) {
+    const double angle = v * (2.0 * M_PI / 256.0);
+    cos_tab[v] = std::cos(angle);
+    sin_tab[v] = std::sin(angle);
+    sat_tab[v] = v / 255.0;
+  }
+  cv::Mat hsv;
+  const int w = rgb8.cols, h = rgb8.rows;
+  for (int yc = 0; yc < h; yc += kHsvRows) {
+    const int rows = std::min(kHsvRows, h - yc);
+    cv::cvtColor(rgb8.rowRange(yc, yc + rows), hsv, cv::COLOR_BGR2HSV_FULL);  // hue 0..255
+    for (int y = yc; y < yc + rows; ++y) {
+      const int* l = superpixels.labels.ptr<int>(y);
+      const std::uint8_t* hv = hsv.ptr<std::uint8_t>(y - yc);
+      for (int x = 0; x < w;) {
+        const int k = l[x];
+        double c = hue_c[k], s = hue_s[k];
+        for (; x < w && l[x] == k; ++x) {
+          // Hue of grey pixels is meaningless; weight each pixel's hue vector by its saturation.
+          const double sat = sat_tab[hv[3 * x + 1]];
+          c += sat * cos_tab[hv[3 * x]];
+          s += sat * sin_tab[hv[3 * x]];
+        }
+        hue_c[k] = c;
+        hue_s[k] = s;
+      }
+    }
+  }
+}
+
+// Pixel counts, colour sums and squares, and the 4-neighbours (unsorted, with repeats).
+void colourSums(const Superpixels& superpixels, const cv::Mat& rgb8, SuperpixelStats& s,
+                std::vector<std::int64_t>& sum, std::vector<std::int64_t>& sum_sq) {
+  const cv::Mat& labels = superpixels.labels;
+  // A boundary repeats the same neighbour along its length; comparing with the last one added
+  // keeps the lists short before the sort.
+  auto addNeighbour = [&](int a, int b) {
+    auto& na = s.neighbours[a];
+    if (na.empty() || na.back() != b) na.push_back(b);
+    auto& nb = s.neighbours[b];
+    if (nb.empty() || nb.back() != a) nb.push_back(a);
+  };
+  const int w = rgb8.cols, h = rgb8.rows;
+  for (int y = 0; y < h; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const int* below = y + 1 < h ? labels.ptr<int>(y + 1) : nullptr;
+    const std::uint8_t* c = rgb8.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w;) {
+      const int k = l[x], x0 = x;
+      std::int64_t s0 = 0, s1 = 0, s2 = 0, q0 = 0, q1 = 0, q2 = 0;
+      for (; x < w && l[x] == k; ++x) {
+        const int v0 = c[3 * x], v1 = c[3 * x + 1], v2 = c[3 * x + 2];
+        s0 += v0, s1 += v1, s2 += v2;
+        q0 += v0 * v0, q1 += v1 * v1, q2 += v2 * v2;
+        if (below && below[x] != k) addNeighbour(k, below[x]);
+      }
+      if (x < w) addNeighbour(k, l[x]);
+      s.pixel_count[k] += x - x0;
+      std::int64_t* sk = &sum[3 * static_cast<std::size_t>(k)];
+      std::int64_t* qk = &sum_sq[3 * static_cast<std::size_t>(k)];
+      sk[0] += s0, sk[1] += s1, sk[2] += s2;
+      qk[0] += q0, qk[1] += q1, qk[2] += q2;
+    }
+  }
+}
+
+}  // namespace
 
 SuperpixelStats computeSuperpixelStats(const Superpixels& superpixels, const cv::Mat& rgb8) {
   CV_Assert(rgb8.type() == CV_8UC3 && rgb8.size() == superpixels.labels.size());
+  CV_Assert(superpixels.labels.type() == CV_32SC1);
   const int n = superpixels.count;
   SuperpixelStats s;
   s.pixel_count.assign(n, 0);
@@ -20,69 +106,40 @@ SuperpixelStats computeSuperpixelStats(const Superpixels& superpixels, const cv:
   s.mean_hue.assign(n, 0.f);
   s.hue_concentration.assign(n, 0.f);
   s.neighbours.assign(n, {});
+  if (n <= 0) return s;
 
-  cv::Mat hsv;
-  cv::cvtColor(rgb8, hsv, cv::COLOR_BGR2HSV_FULL);  // hue 0..255 for the full circle
-  // One pass over the pixels. Colour sums are integers (exact in any order); the hue vectors are
-  // doubles summed in raster order, with cos/sin of the 256 possible hues from a table (the same
-  // values the per-pixel calls gave, at a fraction of the cost).
   std::vector<std::int64_t> sum(3 * static_cast<std::size_t>(n), 0), sum_sq(sum.size(), 0);
   std::vector<double> hue_c(n, 0.0), hue_s(n, 0.0);
-  double cos_tab[256], sin_tab[256];
-  for (int h = 0; h < 256; ++h) {
-    const double angle = h * (2.0 * M_PI / 256.0);
-    cos_tab[h] = std::cos(angle);
-    sin_tab[h] = std::sin(angle);
-  }
-  const cv::Mat& labels = superpixels.labels;
-  // A boundary repeats the same neighbour along its length; comparing with the last one added
-  // keeps the lists short before the sort below.
-  auto addNeighbour = [&](int a, int b) {
-    auto& na = s.neighbours[a];
-    if (na.empty() || na.back() != b) na.push_back(b);
-    auto& nb = s.neighbours[b];
-    if (nb.empty() || nb.back() != a) nb.push_back(a);
-  };
-  for (int y = 0; y < rgb8.rows; ++y) {
-    const int* l = labels.ptr<int>(y);
-    const int* below = y + 1 < rgb8.rows ? labels.ptr<int>(y + 1) : nullptr;
-    const std::uint8_t* c = rgb8.ptr<std::uint8_t>(y);
-    const std::uint8_t* hv = hsv.ptr<std::uint8_t>(y);
-    for (int x = 0; x < rgb8.cols; ++x) {
-      const int k = l[x];
-      ++s.pixel_count[k];
-      std::int64_t* sk = &sum[3 * static_cast<std::size_t>(k)];
-      std::int64_t* qk = &sum_sq[3 * static_cast<std::size_t>(k)];
+  cv::parallel_for_(
+      cv::Range(0, 2),
+      [&](const cv::Range& range) {
+        for (int task = range.start; task < range.end; ++task)
+          if (task == 0)
+            hueSums(superpixels, rgb8, hue_c, hue_s);
+          else
+            colourSums(superpixels, rgb8, s, sum, sum_sq);
+      },
+      2);
+
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
+    for (int k = range.start; k < range.end; ++k) {
+      auto& nb = s.neighbours[k];
+      std::sort(nb.begin(), nb.end());
+      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+      const double cnt = std::max(1, s.pixel_count[k]);
+      double var = 0;
       for (int ch = 0; ch < 3; ++ch) {
-        const int v = c[3 * x + ch];
-        sk[ch] += v;
-        qk[ch] += v * v;
+        const double m = static_cast<double>(sum[3 * k + ch]) / cnt;
+        s.mean_bgr[k][ch] = static_cast<float>(m);
+        var += std::max(0.0, static_cast<double>(sum_sq[3 * k + ch]) / cnt - m * m);
       }
-      // Hue of grey pixels is meaningless; weight each pixel's hue vector by its saturation.
-      const double sat = hv[3 * x + 1] / 255.0;
-      hue_c[k] += sat * cos_tab[hv[3 * x]];
-      hue_s[k] += sat * sin_tab[hv[3 * x]];
-      if (x + 1 < rgb8.cols && l[x + 1] != k) addNeighbour(k, l[x + 1]);
-      if (below && below[x] != k) addNeighbour(k, below[x]);
+      s.color_variance[k] = static_cast<float>(var / 3.0);
+      double deg = std::atan2(hue_s[k], hue_c[k]) * 180.0 / M_PI;
+      if (deg < 0) deg += 360.0;
+      s.mean_hue[k] = static_cast<float>(deg);
+      s.hue_concentration[k] = static_cast<float>(std::hypot(hue_c[k], hue_s[k]) / cnt);
     }
-  }
-  for (int k = 0; k < n; ++k) {
-    auto& nb = s.neighbours[k];
-    std::sort(nb.begin(), nb.end());
-    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-    const double cnt = std::max(1, s.pixel_count[k]);
-    double var = 0;
-    for (int ch = 0; ch < 3; ++ch) {
-      const double m = static_cast<double>(sum[3 * k + ch]) / cnt;
-      s.mean_bgr[k][ch] = static_cast<float>(m);
-      var += std::max(0.0, static_cast<double>(sum_sq[3 * k + ch]) / cnt - m * m);
-    }
-    s.color_variance[k] = static_cast<float>(var / 3.0);
-    double deg = std::atan2(hue_s[k], hue_c[k]) * 180.0 / M_PI;
-    if (deg < 0) deg += 360.0;
-    s.mean_hue[k] = static_cast<float>(deg);
-    s.hue_concentration[k] = static_cast<float>(std::hypot(hue_c[k], hue_s[k]) / cnt);
-  }
+  });
   return s;
 }
 

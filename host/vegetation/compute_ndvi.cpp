@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "msstereo/vegetation.hpp"
 
@@ -46,16 +47,26 @@ cv::Mat ndviPass(const cv::Mat& disparity, RedRows red_row, NirRows nir_row, boo
   return ndvi;
 }
 
-// Reads channel `channel` of `channels` of a raw 8/16-bit row as v / full value. A true division
-// (not a multiply by the reciprocal) makes an 8-bit value v and its 16-bit form 257 v give the
-// same float, so both file depths give identical NDVI.
+// Reads channel `channel` of `channels` of a raw 8/16-bit row as v / full value, from a table of
+// those quotients. A true division (not a multiply by the reciprocal) makes an 8-bit value v and
+// its 16-bit form 257 v give the same float, so both file depths give identical NDVI; the table
+// holds the same quotients, computed once per value instead of once per pixel.
 template <typename T>
 struct RawRow {
   const T* p;
   int channels, channel;
-  float full;
-  float operator()(int x) const { return static_cast<float>(p[x * channels + channel]) / full; }
+  const float* unit;
+  float operator()(int x) const { return unit[p[x * channels + channel]]; }
 };
+
+// v / full value for every value of T.
+template <typename T>
+std::vector<float> unitTable(const cv::Mat& m) {
+  const float full = m.depth() == CV_16U ? 65535.f : 255.f;
+  std::vector<float> table(std::size_t{1} << (8 * sizeof(T)));
+  for (std::size_t v = 0; v < table.size(); ++v) table[v] = static_cast<float>(v) / full;
+  return table;
+}
 
 struct FloatRow {
   const float* p;
@@ -63,19 +74,24 @@ struct FloatRow {
 };
 
 template <typename T>
-auto rawRows(const cv::Mat& m, int channel) {
-  const float full = m.depth() == CV_16U ? 65535.f : 255.f;
-  return [&m, channel, full](int y) { return RawRow<T>{m.ptr<T>(y), m.channels(), channel, full}; };
+auto rawRows(const cv::Mat& m, int channel, const std::vector<float>& unit) {
+  return [&m, channel, &unit](int y) {
+    return RawRow<T>{m.ptr<T>(y), m.channels(), channel, unit.data()};
+  };
 }
 
 template <typename T>
 cv::Mat ndviWithRawRed(const cv::Mat& disparity, const cv::Mat& rgb, const cv::Mat& nir,
                        bool rgb_is_left, double min_signal) {
-  if (nir.depth() == CV_16U)
-    return ndviPass(disparity, rawRows<T>(rgb, 2), rawRows<std::uint16_t>(nir, 0), rgb_is_left,
-                    min_signal);
-  return ndviPass(disparity, rawRows<T>(rgb, 2), rawRows<std::uint8_t>(nir, 0), rgb_is_left,
-                  min_signal);
+  const std::vector<float> red_unit = unitTable<T>(rgb);
+  if (nir.depth() == CV_16U) {
+    const std::vector<float> nir_unit = unitTable<std::uint16_t>(nir);
+    return ndviPass(disparity, rawRows<T>(rgb, 2, red_unit),
+                    rawRows<std::uint16_t>(nir, 0, nir_unit), rgb_is_left, min_signal);
+  }
+  const std::vector<float> nir_unit = unitTable<std::uint8_t>(nir);
+  return ndviPass(disparity, rawRows<T>(rgb, 2, red_unit), rawRows<std::uint8_t>(nir, 0, nir_unit),
+                  rgb_is_left, min_signal);
 }
 
 }  // namespace
