@@ -360,8 +360,12 @@ SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixe
       bands);
 
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
-    std::vector<int> count(nd);
-    std::vector<double> cost_sum(nd), mean(nd);
+    // Counts and cost sums of all bands (32 bits: at most 255 * kMaxBandPixels per band, at most
+    // kMaxBandPixels * bands in all, as in the 64-bit double sums first written).
+    std::vector<int> count(lanes);
+    std::vector<std::int64_t> cost_sum(lanes);
+    std::vector<double> mean(nd);
+    std::vector<std::uint64_t> used((lanes + 63) / 64);
     for (int k = range.start; k < range.end; ++k) {
       std::int64_t best_sum = 0;
       int voters = 0;
@@ -372,15 +376,15 @@ SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixe
         const std::uint32_t* cnt = bh.hist.data() + static_cast<std::size_t>(s) * 2 * lanes;
         const std::uint32_t* sum = cnt + lanes;
         if (first) {
-          for (int d = 0; d < nd; ++d) {
+          for (int d = 0; d < lanes; ++d) {
             count[d] = static_cast<int>(cnt[d]);
-            cost_sum[d] = static_cast<double>(sum[d]);
+            cost_sum[d] = sum[d];
           }
           first = false;
         } else {
-          for (int d = 0; d < nd; ++d) {
+          for (int d = 0; d < lanes; ++d) {
             count[d] += static_cast<int>(cnt[d]);
-            cost_sum[d] += static_cast<double>(sum[d]);
+            cost_sum[d] += sum[d];
           }
         }
         best_sum += bh.best_sum[s];
@@ -389,16 +393,26 @@ SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixe
       if (voters == 0) continue;
       out.best_cost[k] = static_cast<float>(static_cast<double>(best_sum) / voters);
 
+      // The disparities with minima (a few of the nd): their mean costs, the least of them.
+      for (int i = 0; i < lanes / 64; ++i) {
+        std::uint64_t bits = 0;
+        for (int l = 0; l < 64; ++l) bits |= static_cast<std::uint64_t>(count[i * 64 + l] > 0) << l;
+        used[i] = bits;
+      }
       double min_mean = std::numeric_limits<double>::infinity();
-      for (int d = 0; d < nd; ++d)
-        if (count[d] > 0) {
-          mean[d] = cost_sum[d] / count[d];
+      for (int i = 0; i < lanes / 64; ++i)
+        for (std::uint64_t b = used[i]; b != 0; b &= b - 1) {
+          const int d = i * 64 + __builtin_ctzll(b);
+          mean[d] = static_cast<double>(cost_sum[d]) / count[d];
           min_mean = std::min(min_mean, mean[d]);
         }
       // Second histogram: count-weighted, only disparities whose mean cost is near the minimum.
       std::vector<int>& weight = count;
-      for (int d = 0; d < nd; ++d)
-        if (count[d] > 0 && mean[d] > min_mean + cost_tol) weight[d] = 0;
+      for (int i = 0; i < lanes / 64; ++i)
+        for (std::uint64_t b = used[i]; b != 0; b &= b - 1) {
+          const int d = i * 64 + __builtin_ctzll(b);
+          if (mean[d] > min_mean + cost_tol) weight[d] = 0;
+        }
       int window = 0, best_window = -1, best_start = 0;
       for (int d = 0; d < nd; ++d) {
         window += weight[d];

@@ -1,9 +1,9 @@
 // generateStatisticsForSuperpixels of Algorithm 2: mean and variance of colour, pixel count and
 // adjacency, plus the mean hue the first refinement compares (circular mean, since hue wraps).
 //
-// Speed: two passes over the pixels at the same time (cv::parallel_for_ with two tasks), each
-// with outputs of its own: the HSV conversion and the hue vectors (doubles, summed in raster order
-// as first written), and the counts, colour sums (integers) and neighbours. A run of pixels of one
+// Speed: three passes over the pixels at the same time (cv::parallel_for_ with three tasks), each
+// with outputs of its own: the neighbours; the HSV conversion and the hue vectors (doubles, summed
+// in raster order as first written); the counts and colour sums (integers). A run of pixels of one
 // label is summed in registers. The per-superpixel results are then computed in parallel.
 // Bit-exact with the single pass (tests/test_speed_stages.cpp, tests/test_speed_real_data.cpp).
 #include <opencv2/core/utility.hpp>
@@ -57,22 +57,12 @@ void hueSums(const Superpixels& superpixels, const cv::Mat& rgb8, std::vector<do
   }
 }
 
-// Pixel counts, colour sums and squares, and the 4-neighbours (unsorted, with repeats).
-void colourSums(const Superpixels& superpixels, const cv::Mat& rgb8, SuperpixelStats& s,
+// Pixel counts, colour sums and squares.
+void colourSums(const Superpixels& superpixels, const cv::Mat& rgb8, std::vector<int>& count,
                 std::vector<std::int64_t>& sum, std::vector<std::int64_t>& sum_sq) {
-  const cv::Mat& labels = superpixels.labels;
-  // A boundary repeats the same neighbour along its length; comparing with the last one added
-  // keeps the lists short before the sort.
-  auto addNeighbour = [&](int a, int b) {
-    auto& na = s.neighbours[a];
-    if (na.empty() || na.back() != b) na.push_back(b);
-    auto& nb = s.neighbours[b];
-    if (nb.empty() || nb.back() != a) nb.push_back(a);
-  };
   const int w = rgb8.cols, h = rgb8.rows;
   for (int y = 0; y < h; ++y) {
-    const int* l = labels.ptr<int>(y);
-    const int* below = y + 1 < h ? labels.ptr<int>(y + 1) : nullptr;
+    const int* l = superpixels.labels.ptr<int>(y);
     const std::uint8_t* c = rgb8.ptr<std::uint8_t>(y);
     for (int x = 0; x < w;) {
       const int k = l[x], x0 = x;
@@ -81,14 +71,37 @@ void colourSums(const Superpixels& superpixels, const cv::Mat& rgb8, SuperpixelS
         const int v0 = c[3 * x], v1 = c[3 * x + 1], v2 = c[3 * x + 2];
         s0 += v0, s1 += v1, s2 += v2;
         q0 += v0 * v0, q1 += v1 * v1, q2 += v2 * v2;
-        if (below && below[x] != k) addNeighbour(k, below[x]);
       }
-      if (x < w) addNeighbour(k, l[x]);
-      s.pixel_count[k] += x - x0;
+      count[k] += x - x0;
       std::int64_t* sk = &sum[3 * static_cast<std::size_t>(k)];
       std::int64_t* qk = &sum_sq[3 * static_cast<std::size_t>(k)];
       sk[0] += s0, sk[1] += s1, sk[2] += s2;
       qk[0] += q0, qk[1] += q1, qk[2] += q2;
+    }
+  }
+}
+
+// The 4-neighbours of every label (unsorted, with repeats).
+void neighbourLists(const Superpixels& superpixels, std::vector<std::vector<int>>& neighbours) {
+  // Room for the usual few neighbours at once (one allocation instead of several growths).
+  for (auto& nb : neighbours) nb.reserve(16);
+  // A boundary repeats the same neighbour along its length; comparing with the last one added
+  // keeps the lists short before the sort.
+  auto addNeighbour = [&](int a, int b) {
+    auto& na = neighbours[a];
+    if (na.empty() || na.back() != b) na.push_back(b);
+    auto& nb = neighbours[b];
+    if (nb.empty() || nb.back() != a) nb.push_back(a);
+  };
+  const cv::Mat& labels = superpixels.labels;
+  const int w = labels.cols, h = labels.rows;
+  for (int y = 0; y < h; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const int* below = y + 1 < h ? labels.ptr<int>(y + 1) : nullptr;
+    for (int x = 0; x < w; ++x) {
+      const int k = l[x];
+      if (x + 1 < w && l[x + 1] != k) addNeighbour(k, l[x + 1]);
+      if (below && below[x] != k) addNeighbour(k, below[x]);
     }
   }
 }
@@ -111,15 +124,17 @@ SuperpixelStats computeSuperpixelStats(const Superpixels& superpixels, const cv:
   std::vector<std::int64_t> sum(3 * static_cast<std::size_t>(n), 0), sum_sq(sum.size(), 0);
   std::vector<double> hue_c(n, 0.0), hue_s(n, 0.0);
   cv::parallel_for_(
-      cv::Range(0, 2),
+      cv::Range(0, 3),
       [&](const cv::Range& range) {
         for (int task = range.start; task < range.end; ++task)
           if (task == 0)
+            neighbourLists(superpixels, s.neighbours);
+          else if (task == 1)
             hueSums(superpixels, rgb8, hue_c, hue_s);
           else
-            colourSums(superpixels, rgb8, s, sum, sum_sq);
+            colourSums(superpixels, rgb8, s.pixel_count, sum, sum_sq);
       },
-      2);
+      3);
 
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
     for (int k = range.start; k < range.end; ++k) {
