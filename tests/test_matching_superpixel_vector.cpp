@@ -70,9 +70,10 @@ TEST(MatchingSuperpixelVector, EqualsScalarLoopsOnRandomVolumes) {
     int w, h, nd, levels;
   };
   int compared = 0;
-  for (const Case c : {Case{1, 1, 1, 3}, Case{3, 2, 2, 2}, Case{17, 9, 31, 4}, Case{16, 5, 32, 3},
-                       Case{19, 13, 33, 6}, Case{41, 23, 101, 5}, Case{40, 30, 101, 256},
-                       Case{7, 5, 64, 2}, Case{9, 7, 65, 3}}) {
+  for (const Case c :
+       {Case{1, 1, 1, 3}, Case{3, 2, 2, 2}, Case{17, 9, 31, 4}, Case{16, 5, 32, 3},
+        Case{19, 13, 33, 6}, Case{41, 23, 101, 5}, Case{40, 30, 101, 256}, Case{7, 5, 64, 2},
+        Case{9, 7, 65, 3}, Case{13, 11, 129, 4}, Case{11, 9, 150, 3}}) {
     const CostVolume v = tiedVolume(c.w, c.h, c.nd, c.levels, rng);
     const Superpixels sp = blockLabels(c.w, c.h, 4, rng);
     cv::Mat invalid(c.h, c.w, CV_8UC1);
@@ -95,7 +96,7 @@ TEST(MatchingSuperpixelVector, EqualsScalarLoopsOnRandomVolumes) {
       }
     }
   }
-  EXPECT_EQ(compared, 54);
+  EXPECT_EQ(compared, 66);
 }
 
 // The row bands (a few per thread) add their pixels' minima into histograms of their own: over

@@ -302,6 +302,137 @@ void scanBand(const BandScan& scan, int y0, int y1, BandHistograms& bh) {
   flush();
 }
 
+// The lowest `keep` (cost, d) pairs of the hits k0, k1 (costs v0, v1) of two vector steps, where
+// there are more: keptMinima's selection, out of line so that the usual path keeps its vectors in
+// registers.
+[[gnu::noinline]] void selectLowest(const ChunkMasks& masks, int keep, vbytes v0, vbytes v1,
+                                    vbytes& k0, vbytes& k1) {
+  const vbytes v[2] = {v0, v1};
+  vbytes r[2] = {k0, k1}, t[2] = {vbytes{}, vbytes{}};  // hits not taken yet, taken
+  for (int need = keep; need > 0;) {
+    const vbytes lowest = vmin(v[0] | ~r[0], v[1] | ~r[1]);
+    const vbytes level = vbytes{} + static_cast<std::uint8_t>(hmin(lowest));
+    for (int i = 0; i < 2 && need > 0; ++i) {
+      vbytes at_level = (v[i] == level) & r[i];
+      r[i] &= ~at_level;
+      std::uint64_t b = laneBits(at_level);
+      const int count = __builtin_popcountll(b);
+      if (count > need) {  // only the lowest `need` lanes of this level: up to the need-th
+        for (int j = 1; j < need; ++j) b &= b - 1;
+        at_level &= masks.lane <= static_cast<std::uint8_t>(__builtin_ctzll(b));
+        need = 0;
+      } else {
+        need -= count;
+      }
+      t[i] |= at_level;
+    }
+  }
+  k0 = t[0];
+  k1 = t[1];
+}
+
+// scanBand for two vector steps (65..128 disparities, the usual 101 and 65 among them), written
+// out so that the costs, masks and run sums stay in registers.
+void scanBand2(const BandScan& scan, int y0, int y1, BandHistograms& bh) {
+  const CostVolume& costs = scan.costs;
+  const ChunkMasks& masks = scan.masks;
+  CV_DbgAssert(masks.chunks == 2);
+  const int nd = costs.disparities, w = costs.width, n = scan.superpixel_count;
+  const int lanes = 2 * kLanes, tolerance = scan.tolerance, keep = scan.keep;
+  const std::uint8_t* const volume_begin = costs.cost.data();
+  const std::uint8_t* const volume_end =
+      volume_begin + static_cast<std::size_t>(w) * costs.height * nd;
+  std::vector<std::uint8_t> padded(lanes + 2 * kLanes, CostVolume::kMaxCost);
+  const vbytes in0 = masks.inside[0], in1 = masks.inside[1];
+  const vbytes nl0 = masks.no_left[0], nl1 = masks.no_left[1];
+  const vbytes nr0 = masks.no_right[0], nr1 = masks.no_right[1];
+
+  bh.slot.assign(n, -1);
+  const std::size_t expected = static_cast<std::size_t>(n) / scan.bands + 64;
+  bh.hist.reserve(expected * 2 * lanes);
+  bh.best_sum.reserve(expected);
+  bh.voters.reserve(expected);
+  int s = -1, run = 0, run_voters = 0, last_label = -1;
+  std::int64_t run_best = 0;
+  vbytes n0{}, n1{};  // the run's counts per disparity
+  vwords s0{}, s1{};  // the run's cost sums
+  for (int y = y0; y < y1; ++y) {
+    const int* lab = scan.superpixels.labels.ptr<int>(y);
+    const std::uint8_t* inv =
+        scan.invalid_mask.empty() ? nullptr : scan.invalid_mask.ptr<std::uint8_t>(y);
+    const std::uint8_t* c_row = costs.at(0, y);
+    for (int x = 0; x < w; ++x) {
+      if (inv && inv[x]) continue;
+      const int k = lab[x];
+      if (k != last_label || run == 255) {
+        if (run > 0) {
+          std::uint32_t* hk = bh.hist.data() + static_cast<std::size_t>(s) * 2 * lanes;
+          vdwords a;
+          std::memcpy(&a, hk, sizeof a);
+          a += __builtin_convertvector(n0, vdwords);
+          std::memcpy(hk, &a, sizeof a);
+          std::memcpy(&a, hk + kLanes, sizeof a);
+          a += __builtin_convertvector(n1, vdwords);
+          std::memcpy(hk + kLanes, &a, sizeof a);
+          std::memcpy(&a, hk + lanes, sizeof a);
+          a += __builtin_convertvector(s0, vdwords);
+          std::memcpy(hk + lanes, &a, sizeof a);
+          std::memcpy(&a, hk + lanes + kLanes, sizeof a);
+          a += __builtin_convertvector(s1, vdwords);
+          std::memcpy(hk + lanes + kLanes, &a, sizeof a);
+          bh.best_sum[s] += run_best;
+          bh.voters[s] += run_voters;
+          n0 = n1 = vbytes{};
+          s0 = s1 = vwords{};
+          run = run_voters = 0;
+          run_best = 0;
+        }
+        last_label = k;
+        s = bh.slot[k];
+        if (s < 0) {
+          s = bh.slot[k] = static_cast<int>(bh.voters.size());
+          bh.voters.push_back(0);
+          bh.best_sum.push_back(0);
+          bh.hist.resize(bh.hist.size() + 2 * lanes, 0);
+        }
+      }
+      ++run;
+      const std::uint8_t* c = c_row + static_cast<std::size_t>(x) * nd;
+      if (c == volume_begin || c + lanes + 1 > volume_end) {
+        std::memcpy(padded.data() + kLanes, c, static_cast<std::size_t>(nd));
+        c = padded.data() + kLanes;
+      }
+      const vbytes v0 = loadBytes(c), v1 = loadBytes(c + kLanes);
+      const int best = hmin(vmin(v0 | ~in0, v1 | ~in1));
+      if (best >= CostVolume::kMaxCost) continue;  // no disparity inside the NIR image
+      const vbytes lim = vbytes{} + static_cast<std::uint8_t>(std::min(best + tolerance, 255));
+      vbytes k0 =
+          (v0 <= lim) & (v0 <= (loadBytes(c - 1) | nl0)) & (v0 <= (loadBytes(c + 1) | nr0)) & in0;
+      vbytes k1 = (v1 <= lim) & (v1 <= (loadBytes(c + kLanes - 1) | nl1)) &
+                  (v1 <= (loadBytes(c + kLanes + 1) | nr1)) & in1;
+      if (__builtin_popcountll(laneBits(k0)) + __builtin_popcountll(laneBits(k1)) > keep)
+        selectLowest(masks, keep, v0, v1, k0, k1);
+      n0 -= k0;  // 0xFF = -1: one more
+      n1 -= k1;
+      s0 += __builtin_convertvector(v0 & k0, vwords);
+      s1 += __builtin_convertvector(v1 & k1, vwords);
+      run_best += best;
+      ++run_voters;
+    }
+  }
+  if (run > 0) {
+    std::uint32_t* hk = bh.hist.data() + static_cast<std::size_t>(s) * 2 * lanes;
+    for (int d = 0; d < kLanes; ++d) {
+      hk[d] += n0[d];
+      hk[kLanes + d] += n1[d];
+      hk[lanes + d] += s0[d];
+      hk[lanes + kLanes + d] += s1[d];
+    }
+    bh.best_sum[s] += run_best;
+    bh.voters[s] += run_voters;
+  }
+}
+
 }  // namespace
 
 SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixels& superpixels,
@@ -350,7 +481,7 @@ SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixe
               scanBand<1>(scan, y0, y1, hist[b]);
               break;
             case 2:
-              scanBand<2>(scan, y0, y1, hist[b]);
+              scanBand2(scan, y0, y1, hist[b]);
               break;
             default:
               scanBand<0>(scan, y0, y1, hist[b]);
