@@ -139,7 +139,17 @@ SuperpixelStats computeSuperpixelStats(const Superpixels& superpixels, const cv:
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
     for (int k = range.start; k < range.end; ++k) {
       auto& nb = s.neighbours[k];
-      std::sort(nb.begin(), nb.end());
+      if (nb.size() <= 32) {
+        // The usual short list: insertion sort (the same sorted list as std::sort, faster).
+        for (std::size_t i = 1; i < nb.size(); ++i) {
+          const int v = nb[i];
+          std::size_t j = i;
+          for (; j > 0 && nb[j - 1] > v; --j) nb[j] = nb[j - 1];
+          nb[j] = v;
+        }
+      } else {
+        std::sort(nb.begin(), nb.end());
+      }
       nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
       const double cnt = std::max(1, s.pixel_count[k]);
       double var = 0;
