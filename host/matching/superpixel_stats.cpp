@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "msstereo/matching.hpp"
 
@@ -95,10 +96,41 @@ void neighbourLists(const Superpixels& superpixels, std::vector<std::vector<int>
   };
   const cv::Mat& labels = superpixels.labels;
   const int w = labels.cols, h = labels.rows;
+  // Sixteen pixels at a time: the lanes whose right or lower neighbour has another label, as bits
+  // (most pixels are inside their superpixel, so most bits are 0 and no branch is taken for them).
+  typedef int v16i __attribute__((vector_size(64)));
+  typedef char v16c __attribute__((vector_size(16)));
+  auto bits16 = [](v16i differs) {
+    const v16c b = __builtin_convertvector(differs, v16c);
+    std::uint64_t words[2];
+    std::memcpy(words, &b, sizeof words);
+    static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "lane order of the words");
+    return static_cast<unsigned>(((words[0] & 0x0101010101010101ull) * 0x0102040810204080ull) >>
+                                 56) |
+           static_cast<unsigned>(((words[1] & 0x0101010101010101ull) * 0x0102040810204080ull) >> 56)
+               << 8;
+  };
   for (int y = 0; y < h; ++y) {
     const int* l = labels.ptr<int>(y);
     const int* below = y + 1 < h ? labels.ptr<int>(y + 1) : nullptr;
-    for (int x = 0; x < w; ++x) {
+    int x = 0;
+    for (; x + 16 < w; x += 16) {  // x + 16 < w: the right neighbours are inside the row
+      v16i here, right;
+      std::memcpy(&here, l + x, sizeof here);
+      std::memcpy(&right, l + x + 1, sizeof right);
+      unsigned across = bits16(here != right), down = 0;
+      if (below) {
+        v16i under;
+        std::memcpy(&under, below + x, sizeof under);
+        down = bits16(here != under);
+      }
+      for (unsigned b = across | down; b != 0; b &= b - 1) {
+        const int i = x + __builtin_ctz(b);
+        if (across >> (i - x) & 1) addNeighbour(l[i], l[i + 1]);
+        if (down >> (i - x) & 1) addNeighbour(l[i], below[i]);
+      }
+    }
+    for (; x < w; ++x) {
       const int k = l[x];
       if (x + 1 < w && l[x + 1] != k) addNeighbour(k, l[x + 1]);
       if (below && below[x] != k) addNeighbour(k, below[x]);
