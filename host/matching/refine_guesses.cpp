@@ -46,60 +46,88 @@ inline int firstOnGrid(int centre) {
   return centre - std::min(kRadius, centre / kStep * kStep);
 }
 
-// The summed weight of the samples whose bin is <= t; m a multiple of kLanes. In vector steps
-// (GCC/Clang vector extensions: AVX on x86, NEON pairs on aarch64): the weighted median asks
-// this about 8 times per guess.
-typedef float v8f __attribute__((vector_size(32)));
-typedef std::int32_t v8i __attribute__((vector_size(32)));
-constexpr int kLanes = 8;
+// 16 lanes (GCC/Clang vector extensions: AVX-512 or two AVX2 registers on x86, four NEON
+// registers on aarch64): the 121 samples of a window are 8 vector steps.
+typedef float vf __attribute__((vector_size(64)));
+typedef std::int32_t vi __attribute__((vector_size(64)));
+constexpr int kLanes = 16;
 
-inline float weightUpTo(const float* weights, const float* bins, int m, float t) {
-  v8f sum = {};
-  v8f limit;
-  for (int l = 0; l < kLanes; ++l) limit[l] = t;
+inline vf splat(float v) {
+  return vf{} + v;
+}
+inline float sumLanes(vf v) {
+  float total = 0.f;
+  for (int l = 0; l < kLanes; ++l) total += v[l];
+  return total;
+}
+inline vf bitsAsFloat(vi v) {
+  vf f;
+  std::memcpy(&f, &v, sizeof f);
+  return f;
+}
+inline vi floatAsBits(vf v) {
+  vi i;
+  std::memcpy(&i, &v, sizeof i);
+  return i;
+}
+
+// The summed weight of the samples whose bin lies in [low, high]; m a multiple of kLanes. The
+// weighted median asks this about 6 times per guess.
+inline float weightBetween(const float* weights, const float* bins, int m, float low, float high) {
+  vf sum = {};
+  const vf lo = splat(low), hi = splat(high);
   for (int k = 0; k < m; k += kLanes) {
-    v8f wv, bv;
+    vf wv, bv;
     std::memcpy(&wv, weights + k, sizeof wv);
     std::memcpy(&bv, bins + k, sizeof bv);
-    const v8i below = bv <= limit;
-    sum += reinterpret_cast<v8f>(reinterpret_cast<v8i>(wv) & below);
+    sum += bitsAsFloat(floatAsBits(wv) & ((bv >= lo) & (bv <= hi)));
   }
-  float total = 0.f;
-  for (int l = 0; l < kLanes; ++l) total += sum[l];
-  return total;
+  return sumLanes(sum);
 }
 
 // A pixel's packed colour with the top byte 1: not reliable.
 constexpr std::uint32_t kNotReliable = 1u << 24;
 
+struct WindowWeights {
+  float total;            // of all samples
+  float lowest, highest;  // bins of the reliable samples (lowest > highest: none)
+};
+
 // weights[k] = exp(-(|dB| + |dG| + |dR|) / kColourScale) of samples[k] against `here`, 0 where
 // the sample is not reliable; m a multiple of kLanes. exp as 2^x with a degree-4 polynomial for
 // the fraction (relative error under 0.3 %): a table lookup per sample, a gather in vector code,
 // took most of the stage.
-inline void colourWeights(const std::uint32_t* samples, int m, std::uint32_t here, float* weights) {
-  v8i hb, hg, hr;
-  for (int l = 0; l < kLanes; ++l)
-    hb[l] = here & 255, hg[l] = here >> 8 & 255, hr[l] = here >> 16 & 255;
+inline WindowWeights colourWeights(const std::uint32_t* samples, const float* bins, int m,
+                                   std::uint32_t here, float* weights) {
+  const vi hb = vi{} + static_cast<std::int32_t>(here & 255),
+           hg = vi{} + static_cast<std::int32_t>(here >> 8 & 255),
+           hr = vi{} + static_cast<std::int32_t>(here >> 16 & 255);
   const float to_exponent = -1.f / (kColourScale * 0.69314718f);
+  vf total = {}, lowest = splat(1e9f), highest = splat(-1.f);
   for (int k = 0; k < m; k += kLanes) {
-    v8i v;
+    vi v;
     std::memcpy(&v, samples + k, sizeof v);
-    v8i db = (v & 255) - hb, dg = (v >> 8 & 255) - hg, dr = (v >> 16 & 255) - hr;
+    vf bv;
+    std::memcpy(&bv, bins + k, sizeof bv);
+    vi db = (v & 255) - hb, dg = (v >> 8 & 255) - hg, dr = (v >> 16 & 255) - hr;
     db = db < 0 ? -db : db;
     dg = dg < 0 ? -dg : dg;
     dr = dr < 0 ? -dr : dr;
-    const v8f x = __builtin_convertvector(db + dg + dr, v8f) * to_exponent;  // in [-56, 0]
-    const v8i xi = __builtin_convertvector(x, v8i);                          // towards 0
-    const v8f f = x - __builtin_convertvector(xi, v8f);                      // in (-1, 0]
-    const v8f p = 1.f + f * (0.69314718f + f * (0.24022651f + f * (0.05550411f + f * 0.00961813f)));
-    const v8i scale_bits = (xi + 127) << 23;
-    v8f scale;
-    std::memcpy(&scale, &scale_bits, sizeof scale);
-    const v8i reliable = (v >> 24) == 0;
-    const v8f wv = scale * p;
-    const v8i masked = reinterpret_cast<const v8i&>(wv) & reliable;
-    std::memcpy(weights + k, &masked, sizeof masked);
+    const vf x = __builtin_convertvector(db + dg + dr, vf) * to_exponent;  // in [-56, 0]
+    const vi xi = __builtin_convertvector(x, vi);                          // towards 0
+    const vf f = x - __builtin_convertvector(xi, vf);                      // in (-1, 0]
+    const vf p = 1.f + f * (0.69314718f + f * (0.24022651f + f * (0.05550411f + f * 0.00961813f)));
+    const vi reliable = (v >> 24) == 0;
+    const vf wv = bitsAsFloat(floatAsBits(bitsAsFloat((xi + 127) << 23) * p) & reliable);
+    std::memcpy(weights + k, &wv, sizeof wv);
+    total += wv;
+    lowest = reliable ? (bv < lowest ? bv : lowest) : lowest;
+    highest = reliable ? (bv > highest ? bv : highest) : highest;
   }
+  WindowWeights r{sumLanes(total), lowest[0], highest[0]};
+  for (int l = 1; l < kLanes; ++l)
+    r.lowest = std::min(r.lowest, lowest[l]), r.highest = std::max(r.highest, highest[l]);
+  return r;
 }
 
 }  // namespace
@@ -121,7 +149,7 @@ void refineGuesses(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& bgr, 
   std::array<cv::Mat, 4> packed, bin_of;
   for (int q = 0; q < 4; ++q) {
     packed[q].create(qh, qw, CV_32SC1);
-    bin_of[q].create(qh, qw, CV_16UC1);
+    bin_of[q].create(qh, qw, CV_32FC1);  // float, to compare with the weights in the same lanes
   }
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
@@ -133,7 +161,7 @@ void refineGuesses(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& bgr, 
         const bool reliable = std::isfinite(d[x]) && c[x] >= reliable_confidence;
         packed[q].ptr<std::uint32_t>(y >> 1)[x >> 1] =
             colour[x][0] | colour[x][1] << 8 | colour[x][2] << 16 | (reliable ? 0u : kNotReliable);
-        bin_of[q].ptr<std::uint16_t>(y >> 1)[x >> 1] = static_cast<std::uint16_t>(
+        bin_of[q].ptr<float>(y >> 1)[x >> 1] = static_cast<float>(
             reliable ? std::min(std::max(static_cast<int>(std::lround(d[x])), 0), bins - 1) : bins);
       }
     }
@@ -142,11 +170,11 @@ void refineGuesses(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& bgr, 
   constexpr int kSide = 2 * kHalf + 1;
   constexpr int kMaxSamples = (kSide * kSide + kLanes - 1) / kLanes * kLanes;
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
-    // The window's samples: weight and bin (as float, to compare in the same lanes), padded
-    // with weight 0 to whole vectors.
-    alignas(32) std::uint32_t samples[kMaxSamples];
-    alignas(32) float weights[kMaxSamples];
-    alignas(32) float sample_bins[kMaxSamples];
+    // The window's samples: colour, bin and weight, padded with unreliable samples (weight 0)
+    // to whole vectors.
+    alignas(64) std::uint32_t samples[kMaxSamples];
+    alignas(64) float sample_bins[kMaxSamples];
+    alignas(64) float weights[kMaxSamples];
     for (int y = rows.start; y < rows.end; ++y) {
       float* d = disparity.ptr<float>(y);
       float* c = confidence.ptr<float>(y);
@@ -161,39 +189,32 @@ void refineGuesses(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& bgr, 
         const int q = (y & 1) * 2 + (x & 1), i = x >> 1;
         const int qcols = (w - (x & 1) + 1) / 2;
         const int i0 = std::max(i - kHalf, 0), n = std::min(i + kHalf, qcols - 1) - i0 + 1;
-        const std::uint32_t here = packed[q].ptr<std::uint32_t>(j)[i];
         int m = 0;
-        // The range of the reliable samples' bins (the unreliable bin, `bins`, is the largest).
-        int lowest = bins, highest = 0;
         for (int sj = j0; sj <= j1; ++sj, m += n) {
           std::memcpy(samples + m, packed[q].ptr<std::uint32_t>(sj) + i0,
                       static_cast<std::size_t>(n) * sizeof(std::uint32_t));
-          const std::uint16_t* sb = bin_of[q].ptr<std::uint16_t>(sj) + i0;
-          for (int k = 0; k < n; ++k) {
-            sample_bins[m + k] = sb[k];
-            lowest = std::min(lowest, static_cast<int>(sb[k]));
-            highest = std::max(highest, sb[k] < bins ? static_cast<int>(sb[k]) : 0);
-          }
+          std::memcpy(sample_bins + m, bin_of[q].ptr<float>(sj) + i0,
+                      static_cast<std::size_t>(n) * sizeof(float));
         }
-        for (int k = m; k % kLanes; ++k) samples[k] = kNotReliable, sample_bins[k] = 0.f;
-        colourWeights(samples, (m + kLanes - 1) / kLanes * kLanes, here, weights);
-        m = (m + kLanes - 1) / kLanes * kLanes;
-        const float total = weightUpTo(weights, sample_bins, m, static_cast<float>(bins));
-        if (!(total > kMinTotalWeight)) continue;
+        for (; m % kLanes; ++m) samples[m] = kNotReliable, sample_bins[m] = 0.f;
+        const WindowWeights ww =
+            colourWeights(samples, sample_bins, m, packed[q].ptr<std::uint32_t>(j)[i], weights);
+        if (!(ww.total > kMinTotalWeight) || ww.lowest > ww.highest) continue;
         // The weighted median: the first bin t with weight(bin <= t) >= total / 2, found by
-        // halving (the weight below t grows with t).
-        int lo = lowest, hi = highest;
+        // halving between the lowest and highest reliable bin (the weight below t grows with t).
+        int lo = static_cast<int>(ww.lowest), hi = static_cast<int>(ww.highest);
         while (lo < hi) {
           const int mid = (lo + hi) / 2;
-          if (weightUpTo(weights, sample_bins, m, static_cast<float>(mid)) >= 0.5f * total)
+          if (weightBetween(weights, sample_bins, m, 0.f, static_cast<float>(mid)) >=
+              0.5f * ww.total)
             hi = mid;
           else
             lo = mid + 1;
         }
-        const float near = weightUpTo(weights, sample_bins, m, static_cast<float>(lo + 1)) -
-                           weightUpTo(weights, sample_bins, m, static_cast<float>(lo - 2));
+        const float near = weightBetween(weights, sample_bins, m, static_cast<float>(lo - 1),
+                                         static_cast<float>(lo + 1));
         d[x] = static_cast<float>(lo);
-        c[x] = max_confidence * std::min(std::max(near / total, 0.f), 1.f);
+        c[x] = max_confidence * std::min(std::max(near / ww.total, 0.f), 1.f);
       }
     }
   });
