@@ -16,6 +16,7 @@
 
 #include "msstereo/evaluate.hpp"
 #include "msstereo/pipeline.hpp"
+#include "test_real_cases.hpp"
 
 namespace fs = std::filesystem;
 
@@ -23,29 +24,20 @@ namespace {
 
 const fs::path kData = MSSTEREO_DATA_DIR;
 
-int maxDisparityOf(const fs::path& dir) {
-  std::ifstream meta(dir / "meta.txt");
-  std::string line;
-  while (std::getline(meta, line))
-    if (line.rfind("max_disparity ", 0) == 0) return std::stoi(line.substr(14));
-  return 0;
-}
+using msstereo::test::maxDisparityOf;
 
 struct Scores {
   double bad2 = 0, thin = -1;
 };
 
 Scores scoreCase(const fs::path& dir) {
-  const cv::Mat rgb = cv::imread((dir / "rgb.png").string(), cv::IMREAD_COLOR);
-  const cv::Mat nir = cv::imread((dir / "nir.png").string(), cv::IMREAD_GRAYSCALE);
-  const cv::Mat gt = msstereo::readDisparityMap((dir / "gt.pfm").string(), {}, "gt");
-  cv::Mat mask;
-  if (fs::exists(dir / "nonocc.png"))
-    mask = cv::imread((dir / "nonocc.png").string(), cv::IMREAD_GRAYSCALE);
+  msstereo::test::RealCase real;
+  EXPECT_TRUE(msstereo::test::readRealCase(dir, real)) << dir;
+  const cv::Mat &gt = real.gt, &mask = real.nonocc;
   msstereo::Config config;
   config.max_disparity = maxDisparityOf(dir);
   EXPECT_GT(config.max_disparity, 0) << dir / "meta.txt";
-  const msstereo::PipelineResult r = msstereo::runPipeline(rgb, nir, config, true);
+  const msstereo::PipelineResult r = msstereo::runPipeline(real.rgb, real.nir, config, true);
   Scores s;
   s.bad2 = msstereo::scoreDisparity(r.disparity, gt, mask).bad2;
   if (fs::exists(dir / "thin_mask.png")) {

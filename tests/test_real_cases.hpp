@@ -3,7 +3,9 @@
 #pragma once
 
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "msstereo/evaluate.hpp"
 
@@ -23,6 +25,15 @@ inline bool readRealCase(const std::filesystem::path& dir, RealCase& c) {
   if (std::filesystem::exists(dir / "nonocc.png"))
     c.nonocc = cv::imread((dir / "nonocc.png").string(), cv::IMREAD_GRAYSCALE);
   return true;
+}
+
+/// The case's `max_disparity` from its meta.txt; 0 where it has none.
+inline int maxDisparityOf(const std::filesystem::path& dir) {
+  std::ifstream meta(dir / "meta.txt");
+  std::string line;
+  while (std::getline(meta, line))
+    if (line.rfind("max_disparity ", 0) == 0) return std::stoi(line.substr(14));
+  return 0;
 }
 
 }  // namespace msstereo::test

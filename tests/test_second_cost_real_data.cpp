@@ -11,6 +11,7 @@
 
 #include "msstereo/evaluate.hpp"
 #include "msstereo/pipeline.hpp"
+#include "test_real_cases.hpp"
 
 namespace fs = std::filesystem;
 
@@ -18,16 +19,8 @@ namespace {
 
 const fs::path kData = MSSTEREO_DATA_DIR;
 
-int maxDisparityOf(const fs::path& dir) {
-  std::ifstream meta(dir / "meta.txt");
-  std::string key;
-  int value = 0;
-  while (meta >> key >> value)
-    if (key == "max_disparity") return value;
-  return 0;
-}
+using msstereo::test::maxDisparityOf;
 
-// bad-2 (non-occluded where the case has a mask) of the pipeline with `config` on a case.
 double bad2(const fs::path& dir, const msstereo::Config& config) {
   const cv::Mat rgb = cv::imread((dir / "rgb.png").string(), cv::IMREAD_COLOR);
   const cv::Mat nir = cv::imread((dir / "nir.png").string(), cv::IMREAD_GRAYSCALE);

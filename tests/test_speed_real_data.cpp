@@ -18,6 +18,7 @@
 #include "msstereo/config.hpp"
 #include "msstereo/matching.hpp"
 #include "msstereo/vegetation.hpp"
+#include "ndvi_reference.hpp"
 #include "stats_reference.hpp"
 #include "superpixel_reference.hpp"
 #include "test_real_cases.hpp"
@@ -150,14 +151,7 @@ TEST(SpeedRealData, SuperpixelStatsEqualReference) {
   }
 }
 
-cv::Mat unitScaled(const cv::Mat& channel) {
-  cv::Mat out;
-  channel.convertTo(out, CV_32F);
-  const float full = channel.depth() == CV_16U ? 65535.f : 255.f;
-  for (int y = 0; y < out.rows; ++y)
-    for (int x = 0; x < out.cols; ++x) out.at<float>(y, x) /= full;
-  return out;
-}
+using test::unitScaled;
 
 TEST(SpeedRealData, NdviFromImagesEqualsFloatPath) {
   std::vector<RealCrop> crops;

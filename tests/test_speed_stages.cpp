@@ -11,6 +11,7 @@
 
 #include "msstereo/matching.hpp"
 #include "msstereo/vegetation.hpp"
+#include "ndvi_reference.hpp"
 #include "stats_reference.hpp"
 
 namespace {
@@ -32,14 +33,7 @@ void expectSameFloats(const cv::Mat& a, const cv::Mat& b, const std::string& wha
   EXPECT_EQ(differing, 0) << what;
 }
 
-cv::Mat unitScaled(const cv::Mat& channel) {
-  cv::Mat out;
-  channel.convertTo(out, CV_32F);
-  const float full = channel.depth() == CV_16U ? 65535.f : 255.f;
-  for (int y = 0; y < out.rows; ++y)
-    for (int x = 0; x < out.cols; ++x) out.at<float>(y, x) /= full;
-  return out;
-}
+using msstereo::test::unitScaled;
 
 TEST(SpeedNdvi, FromImagesEqualsFloatPathFor8And16Bit) {
   const cv::Size size(131, 37);
