@@ -22,7 +22,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <vector>
 
 #include "msstereo/matching.hpp"
 
@@ -199,7 +198,8 @@ void refineGuesses(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& bgr, 
         for (; m % kLanes; ++m) samples[m] = kNotReliable, sample_bins[m] = 0.f;
         const WindowWeights ww =
             colourWeights(samples, sample_bins, m, packed[q].ptr<std::uint32_t>(j)[i], weights);
-        if (!(ww.total > kMinTotalWeight) || ww.lowest > ww.highest) continue;
+        // (A total above the minimum means a reliable sample, so lowest <= highest below.)
+        if (!(ww.total > kMinTotalWeight)) continue;
         // The weighted median: the first bin t with weight(bin <= t) >= total / 2, found by
         // halving between the lowest and highest reliable bin (the weight below t grows with t).
         int lo = static_cast<int>(ww.lowest), hi = static_cast<int>(ww.highest);

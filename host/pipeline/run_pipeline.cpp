@@ -309,11 +309,14 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
     if (config.pixel.speckle_size > 0)
       removeSpeckles(r.disparity, r.confidence, config.pixel.speckle_size, kSpeckleStep);
     fillMissingDisparity(r.disparity, r.confidence, fillable, occluded, kFilledConfidence);
+    // The band first: the guesses it replaces get kFilledConfidence, which refineGuesses keeps,
+    // so it does not refine what the band would overwrite (each reads only reliable pixels, which
+    // neither writes, so the order changes no value).
+    extendEdgeBand(r.disparity, r.confidence, fillable, rgb_is_left, config.max_disparity,
+                   kReliableConfidence, kFilledConfidence);
     if (config.pixel.refine_guesses)
       refineGuesses(r.disparity, r.confidence, r.rgb8, config.max_disparity, kReliableConfidence,
                     kFilledConfidence);
-    extendEdgeBand(r.disparity, r.confidence, fillable, rgb_is_left, config.max_disparity,
-                   kReliableConfidence, kFilledConfidence);
   }
   dropUnconfident(r.disparity, r.confidence, static_cast<float>(config.pixel.min_confidence));
   clock.lap("fill_holes");

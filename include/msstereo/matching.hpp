@@ -333,13 +333,13 @@ void fillMissingDisparity(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat
 
 /// A second opinion on the guesses fillMissingDisparity leaves (a pixel with a disparity and a
 /// confidence below max_confidence; one that all 8 lines agreed on has max_confidence and is
-/// kept). Each takes
-/// the weighted median of the reliable disparities (confidence >= reliable_confidence) at every
-/// second pixel within +-10 px (at even offsets), each weighted by exp(-(|dB| + |dG| + |dR|) /
-/// 20) of its colour in `bgr` (CV_8UC3, the reference view) against the guess's, in 1 px bins
-/// up to max_disparity + 1 (the first bin where the running weight reaches half the total). The
-/// new confidence is max_confidence times the weight share within 1 px of the median. A guess
-/// with no reliable pixel of a similar colour around it keeps its value (README "Matcher v2").
+/// kept). Each takes the weighted median of the reliable disparities (confidence >=
+/// reliable_confidence) at every second pixel within +-10 px (at even offsets), each weighted by
+/// exp(-(|dB| + |dG| + |dR|) / 20) of its colour in `bgr` (CV_8UC3, the reference view) against
+/// the guess's, in 1 px bins up to max_disparity + 1 (the first bin where the running weight
+/// reaches half the total). The new confidence is max_confidence times the weight share within
+/// 1 px of the median. A guess with no reliable pixel of a similar colour around it keeps its
+/// value (README "Matcher v2").
 void refineGuesses(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& bgr, int max_disparity,
                    float reliable_confidence, float max_confidence);
 
