@@ -13,6 +13,7 @@ file(GLOB MSSTEREO_CORE_SOURCES CONFIGURE_DEPENDS
 list(FILTER MSSTEREO_CORE_SOURCES EXCLUDE REGEX "/traversability/(traversability_files|read_traversability)\\.cpp$")
 list(APPEND MSSTEREO_CORE_SOURCES ${MSSTEREO_HOST}/backends/create_backend.cpp
      ${MSSTEREO_HOST}/pipeline/run_pipeline.cpp ${MSSTEREO_HOST}/pipeline/retain_freed_memory.cpp
+     ${MSSTEREO_HOST}/pipeline/prefault_heap.cpp
      ${MSSTEREO_HOST}/config/validate_config.cpp
      ${MSSTEREO_HOST}/config/config_choices.cpp)
 

@@ -485,6 +485,9 @@ TEST_F(CliTest, RepeatThree) {
   EXPECT_GT(report.at("peak_rss_mb").get<double>(), 1.0);
   EXPECT_GE(report.at("prepare_ms").get<double>(), 0.0);
   EXPECT_GT(report.at("first_frame_ms").get<double>(), 0.0);
+  // Page faults per frame, counted: present, and none negative.
+  EXPECT_GE(report.at("first_frame_page_faults").get<long>(), 0);
+  EXPECT_GE(report.at("page_faults_median").get<long>(), 0);
   // Process CPU time per stage beside the wall time: the same stages, none negative, and a frame
   // of this size cannot take no CPU at all.
   const auto& wall = report.at("timings_ms_median");

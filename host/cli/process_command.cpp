@@ -14,6 +14,7 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
 #include "cli/usage.hpp"
+#include "common/process_cpu_time.hpp"
 #include "msstereo/calibration.hpp"
 #include "msstereo/config_file.hpp"
 #include "msstereo/io.hpp"
@@ -110,6 +111,10 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   j["total_cpu_ms_median"] = out.median_total_cpu_ms;
   j["first_frame_ms"] = out.first_total_ms;
   j["prepare_ms"] = out.prepare_ms;
+  // Minor page faults of the first run and of a run (median, the upper one for an even count):
+  // what the first frame pays beyond a steady one, counted rather than timed.
+  j["first_frame_page_faults"] = out.first_page_faults;
+  j["page_faults_median"] = out.median_page_faults;
   // Of the whole process so far (all repeats; file writing not included).
   j["peak_rss_mb"] = peakRssMb();
   long counts[4] = {0, 0, 0, 0};
@@ -310,9 +315,12 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - prepare_start)
           .count();
   std::vector<std::vector<StageTiming>> runs;
+  std::vector<long> faults;
   for (int i = 0; i < req.repeat; ++i) {
+    const long faults_before = processMinorPageFaults();
     out.result = pipeline.run(rgb, nir, out.geometry.rgb_is_left);
     addTraversability(out.result, out.geometry, config.traversability);
+    faults.push_back(processMinorPageFaults() - faults_before);
     runs.push_back(out.result.timings);
     if (!req.quiet && req.repeat > 1)
       std::cerr << "\rrun " << (i + 1) << "/" << req.repeat << std::flush;
@@ -333,6 +341,9 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   out.median_total_ms = median(totals);
   out.median_total_cpu_ms = median(cpu_totals);
   out.first_total_ms = totals.front();
+  out.first_page_faults = faults.front();
+  std::sort(faults.begin(), faults.end());
+  out.median_page_faults = faults[faults.size() / 2];
   for (std::size_t s = 0; s < runs[0].size(); ++s) {
     std::vector<double> v, c;
     for (const auto& run : runs) {

@@ -14,6 +14,7 @@
 #include "msstereo/pipeline.hpp"
 #include "msstereo/preprocess.hpp"
 #include "msstereo/vegetation.hpp"
+#include "pipeline/prefault_heap.hpp"
 
 namespace msstereo {
 namespace {
@@ -51,6 +52,12 @@ class StageClock {
 void applyThreads(const Config& config) {
   if (config.threads > 0) cv::setNumThreads(std::min(config.threads, cv::getNumberOfCPUs()));
 }
+
+// What one frame allocates in the calling thread's malloc arena, bytes per pixel (measured at
+// 1280x1024, 50-200 disparities: the arena held 104 MB after the first frame; prefaulting 80 B
+// left 1 600-3 300 of 27 000 first-frame page faults, 64 B 6 700): images, masks, labels,
+// per-superpixel tables.
+constexpr std::size_t kCallerHeapBytesPerPixel = 80;
 
 // Highest confidence of a guessed (filled) pixel: below the superpixel value's 0.1 * support.
 constexpr float kFilledConfidence = 0.05f;
@@ -108,6 +115,9 @@ void Pipeline::prepare(cv::Size size) {
   // ~140 ms of the first frame on the development VM; HSV for the sky mask and the superpixels).
   applyThreads(c);
   retainFreedMemory();
+  // The first frame's temporaries (prefault_heap.cpp): what one frame at 1280x1024 left in the
+  // calling thread's arena, per pixel (the same for 50, 100 and 200 disparities).
+  prefaultHeap(pixels * kCallerHeapBytesPerPixel);
   const cv::Mat patch(64, 64, CV_8UC3, cv::Scalar(90, 140, 200));
   cv::Mat hsv;
   enhanceContrast(patch, c.enhance);

@@ -67,7 +67,9 @@ class Pipeline {
   /// run() keeps between frames (the cost volume, the semi-global scratch, the descriptor images;
   /// ~230 MB at 1280x1024 x 101), so that the first frame does not pay for its page faults. A
   /// frame of another size reallocates in run() as without it. Also calls retainFreedMemory() (a
-  /// process-wide allocator setting). Throws InputError for an empty size.
+  /// process-wide allocator setting) and maps in the heap a frame's temporaries take (80 B per
+  /// pixel, ~105 MB at 1280x1024, allocated and freed on the calling thread, which should be the
+  /// one that calls run()). Throws InputError for an empty size.
   void prepare(cv::Size size);
   const Config& config() const { return config_; }
   /// The box filter and the semi-global aggregation overwrite the pre-match cost volume in place

@@ -136,16 +136,8 @@ void StereoNodelet::onInit() {
     }
     // Creates the backend now, so a bad backend or device stops the node at start.
     pipeline_ = std::make_unique<msstereo::Pipeline>(config_);
-    // With a calibration file the frame size is known: the working memory is made now, before
-    // the worker starts, so the first frame costs about what the others do.
-    if (rect_) {
-      const auto tp = std::chrono::steady_clock::now();
-      pipeline_->prepare(rect_->size);
-      prepared_size_ = rect_->size;
-      NODELET_INFO_STREAM("msstereo: working memory for "
-                          << prepared_size_.width << "x" << prepared_size_.height << " prepared in "
-                          << msSince(tp) << " ms");
-    }
+    // With a calibration file the frame size is known: the worker makes the working memory as
+    // it starts (work()), so the first frame costs about what the others do.
   } catch (const std::exception& e) {
     // The CLI's message, so a launch file and `msstereo process` report a bad input alike.
     NODELET_FATAL_STREAM("msstereo: error: " << e.what());
@@ -281,6 +273,21 @@ void StereoNodelet::checkPairing(const ros::WallTimerEvent&) {
 }
 
 void StereoNodelet::work() {
+  // On this thread, which runs every frame: prepare() maps in the heap of the thread that calls
+  // it (the frames' temporaries), besides the volumes.
+  if (rect_) {
+    try {
+      const auto tp = std::chrono::steady_clock::now();
+      pipeline_->prepare(rect_->size);
+      prepared_size_ = rect_->size;
+      NODELET_INFO_STREAM("msstereo: working memory for "
+                          << prepared_size_.width << "x" << prepared_size_.height << " prepared in "
+                          << msSince(tp) << " ms");
+    } catch (const std::exception& e) {
+      // The first frame prepares again (process()); say why this did not.
+      NODELET_ERROR_STREAM("msstereo: working memory not prepared: " << e.what());
+    }
+  }
   for (;;) {
     Job job;
     {
