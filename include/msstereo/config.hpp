@@ -89,10 +89,16 @@ struct DescriptorConfig {
 /// out of the histograms.
 struct AggregationConfig {
   AggregationMethod method = AggregationMethod::kSgm;  ///< none (the paper) | box | sgm
-  int box_radius = 2;    ///< box window radius for "box" and before "sgm"; 0 = off
-  int sgm_p1 = 40;       ///< semi-global penalty for a disparity change of 1 (0..255 scale)
-  int sgm_p2 = 300;      ///< semi-global penalty for larger changes
-  int sgm_paths = 8;     ///< semi-global scan lines: 4 or 8 (with the diagonals)
+  int box_radius = 2;  ///< box window radius for "box" and before "sgm"; 0 = off
+  int sgm_p1 = 40;     ///< semi-global penalty for a disparity change of 1 (0..255 scale)
+  int sgm_p2 = 300;    ///< semi-global penalty for larger changes
+  /// Semi-global scan lines: 4 (rows and columns) or 8 (and the diagonals). 4 since 2026-12-22:
+  /// with today's later stages the diagonals no longer pay (dev suite means 27.8 / 11.0 against
+  /// 27.9 / 10.9 % bad-2), and they cross thin upright objects, whose own depth they smooth away
+  /// (thin posts 85.3 against 80.9 % within 2 px, rod-hedge 94.6 against 84.3 %); and they are
+  /// 6 of the 11 path runs (the banded sums re-run the down paths), so 4 lines take about half the
+  /// aggregation's time.
+  int sgm_paths = 4;
   int sgm_p2_edge = 48;  ///< > 0: P2 falls to P1 across a step of the enhanced RGB image
                          ///< whose largest channel difference is at least this (an object
                          ///< border), so depth steps follow object edges; 0 = constant P2
