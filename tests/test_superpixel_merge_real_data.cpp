@@ -1,7 +1,8 @@
-// meanShiftSuperpixels' region merging against the code it replaced (kept here, unchanged, as
-// the reference: per-pixel cv::Vec3f tables over the whole image in every pass): the same labels
-// on real images of the data folder and on random blocky images, over sizes, downsampling factors
-// and minimum region sizes.
+// meanShiftSuperpixels against the code it replaced (tests/mean_shift_reference.hpp: a serial
+// join, per-pixel cv::Vec3f tables over the whole image in every pass of the merge, cv::resize
+// for the upsampling): the same labels and count on real images of the data folder, on random
+// images of odd sizes, on a region too large for exact float sums, over downsampling factors,
+// minimum region sizes and thread counts.
 #include <gtest/gtest.h>
 
 #include <opencv2/core/utility.hpp>
@@ -9,121 +10,16 @@
 #include <opencv2/imgproc.hpp>
 
 #include <filesystem>
-#include <numeric>
 #include <string>
 
+#include "mean_shift_reference.hpp"
 #include "msstereo/config.hpp"
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
 namespace {
 
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
-float colorDistance(const cv::Vec3b& a, const cv::Vec3b& b) {
-  const float d0 = float(a[0]) - b[0], d1 = float(a[1]) - b[1], d2 = float(a[2]) - b[2];
-  return std::sqrt(d0 * d0 + d1 * d1 + d2 * d2);
-}
-
-// Folds regions smaller than min_pixels into the neighbour of closest mean colour. Each pass
-// looks up every pixel's region once (the regions do not change until the pass's merges) and
-// compares colours only across region borders where one side is small.
-void mergeSmallRegions(const cv::Mat& image, UnionFind& uf, int min_pixels) {
-  const int w = image.cols, h = image.rows, n = w * h;
-  std::vector<int> root(n), size(n), best(n);
-  std::vector<cv::Vec3f> sum(n), mean(n);
-  std::vector<float> best_dist(n);
-  for (int pass = 0; pass < 4; ++pass) {
-    std::fill(size.begin(), size.end(), 0);
-    std::fill(sum.begin(), sum.end(), cv::Vec3f(0, 0, 0));
-    for (int y = 0, i = 0; y < h; ++y) {
-      const cv::Vec3b* row = image.ptr<cv::Vec3b>(y);
-      for (int x = 0; x < w; ++x, ++i) {
-        const int r = root[i] = uf.find(i);
-        ++size[r];
-        sum[r] += cv::Vec3f(row[x][0], row[x][1], row[x][2]);
-      }
-    }
-    for (int r = 0; r < n; ++r)
-      if (size[r] > 0) mean[r] = sum[r] / size[r];
-    std::fill(best.begin(), best.end(), -1);
-    std::fill(best_dist.begin(), best_dist.end(), 1e30f);
-    auto consider = [&](int ra, int rb) {
-      if (ra == rb || (size[ra] >= min_pixels && size[rb] >= min_pixels)) return;
-      const float dist = static_cast<float>(cv::norm(mean[ra] - mean[rb]));
-      if (size[ra] < min_pixels && dist < best_dist[ra]) best_dist[ra] = dist, best[ra] = rb;
-      if (size[rb] < min_pixels && dist < best_dist[rb]) best_dist[rb] = dist, best[rb] = ra;
-    };
-    for (int y = 0; y < h; ++y) {
-      const int* r = &root[static_cast<std::size_t>(y) * w];
-      for (int x = 0; x < w; ++x) {
-        if (x + 1 < w) consider(r[x], r[x + 1]);
-        if (y + 1 < h) consider(r[x], r[x + w]);
-      }
-    }
-    bool merged = false;
-    for (int r = 0; r < n; ++r)
-      if (best[r] >= 0) {
-        uf.unite(r, best[r]);
-        merged = true;
-      }
-    if (!merged) break;
-  }
-}
-
-Superpixels referenceMeanShiftSuperpixels(const cv::Mat& enhanced_rgb8,
-                                          const SegmentationConfig& config) {
-  CV_Assert(enhanced_rgb8.type() == CV_8UC3);
-  const int factor = std::max(1, config.downsample);
-  cv::Mat small;
-  cv::resize(
-      enhanced_rgb8, small,
-      cv::Size(std::max(1, enhanced_rgb8.cols / factor), std::max(1, enhanced_rgb8.rows / factor)),
-      0, 0, cv::INTER_AREA);
-  cv::Mat filtered;
-  meanShiftFilter(small, filtered, config.spatial_radius, config.color_radius, 1);
-
-  const int w = filtered.cols, h = filtered.rows;
-  UnionFind uf(w * h);
-  const float tol = static_cast<float>(config.merge_color_distance);
-  for (int y = 0; y < h; ++y) {
-    const cv::Vec3b* row = filtered.ptr<cv::Vec3b>(y);
-    const cv::Vec3b* below = y + 1 < h ? filtered.ptr<cv::Vec3b>(y + 1) : nullptr;
-    for (int x = 0; x < w; ++x) {
-      if (x + 1 < w && colorDistance(row[x], row[x + 1]) < tol) uf.unite(y * w + x, y * w + x + 1);
-      if (below && colorDistance(row[x], below[x]) < tol) uf.unite(y * w + x, (y + 1) * w + x);
-    }
-  }
-  if (config.min_region_pixels > 1) mergeSmallRegions(filtered, uf, config.min_region_pixels);
-
-  cv::Mat small_labels(h, w, CV_32SC1);
-  std::vector<int> compact(w * h, -1);
-  int count = 0;
-  for (int y = 0, i = 0; y < h; ++y) {
-    int* out_row = small_labels.ptr<int>(y);
-    for (int x = 0; x < w; ++x, ++i) {
-      const int r = uf.find(i);
-      if (compact[r] < 0) compact[r] = count++;
-      out_row[x] = compact[r];
-    }
-  }
-  Superpixels out;
-  out.count = count;
-  cv::resize(small_labels, out.labels, enhanced_rgb8.size(), 0, 0, cv::INTER_NEAREST);
-  return out;
-}
+using test::referenceMeanShiftSuperpixels;
 
 void expectSameLabels(const Superpixels& a, const Superpixels& b, const std::string& what) {
   ASSERT_EQ(a.count, b.count) << what;
@@ -184,6 +80,68 @@ TEST(MatchingMeanShiftMerge, SameLabelsAsThePerPixelTables) {
       expectSameLabels(banded, referenceMeanShiftSuperpixels(img, SegmentationConfig{}),
                        name + " with " + std::to_string(t) + " threads");
     }
+}
+
+}  // namespace msstereo
+
+namespace msstereo {
+namespace {
+
+// Noise, blocky patches or smooth ramps: from one region per pixel to a few large ones.
+cv::Mat randomImage(int w, int h, int kind, cv::RNG& rng) {
+  cv::Mat img(h, w, CV_8UC3);
+  const int step = rng.uniform(2, 9);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        int v = 0;
+        if (kind == 0) v = rng.uniform(0, 256);
+        if (kind == 1) v = 50 * ((x / step + y / 3) % 5) + 15 * c + rng.uniform(-10, 11);
+        if (kind == 2) v = 40 + 3 * ((x * x + 2 * y) % 11) + 10 * c;
+        img.at<cv::Vec3b>(y, x)[c] = cv::saturate_cast<std::uint8_t>(v);
+      }
+  return img;
+}
+
+}  // namespace
+
+TEST(MatchingMeanShiftMerge, SameLabelsOnRandomOddSizes) {
+  // Odd sizes: the downsampled sizes do not divide the full ones, so the nearest upsampling's
+  // rounding is tested too.
+  cv::RNG rng(2024);
+  for (int t = 0; t < 30; ++t) {
+    const int w = 2 * rng.uniform(0, 60) + 1, h = 2 * rng.uniform(0, 45) + 1;
+    const cv::Mat img = randomImage(w, h, t % 3, rng);
+    for (const int downsample : {1, 2, 3})
+      for (const int min_pixels : {1, 2, 6, 40}) {
+        SegmentationConfig config;
+        config.downsample = downsample;
+        config.min_region_pixels = min_pixels;
+        expectSameLabels(
+            meanShiftSuperpixels(img, config), referenceMeanShiftSuperpixels(img, config),
+            std::to_string(w) + "x" + std::to_string(h) + " kind " + std::to_string(t % 3) +
+                " downsample " + std::to_string(downsample) + " min " + std::to_string(min_pixels));
+      }
+  }
+}
+
+TEST(MatchingMeanShiftMerge, SameLabelsWithARegionBeyondExactFloatSums) {
+  // Region B (grey 201, 120000 pixels) has channel sums beyond 2^24, where the reference's float
+  // sums in raster order round: its mean comes out below 201. The small region S (grey 230,
+  // 2x2) touches B above and C (grey 201, exact) below, through a gap in the black band D. With
+  // exact means B and C would tie and B's border, the first in raster order, would win; with
+  // the reference's float means C is nearer.
+  const int w = 400, h = 320;
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar::all(201));
+  img(cv::Rect(0, 300, w, 20)).setTo(cv::Scalar::all(0));
+  img(cv::Rect(150, 302, 230, 18)).setTo(cv::Scalar::all(201));
+  img(cv::Rect(200, 300, 2, 2)).setTo(cv::Scalar::all(230));
+  SegmentationConfig config;
+  config.downsample = 1;
+  const Superpixels ours = meanShiftSuperpixels(img, config);
+  expectSameLabels(ours, referenceMeanShiftSuperpixels(img, config), "large region");
+  EXPECT_EQ(ours.labels.at<int>(300, 200), ours.labels.at<int>(310, 250)) << "S joins C";
+  EXPECT_NE(ours.labels.at<int>(300, 200), ours.labels.at<int>(0, 0)) << "S does not join B";
 }
 
 }  // namespace msstereo

@@ -6,7 +6,11 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <numeric>
+#include <vector>
 
 #include "msstereo/matching.hpp"
 
@@ -27,73 +31,185 @@ struct UnionFind {
   }
 };
 
-float colorDistance(const cv::Vec3b& a, const cv::Vec3b& b) {
-  const float d0 = float(a[0]) - b[0], d1 = float(a[1]) - b[1], d2 = float(a[2]) - b[2];
-  return std::sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+// The join test of colours a and b, sqrt(float squared distance) < tol, as squared distance <
+// limit: the float square root is monotonic, so the least integer square failing the test is
+// the limit.
+int joinLimit(float tol) {
+  int limit = 0;
+  while (limit <= 3 * 255 * 255 && std::sqrt(static_cast<float>(limit)) < tol) ++limit;
+  return limit;
+}
+inline bool joins(const std::uint8_t* a, const std::uint8_t* b, int limit) {
+  const int d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
+  return d0 * d0 + d1 * d1 + d2 * d2 < limit;
 }
 
-// Folds regions smaller than min_pixels into the neighbour of closest mean colour. Each pass
-// looks up every pixel's region once (the regions do not change until the pass's merges) and
-// compares colours only across region borders where one side is small. The per-region tables
-// are reset at the regions' roots only (a pass's first pixel of a region clears its sums), not
-// over the whole image.
-void mergeSmallRegions(const cv::Mat& image, UnionFind& uf, int min_pixels) {
+// Joins 4-neighbours of close filtered colour. Only the regions (the sets, each rooted at its
+// smallest pixel) matter, not which unions made them, so: a row's runs of joined pixels are
+// hung under the run's first pixel directly, and a vertical join is skipped where the one to its
+// left, with both rows joined across, already connects the two pixels. Bands of rows in
+// parallel, then the joins across the bands' borders: a band's unions touch only its own pixels.
+void joinSimilarNeighbours(const cv::Mat& filtered, float tol, UnionFind& uf) {
+  const int w = filtered.cols, h = filtered.rows, limit = joinLimit(tol);
+  auto rightJoins = [&](int y, std::vector<std::uint8_t>& right) {
+    const std::uint8_t* p = filtered.ptr<std::uint8_t>(y);
+    for (int x = 0; x + 1 < w; ++x) right[x] = joins(p + 3 * x, p + 3 * x + 3, limit);
+  };
+  // The vertical joins between rows y and y + 1, given both rows' right joins.
+  auto joinBelow = [&](int y, const std::vector<std::uint8_t>& right_above,
+                       const std::vector<std::uint8_t>& right_below) {
+    const std::uint8_t* p = filtered.ptr<std::uint8_t>(y);
+    const std::uint8_t* q = filtered.ptr<std::uint8_t>(y + 1);
+    bool left_joined = false;
+    for (int x = 0; x < w; ++x) {
+      const bool joined = joins(p + 3 * x, q + 3 * x, limit);
+      if (joined && !(left_joined && right_above[x - 1] && right_below[x - 1]))
+        uf.unite(y * w + x, (y + 1) * w + x);
+      left_joined = joined;
+    }
+  };
+  const int bands = std::max(1, std::min(h, cv::getNumThreads()));
+  auto bandStart = [&](int b) { return static_cast<int>(static_cast<long>(h) * b / bands); };
+  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
+    std::vector<std::uint8_t> above(w), current(w);
+    for (int b = r.start; b < r.end; ++b)
+      for (int y = bandStart(b); y < bandStart(b + 1); ++y) {
+        rightJoins(y, current);
+        // The row's pixels are still single, so each joined pixel takes its run's first pixel.
+        int* parent = &uf.parent[static_cast<std::size_t>(y) * w];
+        for (int x = 1; x < w; ++x)
+          if (current[x - 1]) parent[x] = parent[x - 1];
+        if (y > bandStart(b)) joinBelow(y - 1, above, current);
+        above.swap(current);
+      }
+  });
+  std::vector<std::uint8_t> above(w), below(w);
+  for (int b = 1; b < bands; ++b) {
+    const int y = bandStart(b) - 1;
+    if (y < 0) continue;
+    rightJoins(y, above);
+    rightJoins(y + 1, below);
+    joinBelow(y, above, below);
+  }
+}
+
+// Each pixel's region as a dense index, numbered in the order of the regions' roots (their
+// smallest pixel index), which is the order in which a raster scan first meets them. A parent
+// is never after its child (unite hangs the larger root under the smaller, find shortens
+// paths towards the root), so one forward pass finds every pixel's region at its parent's.
+std::vector<int> regionIndices(const UnionFind& uf, int& count) {
+  const int n = static_cast<int>(uf.parent.size());
+  std::vector<int> label(n);
+  count = 0;
+  for (int i = 0; i < n; ++i) {
+    const int p = uf.parent[i];
+    label[i] = p == i ? count++ : label[p];
+  }
+  return label;
+}
+
+// Folds regions smaller than min_pixels into the neighbour of closest mean colour, in up to
+// four passes, each pass on the regions left by the one before; `label` holds each pixel's region
+// (0..count-1, in the order of the regions' first pixels) and is renumbered the same way.
+//
+// The result is the one of the straightforward passes (tests/mean_shift_reference.hpp): per
+// pass, every region's mean from float sums in raster order; for each small region the
+// neighbour across its borders of least distance between means, the first such border in raster
+// order (a pixel's right border before its lower one) on ties; then the unions in increasing
+// region order. Faster, as:
+// - the sums are integer and carried from pass to pass (a merged region's sums are its parts'
+//   sums). While a channel's sum is at most 2^24 every partial float sum was exact, so the float
+//   sum is that integer; the regions beyond it (a few very large ones) are summed again in
+//   raster order as floats.
+// - only the pixels of small regions are visited for their borders, and the first border of
+//   least distance is found as the least (distance, position of the border) over the region's
+//   pixels, in any order. A region small in a pass was made of regions small in the one before,
+//   so each pass's list of small pixels is a part of the last one's.
+void mergeSmallRegions(const cv::Mat& image, std::vector<int>& label, int& count, int min_pixels) {
   const int w = image.cols, h = image.rows, n = w * h;
   struct Region {
     int size;
-    float sum[3], mean[3];  // float sums in raster order, as cv::Vec3f accumulated them
-    int best;
-    float best_dist;
+    int sum[3];
+    float best_dist;  // least distance to a neighbour so far, at border best_key
+    int best_key;     // 2 * (the border's first pixel) + (1 for a lower border, 0 for a right one)
+    int best;         // the neighbour there, -1 = none
   };
-  std::vector<int> root(n), roots;
-  std::vector<Region> region(n);
-  roots.reserve(n);
-  for (int pass = 0; pass < 4; ++pass) {
-    roots.clear();
-    for (int i = 0; i < n; ++i) region[i].size = 0;
-    for (int y = 0, i = 0; y < h; ++y) {
-      const std::uint8_t* row = image.ptr<std::uint8_t>(y);
-      for (int x = 0; x < w; ++x, ++i) {
-        const int r = root[i] = uf.find(i);
-        Region& g = region[r];
-        if (g.size++ == 0) {
-          roots.push_back(r);
-          g.sum[0] = g.sum[1] = g.sum[2] = 0.f;
+  std::vector<Region> region(count, Region{0, {0, 0, 0}, 0.f, 0, -1});
+  std::vector<float> mean(3 * static_cast<std::size_t>(count));  // apart: read per border
+  for (int y = 0, i = 0; y < h; ++y) {
+    const std::uint8_t* row = image.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x, ++i) {
+      Region& g = region[label[i]];
+      ++g.size;
+      for (int c = 0; c < 3; ++c) g.sum[c] += row[3 * x + c];
+    }
+  }
+  std::vector<int> small_pixels;
+  small_pixels.reserve(n);
+  for (int i = 0; i < n; ++i)
+    if (region[label[i]].size < min_pixels) small_pixels.push_back(i);
+  // The regions of a pass are the sets of this union-find over the first regions; `label` keeps
+  // the first regions, and after each pass every entry of `parent` is made a root.
+  UnionFind uf(count);
+  std::vector<int>& parent = uf.parent;
+  std::vector<int> roots(count);  // the regions of this pass, increasing
+  std::iota(roots.begin(), roots.end(), 0);
+  constexpr int kExactFloatSum = 1 << 24;
+  std::vector<float> float_sum;  // raster-order float sums, for the regions beyond kExactFloatSum
+  for (int pass = 0; pass < 4 && !small_pixels.empty(); ++pass) {
+    bool any_inexact = false;
+    for (const int r : roots) {
+      const Region& g = region[r];
+      any_inexact |= std::max({g.sum[0], g.sum[1], g.sum[2]}) > kExactFloatSum;
+    }
+    if (any_inexact) {
+      float_sum.assign(3 * static_cast<std::size_t>(count), 0.f);
+      for (int y = 0, i = 0; y < h; ++y) {
+        const std::uint8_t* row = image.ptr<std::uint8_t>(y);
+        for (int x = 0; x < w; ++x, ++i) {
+          float* f = &float_sum[3 * static_cast<std::size_t>(parent[label[i]])];
+          for (int c = 0; c < 3; ++c) f[c] += static_cast<float>(row[3 * x + c]);
         }
-        for (int c = 0; c < 3; ++c) g.sum[c] += static_cast<float>(row[3 * x + c]);
       }
     }
     for (const int r : roots) {
       Region& g = region[r];
       // cv::Vec3f / int: a product with the double reciprocal, rounded to float.
       const double inv = 1. / g.size;
-      for (int c = 0; c < 3; ++c) g.mean[c] = static_cast<float>(g.sum[c] * inv);
+      for (int c = 0; c < 3; ++c) {
+        const float sum =
+            g.sum[c] > kExactFloatSum ? float_sum[3 * r + c] : static_cast<float>(g.sum[c]);
+        mean[3 * r + c] = static_cast<float>(sum * inv);
+      }
       g.best = -1;
-      g.best_dist = 1e30f;
     }
-    auto consider = [&](int ra, int rb) {
-      if (ra == rb) return;
-      Region &a = region[ra], &b = region[rb];
-      if (a.size >= min_pixels && b.size >= min_pixels) return;
+    // The borders of the small regions: each region's least (distance, border position).
+    auto consider = [&](int ra, int rb, int key) {
+      Region& a = region[ra];
+      if (rb == a.best) {  // the same distance again: only the position can be less
+        a.best_key = std::min(a.best_key, key);
+        return;
+      }
       // cv::norm of the float difference: squares summed in double, as OpenCV does.
       double sq = 0.;
       for (int c = 0; c < 3; ++c) {
-        const double d = a.mean[c] - b.mean[c];  // the difference is a float
+        const double d = mean[3 * ra + c] - mean[3 * rb + c];  // the difference is a float
         sq += d * d;
       }
       const float dist = static_cast<float>(std::sqrt(sq));
-      if (a.size < min_pixels && dist < a.best_dist) a.best_dist = dist, a.best = rb;
-      if (b.size < min_pixels && dist < b.best_dist) b.best_dist = dist, b.best = ra;
+      if (a.best < 0 || dist < a.best_dist || (dist == a.best_dist && key < a.best_key))
+        a.best_dist = dist, a.best_key = key, a.best = rb;
     };
-    for (int y = 0; y < h; ++y) {
-      const int* r = &root[static_cast<std::size_t>(y) * w];
-      for (int x = 0; x < w; ++x) {
-        if (x + 1 < w) consider(r[x], r[x + 1]);
-        if (y + 1 < h) consider(r[x], r[x + w]);
-      }
+    auto regionAt = [&](int i) { return parent[label[i]]; };
+    for (const int i : small_pixels) {
+      const int ra = regionAt(i), x = i % w;
+      if (x + 1 < w && regionAt(i + 1) != ra) consider(ra, regionAt(i + 1), 2 * i);
+      if (i + w < n && regionAt(i + w) != ra) consider(ra, regionAt(i + w), 2 * i + 1);
+      if (x > 0 && regionAt(i - 1) != ra) consider(ra, regionAt(i - 1), 2 * (i - 1));
+      if (i >= w && regionAt(i - w) != ra) consider(ra, regionAt(i - w), 2 * (i - w) + 1);
     }
-    // In increasing root order, as before (the order of the unions decides the new roots).
-    std::sort(roots.begin(), roots.end());
+    // In increasing region order, as the reference (with the smaller index as the root, the
+    // order does not change the regions, but it is kept).
     bool merged = false;
     for (const int r : roots)
       if (region[r].best >= 0) {
@@ -101,7 +217,55 @@ void mergeSmallRegions(const cv::Mat& image, UnionFind& uf, int min_pixels) {
         merged = true;
       }
     if (!merged) break;
+    // Every entry a root: a parent is never after its child, so in increasing order each
+    // entry's parent is already a root.
+    for (int r = 0; r < count; ++r) parent[r] = parent[parent[r]];
+    // A merged region's sums and size go to its root, the smallest of its parts.
+    std::vector<int> next_roots;
+    for (const int r : roots) {
+      const int root = parent[r];
+      if (root == r) {
+        next_roots.push_back(r);
+        continue;
+      }
+      Region &g = region[root], &part = region[r];
+      g.size += part.size;
+      for (int c = 0; c < 3; ++c) g.sum[c] += part.sum[c];
+    }
+    roots.swap(next_roots);
+    std::vector<int> still_small;
+    for (const int i : small_pixels)
+      if (region[regionAt(i)].size < min_pixels) still_small.push_back(i);
+    small_pixels.swap(still_small);
   }
+  if (static_cast<int>(roots.size()) == count) return;
+  // Renumbered 0..count-1 in the order of the regions' first pixels (their roots' order).
+  std::vector<int> number(count);
+  for (int k = 0; k < static_cast<int>(roots.size()); ++k) number[roots[k]] = k;
+  for (int r = 0; r < count; ++r) number[r] = number[parent[r]];
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+    for (int i = rows.start * w; i < rows.end * w; ++i) label[i] = number[label[i]];
+  });
+  count = static_cast<int>(roots.size());
+}
+
+// cv::resize(small, out, size, 0, 0, cv::INTER_NEAREST) of the int labels, by its formula
+// (OpenCV's resizeNN: source column min(floor(x / (width / small width)), small width - 1), the
+// ratio in double, rows alike), in parallel over rows.
+cv::Mat upsampleNearest(const int* small, int sw, int sh, cv::Size size) {
+  cv::Mat out(size, CV_32SC1);
+  const double ifx = 1. / (static_cast<double>(size.width) / sw);
+  const double ify = 1. / (static_cast<double>(size.height) / sh);
+  std::vector<int> column(size.width);
+  for (int x = 0; x < size.width; ++x) column[x] = std::min(cvFloor(x * ifx), sw - 1);
+  cv::parallel_for_(cv::Range(0, size.height), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
+      const int* src = small + static_cast<std::size_t>(std::min(cvFloor(y * ify), sh - 1)) * sw;
+      int* dst = out.ptr<int>(y);
+      for (int x = 0; x < size.width; ++x) dst[x] = src[column[x]];
+    }
+  });
+  return out;
 }
 
 }  // namespace
@@ -119,49 +283,12 @@ Superpixels meanShiftSuperpixels(const cv::Mat& enhanced_rgb8, const Segmentatio
 
   const int w = filtered.cols, h = filtered.rows;
   UnionFind uf(w * h);
-  const float tol = static_cast<float>(config.merge_color_distance);
-  // Joins pixel (x, y) with its right neighbour, and with the one below unless y is `last`.
-  auto joinRow = [&](int y, int last) {
-    const cv::Vec3b* row = filtered.ptr<cv::Vec3b>(y);
-    const cv::Vec3b* below = y < last ? filtered.ptr<cv::Vec3b>(y + 1) : nullptr;
-    for (int x = 0; x < w; ++x) {
-      if (x + 1 < w && colorDistance(row[x], row[x + 1]) < tol) uf.unite(y * w + x, y * w + x + 1);
-      if (below && colorDistance(row[x], below[x]) < tol) uf.unite(y * w + x, (y + 1) * w + x);
-    }
-  };
-  // Bands of rows in parallel, then the pairs across the bands' borders. A band's unions touch
-  // only its own pixels, and the root of a set is always its smallest index whatever the order
-  // of the unions, so the regions do not depend on the split.
-  const int bands = std::max(1, std::min(h, cv::getNumThreads()));
-  auto bandStart = [&](int b) { return static_cast<int>(static_cast<long>(h) * b / bands); };
-  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
-    for (int b = r.start; b < r.end; ++b)
-      for (int y = bandStart(b); y < bandStart(b + 1); ++y) joinRow(y, bandStart(b + 1) - 1);
-  });
-  for (int b = 1; b < bands; ++b) {
-    const int y = bandStart(b) - 1;
-    if (y < 0) continue;
-    const cv::Vec3b* row = filtered.ptr<cv::Vec3b>(y);
-    const cv::Vec3b* below = filtered.ptr<cv::Vec3b>(y + 1);
-    for (int x = 0; x < w; ++x)
-      if (colorDistance(row[x], below[x]) < tol) uf.unite(y * w + x, (y + 1) * w + x);
-  }
-  if (config.min_region_pixels > 1) mergeSmallRegions(filtered, uf, config.min_region_pixels);
-
-  cv::Mat small_labels(h, w, CV_32SC1);
-  std::vector<int> compact(w * h, -1);
-  int count = 0;
-  for (int y = 0, i = 0; y < h; ++y) {
-    int* out_row = small_labels.ptr<int>(y);
-    for (int x = 0; x < w; ++x, ++i) {
-      const int r = uf.find(i);
-      if (compact[r] < 0) compact[r] = count++;
-      out_row[x] = compact[r];
-    }
-  }
+  joinSimilarNeighbours(filtered, static_cast<float>(config.merge_color_distance), uf);
   Superpixels out;
-  out.count = count;
-  cv::resize(small_labels, out.labels, enhanced_rgb8.size(), 0, 0, cv::INTER_NEAREST);
+  std::vector<int> label = regionIndices(uf, out.count);
+  if (config.min_region_pixels > 1)
+    mergeSmallRegions(filtered, label, out.count, config.min_region_pixels);
+  out.labels = upsampleNearest(label.data(), w, h, enhanced_rgb8.size());
   return out;
 }
 
