@@ -15,6 +15,9 @@
 #include <cstdint>
 #include <cstring>
 #include <vector>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "msstereo/matching.hpp"
 
@@ -77,31 +80,38 @@ struct WindowSums {
   int count = 0, s0 = 0, s1 = 0, s2 = 0, sx = 0, sy = 0;
 };
 
-// Sums over the window pixels within colour distance^2 <= isr2 of (c0, c1, c2). Colour
-// differences are clamped to `clamp` (> sqrt(isr2)) before squaring, which keeps the squares in
-// int16 without changing any comparison: a clamped difference fails the test as the true one does.
+// Sums over the window pixels within colour distance^2 <= isr2 of (c0, c1, c2), the window's
+// columns in `Chunks` chunks of kLanes. Colour differences are clamped to `clamp`
+// (> sqrt(isr2)) before squaring, which keeps the squares in int16 without changing any
+// comparison: a clamped difference fails the test as the true one does. Lanes beyond the window
+// get the limit -1, which no distance passes. The sums of the positions come from the counts
+// alone, which saves two operations per row: x from each lane's count and the lane's column,
+// y from the running counts summed after each row (sum over rows of the count so far = sum of
+// count_y * (rows - y)).
+template <int Chunks>
 WindowSums windowSums(const Planes& pl, int minx, int maxx, int miny, int maxy, int c0, int c1,
                       int c2, int isr2, int clamp) {
-  const v16s vc0 = splat(c0), vc1 = splat(c1), vc2 = splat(c2);
-  const v16s vclamp = splat(clamp), vlimit = splat(isr2);
-  const int width = maxx - minx + 1;
-  const int chunks = (width + kLanes - 1) / kLanes;  // <= kMaxChunks
-  // Per chunk: the lanes' offsets from minx and which lanes lie inside the window.
-  v16s lane[kMaxChunks], inside[kMaxChunks];
-  for (int k = 0; k < chunks; ++k) {
+  const v16s vc0 = splat(c0), vc1 = splat(c1), vc2 = splat(c2), vclamp = splat(clamp);
+  const int width = maxx - minx + 1, rows = maxy - miny + 1;
+  // Per chunk: the lanes' offsets from minx, and the limit (-1 beyond the window).
+  v16s lane[Chunks], limit[Chunks];
+  for (int k = 0; k < Chunks; ++k) {
     for (int i = 0; i < kLanes; ++i) lane[k][i] = static_cast<std::int16_t>(k * kLanes + i);
-    inside[k] = lane[k] < splat(width);
+    limit[k] = lane[k] < splat(width) ? splat(isr2) : splat(-1);
   }
-  auto absdiff = [](v16s a, v16s b) { return a > b ? a - b : b - a; };
+  auto absdiff = [](v16s a, v16s b) {
+    const v16s d = a - b;
+    return d < 0 ? -d : d;
+  };
   auto vmin = [](v16s a, v16s b) { return a < b ? a : b; };
-  // Per-lane int16 accumulators: see kMaxSpatialRadius for why they cannot overflow.
-  v16s a0 = splat(0), a1 = a0, a2 = a0, ax = a0, ay = a0, an = a0;
-  for (int y = miny; y <= maxy; ++y) {
-    const std::int16_t* p0 = &pl.c[0][static_cast<std::size_t>(y) * pl.stride + minx];
-    const std::int16_t* p1 = &pl.c[1][static_cast<std::size_t>(y) * pl.stride + minx];
-    const std::int16_t* p2 = &pl.c[2][static_cast<std::size_t>(y) * pl.stride + minx];
-    const v16s vy = splat(y - miny);
-    for (int k = 0; k < chunks; ++k) {
+  // Per-lane int16 accumulators: see kMaxSpatialRadius for why they cannot overflow (the counts
+  // and running counts stay below rows^2 per lane, the column sums below 31 * rows).
+  v16s a0 = splat(0), a1 = a0, a2 = a0, an[Chunks], run[Chunks];
+  for (int k = 0; k < Chunks; ++k) an[k] = run[k] = a0;
+  const std::size_t start = static_cast<std::size_t>(miny) * pl.stride + minx;
+  const std::int16_t *p0 = &pl.c[0][start], *p1 = &pl.c[1][start], *p2 = &pl.c[2][start];
+  for (int y = 0; y < rows; ++y, p0 += pl.stride, p1 += pl.stride, p2 += pl.stride)
+    for (int k = 0; k < Chunks; ++k) {
       const v16s t0 = loadLanes(p0 + k * kLanes);
       const v16s t1 = loadLanes(p1 + k * kLanes);
       const v16s t2 = loadLanes(p2 + k * kLanes);
@@ -109,23 +119,36 @@ WindowSums windowSums(const Planes& pl, int minx, int maxx, int miny, int maxy, 
       const v16s d1 = vmin(absdiff(t1, vc1), vclamp);
       const v16s d2 = vmin(absdiff(t2, vc2), vclamp);
       const v16s dist = d0 * d0 + d1 * d1 + d2 * d2;
-      const v16s in = (dist <= vlimit) & inside[k];  // a true lane is -1
+      const v16s in = dist <= limit[k];  // a true lane is -1
       a0 += t0 & in;
       a1 += t1 & in;
       a2 += t2 & in;
-      ax += lane[k] & in;
-      ay += vy & in;
-      an -= in;
+      an[k] -= in;
+      run[k] += an[k];
     }
-  }
   WindowSums s;
-  s.count = laneSum(an);
+  int column_sum = 0, run_sum = 0;
+  for (int k = 0; k < Chunks; ++k) {
+    s.count += laneSum(an[k]);
+    column_sum += laneSum(lane[k] * an[k]);
+    run_sum += laneSum(run[k]);
+  }
   s.s0 = laneSum(a0);
   s.s1 = laneSum(a1);
   s.s2 = laneSum(a2);
-  s.sx = laneSum(ax) + minx * s.count;
-  s.sy = laneSum(ay) + miny * s.count;
+  s.sx = minx * s.count + column_sum;
+  s.sy = miny * s.count + rows * s.count - run_sum;
   return s;
+}
+
+// lrint(v) for the means, without the call into libm (GCC inlines lrint only under
+// -fno-math-errno): the SSE conversion rounds in the current mode, as lrint does.
+inline int roundToInt(double v) {
+#if defined(__SSE2__)
+  return _mm_cvtsd_si32(_mm_set_sd(v));
+#else
+  return static_cast<int>(std::lrint(v));
+#endif
 }
 
 // One level: every pixel (mask empty) or the pixels where mask != 0, written into dst.
@@ -133,6 +156,19 @@ void filterLevel(const cv::Mat& src, cv::Mat& dst, const cv::Mat& mask, float sp
                  int clamp) {
   const Planes pl(src);
   const int w = src.cols, h = src.rows;
+  // Window bounds per centre coordinate, rounded as OpenCV does (float, to nearest even).
+  auto bounds = [sp](int size, std::vector<int>& lo, std::vector<int>& hi) {
+    lo.resize(size);
+    hi.resize(size);
+    for (int v = 0; v < size; ++v) {
+      lo[v] = std::max(0, static_cast<int>(std::lrintf(static_cast<float>(v) - sp)));
+      hi[v] = std::min(size - 1, static_cast<int>(std::lrintf(static_cast<float>(v) + sp)));
+    }
+  };
+  std::vector<int> lo_x, hi_x, lo_y, hi_y;
+  bounds(w, lo_x, hi_x);
+  bounds(h, lo_y, hi_y);
+  static_assert(kMaxChunks == 2, "windowSums<1> or windowSums<2> below");
   auto sq = [](int d) { return d * d; };
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
     for (int i = rows.start; i < rows.end; ++i) {
@@ -144,22 +180,19 @@ void filterLevel(const cv::Mat& src, cv::Mat& dst, const cv::Mat& mask, float sp
         int x0 = j, y0 = i;
         int c0 = s[3 * j], c1 = s[3 * j + 1], c2 = s[3 * j + 2];
         for (int iter = 0; iter < 5; ++iter) {
-          // Window bounds rounded as OpenCV does (float, to nearest even).
-          const int minx = std::max(0, static_cast<int>(std::lrintf(static_cast<float>(x0) - sp)));
-          const int miny = std::max(0, static_cast<int>(std::lrintf(static_cast<float>(y0) - sp)));
-          const int maxx =
-              std::min(w - 1, static_cast<int>(std::lrintf(static_cast<float>(x0) + sp)));
-          const int maxy =
-              std::min(h - 1, static_cast<int>(std::lrintf(static_cast<float>(y0) + sp)));
-          const WindowSums ws = windowSums(pl, minx, maxx, miny, maxy, c0, c1, c2, isr2, clamp);
+          const int minx = lo_x[x0], maxx = hi_x[x0], miny = lo_y[y0], maxy = hi_y[y0];
+          const WindowSums ws =
+              maxx - minx < kLanes
+                  ? windowSums<1>(pl, minx, maxx, miny, maxy, c0, c1, c2, isr2, clamp)
+                  : windowSums<2>(pl, minx, maxx, miny, maxy, c0, c1, c2, isr2, clamp);
           if (ws.count == 0) break;
           // A multiply by the reciprocal, not a division, as OpenCV rounds it.
           const double inv = 1. / ws.count;
-          const int x1 = static_cast<int>(std::lrint(ws.sx * inv));
-          const int y1 = static_cast<int>(std::lrint(ws.sy * inv));
-          const int n0 = static_cast<int>(std::lrint(ws.s0 * inv));
-          const int n1 = static_cast<int>(std::lrint(ws.s1 * inv));
-          const int n2 = static_cast<int>(std::lrint(ws.s2 * inv));
+          const int x1 = roundToInt(ws.sx * inv);
+          const int y1 = roundToInt(ws.sy * inv);
+          const int n0 = roundToInt(ws.s0 * inv);
+          const int n1 = roundToInt(ws.s1 * inv);
+          const int n2 = roundToInt(ws.s2 * inv);
           const bool stop =
               (x0 == x1 && y0 == y1) ||
               std::abs(x1 - x0) + std::abs(y1 - y0) + sq(n0 - c0) + sq(n1 - c1) + sq(n2 - c2) <= 1;
