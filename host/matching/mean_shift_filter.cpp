@@ -213,23 +213,26 @@ void filterLevel(const cv::Mat& src, cv::Mat& dst, const cv::Mat& mask, float sp
 cv::Mat edgeMask(const cv::Mat& coarse, cv::Size fine, int isr22) {
   cv::Mat m(fine, CV_8UC1, cv::Scalar(0));
   const int cw = coarse.cols, ch = coarse.rows;
-  for (int i = 1; i < ch - 1; ++i) {
-    const int row = 1 + 2 * i;
-    if (row >= fine.height) break;
-    std::uint8_t* mrow = m.ptr<std::uint8_t>(row);
-    for (int j = 1; j < cw - 1; ++j) {
-      const cv::Vec3b c = coarse.at<cv::Vec3b>(i, j);
-      bool edge = false;
-      for (int dy = -1; dy <= 1 && !edge; ++dy)
-        for (int dx = -1; dx <= 1 && !edge; ++dx) {
-          if (dx == 0 && dy == 0) continue;
-          const cv::Vec3b n = coarse.at<cv::Vec3b>(i + dy, j + dx);
-          const int d0 = c[0] - n[0], d1 = c[1] - n[1], d2 = c[2] - n[2];
-          edge = d0 * d0 + d1 * d1 + d2 * d2 >= isr22;
-        }
-      mrow[2 * j - 1] = edge;
+  // Rows in parallel: each writes its own row of the mask.
+  cv::parallel_for_(cv::Range(1, std::max(1, ch - 1)), [&](const cv::Range& rows) {
+    for (int i = rows.start; i < rows.end; ++i) {
+      const int row = 1 + 2 * i;
+      if (row >= fine.height) break;
+      std::uint8_t* mrow = m.ptr<std::uint8_t>(row);
+      for (int j = 1; j < cw - 1; ++j) {
+        const cv::Vec3b c = coarse.at<cv::Vec3b>(i, j);
+        bool edge = false;
+        for (int dy = -1; dy <= 1 && !edge; ++dy)
+          for (int dx = -1; dx <= 1 && !edge; ++dx) {
+            if (dx == 0 && dy == 0) continue;
+            const cv::Vec3b n = coarse.at<cv::Vec3b>(i + dy, j + dx);
+            const int d0 = c[0] - n[0], d1 = c[1] - n[1], d2 = c[2] - n[2];
+            edge = d0 * d0 + d1 * d1 + d2 * d2 >= isr22;
+          }
+        mrow[2 * j - 1] = edge;
+      }
     }
-  }
+  });
   cv::dilate(m, m, cv::Mat());
   return m;
 }
