@@ -1,9 +1,10 @@
 // The default matcher on every scored case of ../shared/data, scored the way
 // ../shared/tools/dev_suite.sh scores it (xspectral-middlebury: bad-2 over all known pixels;
 // xspectral-warped: bad-2 over the non-occluded pixels, and the thin posts' share within 2 px,
-// a missing estimate counting as a miss). Floors: the means measured on 2026-12-22 (Middlebury
-// 27.9 %, warped 10.9 %, thin 80.9 %) with a margin of about half a point, so that a change that
-// loses accuracy on the whole set fails here, not only in the dev suite.
+// a missing estimate counting as a miss). Floors: the means measured on 2026-12-22 with the 4
+// scan lines (Middlebury 27.8 %, warped 11.0 %, thin 85.3 %; 27.9 / 10.9 / 80.9 with 8) with a
+// margin of about half a point, so that a change that loses accuracy on the whole set fails
+// here, not only in the dev suite.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -71,7 +72,7 @@ TEST(MatcherFloorsRealData, MiddleburyMeanBad2) {
   double bad2 = 0;
   for (const fs::path& c : cases) bad2 += scoreAndPrint(c).bad2 / cases.size();
   RecordProperty("mean_bad2", std::to_string(bad2));
-  EXPECT_LE(bad2, 28.5);
+  EXPECT_LE(bad2, 28.3);
 }
 
 TEST(MatcherFloorsRealData, WarpedMeanBad2AndThinPosts) {
@@ -89,5 +90,5 @@ TEST(MatcherFloorsRealData, WarpedMeanBad2AndThinPosts) {
   RecordProperty("mean_bad2", std::to_string(bad2));
   RecordProperty("mean_thin", std::to_string(thin));
   EXPECT_LE(bad2, 11.5);
-  EXPECT_GE(thin, 80.0);
+  EXPECT_GE(thin, 84.8);
 }
