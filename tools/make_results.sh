@@ -46,7 +46,9 @@ flags=$(grep -m1 '^flags' /proc/cpuinfo | grep -o -w -E 'avx2|avx512f' | sort -u
 mem=$(awk '/MemTotal/ {printf "%.0f GiB", $2 / 1048576}' /proc/meminfo)
 load=$(cut -d' ' -f1-3 /proc/loadavg)
 commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
-dirty=$(git status --porcelain 2>/dev/null | grep -q . && echo " (with uncommitted changes)" || true)
+# Changes to the sources, not to this script's own outputs (already rewritten at this point).
+dirty=$(git status --porcelain -- . ':!docs/RESULTS.md' ':!docs/results' ':!docs/results.new' \
+  2>/dev/null | grep -q . && echo " (with uncommitted changes)" || true)
 opencl=$("$BUILD_DIR/msstereo" devices 2>/dev/null | grep -m1 '^opencl 0' | sed 's/^opencl 0: //' || true)
 
 {
