@@ -1,8 +1,8 @@
 // The whole pipeline scored on the simulated scenes of the paper's four experiments at the rig's
 // full resolution: bad-2 and density over the pixels both cameras see, vegetation IoU of the NDVI
-// classes, and the thin-object score (share of thin-object pixels within 2 px). The floors were
-// recorded on 2026-12-14 (measured values in the comments and the README) with a margin; a
-// regression of the matcher, the refinements or the NDVI stage breaks them.
+// classes, and the thin-object score (share of thin-object pixels within 2 px). The floors are
+// the values measured on 2026-12-22 (in the comments) with a margin; a regression of the
+// matcher, the refinements or the NDVI stage breaks them.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -32,73 +32,77 @@ msstereo::SceneScores scorePaperScene(const std::string& name) {
 
 }  // namespace
 
-// Measured: bad-2 24.4 %, density 92.6 %, vegetation IoU 83.8 %.
+// Floors since 2026-12-22 (the 4 scan lines): the measured values in the comments, with a margin
+// of 1.5-3 points on bad-2 and IoU and about 10 points on the thin-object score, which moves by
+// several points with small changes around a rod. The rods' floors are the matcher issue's
+// targets (rod-hedge 85 %, rod-3m 50 %).
+
+// Measured: bad-2 1.6 %, density 100 %, vegetation IoU 93.1 %.
 TEST(ScenePipeline, TrunkGrass) {
   const auto s = scorePaperScene("trunk-grass");
-  EXPECT_LE(s.disparity.bad2, 28.0);
-  EXPECT_GE(s.disparity.density, 89.0);
-  EXPECT_GE(s.iou_vegetation, 79.0);
+  EXPECT_LE(s.disparity.bad2, 3.5);
+  EXPECT_GE(s.disparity.density, 97.0);
+  EXPECT_GE(s.iou_vegetation, 90.0);
   EXPECT_GE(s.iou_sky, 85.0);  // the sky is flooded from below the gray card
 }
 
-// Measured: bad-2 38.1 %, density 86.6 %, vegetation IoU 76.8 % (dry grass and blossoms have the
+// Measured: bad-2 23.3 %, density 100 %, vegetation IoU 87.5 % (dry grass and blossoms have the
 // NDVI of non-vegetation).
 TEST(ScenePipeline, TallVegetation) {
   const auto s = scorePaperScene("tall-vegetation");
-  EXPECT_LE(s.disparity.bad2, 42.0);
-  EXPECT_GE(s.disparity.density, 83.0);
-  EXPECT_GE(s.iou_vegetation, 72.0);
+  EXPECT_LE(s.disparity.bad2, 26.0);
+  EXPECT_GE(s.disparity.density, 97.0);
+  EXPECT_GE(s.iou_vegetation, 84.0);
   EXPECT_GE(s.iou_sky, 85.0);
 }
 
-// Measured: bad-2 19.0 %, density 92.5 %, vegetation IoU 89.7 %.
+// Measured: bad-2 1.4 %, density 100 %, vegetation IoU 97.5 %.
 TEST(ScenePipeline, PostHedge) {
   const auto s = scorePaperScene("post-hedge");
-  EXPECT_LE(s.disparity.bad2, 23.0);
-  EXPECT_GE(s.disparity.density, 89.0);
-  EXPECT_GE(s.iou_vegetation, 85.0);
+  EXPECT_LE(s.disparity.bad2, 3.5);
+  EXPECT_GE(s.disparity.density, 97.0);
+  EXPECT_GE(s.iou_vegetation, 94.0);
   EXPECT_GE(s.iou_sky, 85.0);
 }
 
-// Measured: bad-2 20.4 %, density 92.2 %, vegetation IoU 89.5 %, thin-object score 58.5 % of
-// 7808 rod pixels (the score moves by tens of points with small changes around the rod, hence the
-// wider margin).
+// Measured: bad-2 1.7 %, density 100 %, vegetation IoU 97.0 %, thin-object score 94.6 % of 7808
+// rod pixels (84.3 % with 8 scan lines, 58.5 % on 2026-12-14).
 TEST(ScenePipeline, RodHedge) {
   const auto s = scorePaperScene("rod-hedge");
-  EXPECT_LE(s.disparity.bad2, 24.0);
-  EXPECT_GE(s.disparity.density, 89.0);
-  EXPECT_GE(s.iou_vegetation, 85.0);
+  EXPECT_LE(s.disparity.bad2, 3.5);
+  EXPECT_GE(s.disparity.density, 97.0);
+  EXPECT_GE(s.iou_vegetation, 94.0);
   EXPECT_GT(s.thin_pixels, 7000);
-  EXPECT_GE(s.thin_recall, 45.0);
+  EXPECT_GE(s.thin_recall, 85.0);
   EXPECT_GE(s.iou_sky, 85.0);
 }
 
-// The harder scenes. Measured on 2026-12-14: rod-3m bad-2 16.5 %, density 92.6 %, sky IoU 94.1 %,
-// thin-object score 3.8 % of 1575 px (the rod at 3 m is lost, as in the paper: no floor on it);
-// tall-grass-occlusion bad-2 31.4 %, density 91.3 %, thin 23.2 % of 2007 px (3.7 % before the sky
-// mask's edge test, when the post's and rod's tops against the sky were called sky);
-// solar-panel bad-2 27.2 %, density 92.5 %, thin 96.9 % of 34870 px. Sky IoU 87.6-94.1 % in all
-// seven scenes: the 2 px band along every edge next to the sky is never sky.
+// The harder scenes. Measured on 2026-12-22: rod-3m bad-2 1.7 %, density 100 %, sky IoU 94.0 %,
+// thin-object score 61.3 % of 1575 px (55.0 % with 8 scan lines, 3.8 % on 2026-12-14);
+// tall-grass-occlusion bad-2 17.4 %, density 100 %, vegetation IoU 95.0 %, thin 56.6 % of 2007 px
+// (47.9 % with 8 lines); solar-panel bad-2 4.5 %, density 100 %, thin 100 % of 34870 px. Sky IoU
+// 87.5-94.0 % in all seven scenes: the 2 px band along every edge next to the sky is never sky.
 TEST(ScenePipeline, Rod3m) {
   const auto s = scorePaperScene("rod-3m");
-  EXPECT_LE(s.disparity.bad2, 20.0);
-  EXPECT_GE(s.disparity.density, 89.0);
+  EXPECT_LE(s.disparity.bad2, 3.5);
+  EXPECT_GE(s.disparity.density, 97.0);
   EXPECT_GE(s.iou_sky, 85.0);
   EXPECT_GT(s.thin_pixels, 1000);
+  EXPECT_GE(s.thin_recall, 50.0);
 }
 
 TEST(ScenePipeline, TallGrassOcclusion) {
   const auto s = scorePaperScene("tall-grass-occlusion");
-  EXPECT_LE(s.disparity.bad2, 35.0);
-  EXPECT_GE(s.disparity.density, 88.0);
-  EXPECT_GE(s.iou_vegetation, 82.0);
-  EXPECT_GE(s.thin_recall, 15.0);  // 3.7 % when the sky mask covered the tops of post and rod
+  EXPECT_LE(s.disparity.bad2, 20.0);
+  EXPECT_GE(s.disparity.density, 97.0);
+  EXPECT_GE(s.iou_vegetation, 92.0);
+  EXPECT_GE(s.thin_recall, 45.0);
 }
 
 TEST(ScenePipeline, SolarPanel) {
   const auto s = scorePaperScene("solar-panel");
-  EXPECT_LE(s.disparity.bad2, 31.0);
-  EXPECT_GE(s.disparity.density, 89.0);
+  EXPECT_LE(s.disparity.bad2, 7.0);
+  EXPECT_GE(s.disparity.density, 97.0);
   EXPECT_GE(s.thin_recall, 90.0);
   EXPECT_GE(s.iou_sky, 85.0);
 }
