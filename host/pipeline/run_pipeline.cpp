@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <limits>
 
 #include "common/process_cpu_time.hpp"
@@ -98,6 +99,19 @@ void Pipeline::prepare(cv::Size size) {
   Workspace& ws = *workspace_;
   const Config& c = config_;
   const std::size_t pixels = static_cast<std::size_t>(size.area());
+  applyThreads(c);
+  retainFreedMemory();
+  // One-time work inside OpenCV that the first frame would pay otherwise: the colour conversion
+  // tables cvtColor builds on first use (Lab for the contrast enhancement: ~140 ms of the first
+  // frame on the development VM; HSV for the sky mask and the superpixels). Single-threaded, so
+  // it runs beside the page faults below (prepare 184 -> 110 ms at 1280x1024 x 100).
+  std::future<void> tables = std::async(std::launch::async, [&c] {
+    const cv::Mat patch(64, 64, CV_8UC3, cv::Scalar(90, 140, 200));
+    cv::Mat hsv;
+    enhanceContrast(patch, c.enhance);
+    cv::cvtColor(patch, hsv, cv::COLOR_BGR2HSV);
+    cv::cvtColor(patch, hsv, cv::COLOR_BGR2HSV_FULL);
+  });
   // resize() value-initialises, which touches every page now rather than in the first frame.
   ws.costs.cost.resize(pixels * static_cast<std::size_t>(c.max_disparity + 1));
   if (c.aggregation.method == AggregationMethod::kSgm)
@@ -110,19 +124,10 @@ void Pipeline::prepare(cv::Size size) {
     descriptors.push_back(&ws.second_nir);
   }
   for (DescriptorImage* d : descriptors) d->bits.resize(pixels);
-  // One-time work inside OpenCV that the first frame would pay otherwise: the worker threads and
-  // the colour conversion tables cvtColor builds on first use (Lab for the contrast enhancement:
-  // ~140 ms of the first frame on the development VM; HSV for the sky mask and the superpixels).
-  applyThreads(c);
-  retainFreedMemory();
   // The first frame's temporaries (prefault_heap.cpp): what one frame at 1280x1024 left in the
   // calling thread's arena, per pixel (the same for 50, 100 and 200 disparities).
   prefaultHeap(pixels * kCallerHeapBytesPerPixel);
-  const cv::Mat patch(64, 64, CV_8UC3, cv::Scalar(90, 140, 200));
-  cv::Mat hsv;
-  enhanceContrast(patch, c.enhance);
-  cv::cvtColor(patch, hsv, cv::COLOR_BGR2HSV);
-  cv::cvtColor(patch, hsv, cv::COLOR_BGR2HSV_FULL);
+  tables.get();
 }
 void Pipeline::keepSeparateVolumes(bool keep) {
   workspace_->separate_volumes = keep;

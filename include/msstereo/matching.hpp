@@ -27,10 +27,12 @@ SamplingPattern localPattern(int radius, double sigma);
 /// The fixed area pattern: as localPattern, with the wider spread; seeded differently.
 SamplingPattern areaPattern(int radius, double sigma);
 
-/// 64-bit descriptor per pixel (CV_64FC1 storage is avoided: a plain vector, row-major).
+/// 64-bit descriptor per pixel (CV_64FC1 storage is avoided: a vector, row-major).
 struct DescriptorImage {
   int width = 0, height = 0;
-  std::vector<std::uint64_t> bits;
+  /// On huge pages (10 MB each at 1280x1024): in 4 KB pages the pipeline's 4-6 descriptor
+  /// images took 15 000 page faults, 135 ms of Pipeline::prepare on the development VM.
+  LargeBuffer<std::uint64_t> bits;
   std::uint64_t at(int x, int y) const { return bits[static_cast<std::size_t>(y) * width + x]; }
 };
 
