@@ -223,3 +223,30 @@ TEST(VisualizeOverlay, RejectsMismatchedInputs) {
   EXPECT_THROW(msstereo::renderOverlay(rgb, cv::Mat()), InputError);
   EXPECT_THROW(msstereo::renderOverlay(cv::Mat(4, 4, CV_8UC1), cv::Mat(4, 4, CV_8UC1)), InputError);
 }
+
+// markObstacles blends only the masked pixels, by tables; the picture must equal the whole-image
+// blend it replaced (addWeighted over every pixel, copied where the mask is set), contours
+// included, on random odd sizes, colours and masks, and be the input where the mask is empty.
+TEST(VisualizeObstacles, MaskedBlendEqualsTheWholeImageBlend) {
+  cv::RNG rng(20261223);
+  for (const cv::Size size : {cv::Size(1, 1), cv::Size(37, 23), cv::Size(331, 197)}) {
+    cv::Mat picture(size, CV_8UC3), noise(size, CV_8UC1), mask;
+    rng.fill(picture, cv::RNG::UNIFORM, 0, 256);
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    mask = (noise > 200) / 255 * 255;  // 0 or 255, ~22 % set
+    cv::Mat expected = picture.clone(), blended;
+    cv::addWeighted(picture, 0.35, cv::Mat(size, CV_8UC3, cv::Scalar(0, 255, 255)), 0.65, 0,
+                    blended);
+    blended.copyTo(expected, mask);
+    cv::Mat grown;
+    cv::dilate(mask, grown, cv::Mat(), cv::Point(-1, -1), 3);
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(grown, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    cv::drawContours(expected, contours, -1, cv::Scalar(0, 255, 255), 2);
+    const cv::Mat out = msstereo::markObstacles(picture, mask);
+    ASSERT_EQ(out.type(), CV_8UC3);
+    EXPECT_EQ(cv::norm(out, expected, cv::NORM_INF), 0) << size;
+    const cv::Mat none = msstereo::markObstacles(picture, cv::Mat::zeros(size, CV_8UC1));
+    EXPECT_EQ(cv::norm(none, picture, cv::NORM_INF), 0) << size;
+  }
+}

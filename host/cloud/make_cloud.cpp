@@ -31,21 +31,10 @@ void checkCloudInputs(const char* fn, const cv::Mat& disparity, const cv::Mat& s
   }
 }
 
-std::optional<Rgb> classColour(const cv::Mat& classes, int u, int v, const char* fn) {
-  switch (classes.at<uchar>(v, u)) {
-    case kClassVegetation:
-      return Rgb{0, 255, 0};
-    case kClassNonVegetation:
-      return Rgb{255, 0, 0};
-    case kClassSky:
-      return std::nullopt;
-    case kClassUnknown:
-      return Rgb{128, 128, 128};
-    default:
-      throw InputError(std::string(fn) + ": class map value " +
-                       std::to_string(classes.at<uchar>(v, u)) + " at pixel (" + std::to_string(u) +
-                       ", " + std::to_string(v) + ") is not a PixelClass (0 to 3)");
-  }
+void throwBadClass(const cv::Mat& classes, int u, int v, const char* fn) {
+  throw InputError(std::string(fn) + ": class map value " +
+                   std::to_string(classes.at<uchar>(v, u)) + " at pixel (" + std::to_string(u) +
+                   ", " + std::to_string(v) + ") is not a PixelClass (0 to 3)");
 }
 
 }  // namespace detail

@@ -1,7 +1,7 @@
 // Clouds written straight from the disparity into binary PCD / PLY: one counting pass for the
-// header, then the points go through a fixed 1 MiB buffer, so no PCL cloud (32 bytes and a
-// possible reallocation per point) is built. Points and their order are makeClassifiedCloud's /
-// makeRgbCloud's (the same forEachPoint), so PCL reads back the same cloud.
+// header (the pixels only, no reprojection), then the points go through a fixed 1 MiB buffer, so no
+// PCL cloud (32 bytes and a possible reallocation per point) is built. Points and their order are
+// makeClassifiedCloud's / makeRgbCloud's (the same forEachPoint), so PCL reads back the same cloud.
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -98,6 +98,15 @@ void checkCloud(const char* fn, const DisparityCloud& c) {
                      detail::sizeText(c.disparity) + ", got " + detail::sizeText(c.confidence));
 }
 
+// The number of points of the cloud (checking every class value on the way).
+std::size_t pointCount(const DisparityCloud& c, const char* fn) {
+  if (c.colour.type() == CV_8UC1)
+    return detail::countPoints(c.disparity, c.sky, [&](int u, int v) {
+      return detail::classColour(c.colour, u, v, fn).has_value();
+    });
+  return detail::countPoints(c.disparity, c.sky, [](int, int) { return true; });
+}
+
 // Calls emit(point fields) for every point of the cloud, in makeXCloud's order.
 template <typename EmitFn>
 void eachPoint(const DisparityCloud& c, const char* fn, EmitFn emit) {
@@ -129,8 +138,7 @@ template <typename HeaderFn, typename PointFn>
 void writeCloudFile(const std::string& path, const DisparityCloud& c, const char* fn,
                     const char* what, HeaderFn header, PointFn point) {
   checkCloud(fn, c);
-  std::size_t count = 0;
-  eachPoint(c, fn, [&](float, float, float, const detail::Rgb&, float) { ++count; });
+  const std::size_t count = pointCount(c, fn);
   detail::writeViaTemporary(path, [&](const std::string& tmp) {
     ChunkWriter out(tmp, what, path);
     const std::string h = header(count);

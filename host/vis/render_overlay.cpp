@@ -57,10 +57,21 @@ cv::Mat markObstacles(const cv::Mat& overlay, const cv::Mat& obstacle_pixels) {
     throw InputError("markObstacles: need a CV_8UC3 picture and a CV_8UC1 mask of one size, got " +
                      sizeText(overlay) + " and " + sizeText(obstacle_pixels));
   cv::Mat out = overlay.clone();
-  // Yellow stands apart from the overlay's blue and red.
-  cv::Mat yellow(out.size(), CV_8UC3, cv::Scalar(0, 255, 255)), blended;
-  cv::addWeighted(out, 0.35, yellow, 0.65, 0, blended);
-  blended.copyTo(out, obstacle_pixels);
+  if (cv::countNonZero(obstacle_pixels) == 0) return out;
+  // Yellow stands apart from the overlay's blue and red. Blended where the mask is set only (a
+  // blend of the whole picture was most of this function's 21-27 ms at 1280x1024), by tables
+  // that addWeighted itself fills: every channel value, blended with yellow's 0 and 255.
+  cv::Mat ramp(1, 256, CV_8UC3), yellow(1, 256, CV_8UC3, cv::Scalar(0, 255, 255)), table;
+  for (int v = 0; v < 256; ++v) ramp.at<cv::Vec3b>(0, v) = cv::Vec3b::all(static_cast<uchar>(v));
+  cv::addWeighted(ramp, 0.35, yellow, 0.65, 0, table);
+  const cv::Vec3b* blend = table.ptr<cv::Vec3b>(0);
+  for (int y = 0; y < out.rows; ++y) {
+    const uchar* m = obstacle_pixels.ptr<uchar>(y);
+    cv::Vec3b* px = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < out.cols; ++x)
+      if (m[x])
+        for (int k = 0; k < 3; ++k) px[x][k] = blend[px[x][k]][k];
+  }
   cv::Mat grown;
   cv::dilate(obstacle_pixels, grown, cv::Mat(), cv::Point(-1, -1), 3);
   std::vector<std::vector<cv::Point>> contours;
