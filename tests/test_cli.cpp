@@ -471,6 +471,7 @@ TEST_F(CliTest, ProcessWithoutQuietPrintsTimings) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("total"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(out_), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("outputs written in"), std::string::npos) << r.out;
 }
 
 TEST_F(CliTest, RepeatThree) {
@@ -485,6 +486,8 @@ TEST_F(CliTest, RepeatThree) {
   EXPECT_GT(report.at("peak_rss_mb").get<double>(), 1.0);
   EXPECT_GE(report.at("prepare_ms").get<double>(), 0.0);
   EXPECT_GT(report.at("first_frame_ms").get<double>(), 0.0);
+  // Decoding two images is never free.
+  EXPECT_GT(report.at("read_ms").get<double>(), 0.0);
   // Page faults per frame, counted: present, and none negative.
   EXPECT_GE(report.at("first_frame_page_faults").get<long>(), 0);
   EXPECT_GE(report.at("page_faults_median").get<long>(), 0);

@@ -66,6 +66,11 @@ nlohmann::json yamlToJson(const YAML::Node& n) {
   return s;
 }
 
+double millisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
 long countFinite(const cv::Mat& m) {
   long n = 0;
   for (int y = 0; y < m.rows; ++y)
@@ -111,6 +116,9 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   j["total_cpu_ms_median"] = out.median_total_cpu_ms;
   j["first_frame_ms"] = out.first_total_ms;
   j["prepare_ms"] = out.prepare_ms;
+  // The one-time costs of a call beside the frames: reading the inputs (the writing is printed,
+  // as this file is one of the outputs).
+  j["read_ms"] = out.read_ms;
   // Minor page faults of the first run and of a run (median, the upper one for an even count):
   // what the first frame pays beyond a steady one, counted rather than timed.
   j["first_frame_page_faults"] = out.first_page_faults;
@@ -288,8 +296,10 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   if (req.repeat < 1 || req.repeat > kMaxRepeat)
     throw InputError("process: --repeat must be 1 .. " + std::to_string(kMaxRepeat));
   if (req.quiet) pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
+  const auto read_start = std::chrono::steady_clock::now();
   InputPair pair = readInputPair(req.rgb_path, req.nir_path, req);
   ProcessOutcome out;
+  out.read_ms = millisecondsSince(read_start);
   out.config = req.config;
   Config& config = out.config;
   const std::optional<Rectifier> rect = makeRectifier(req, pair.rgb.size(), &config);
@@ -311,9 +321,7 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   // The working memory's page faults before the first frame (Pipeline::prepare), timed apart.
   const auto prepare_start = std::chrono::steady_clock::now();
   pipeline.prepare(rgb.size());
-  out.prepare_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - prepare_start)
-          .count();
+  out.prepare_ms = millisecondsSince(prepare_start);
   std::vector<std::vector<StageTiming>> runs;
   std::vector<long> faults;
   for (int i = 0; i < req.repeat; ++i) {
@@ -352,8 +360,10 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
     }
     out.median.push_back({runs[0][s].stage, median(v), median(c)});
   }
-  writeOutputs(req.out_dir, out.result, out.geometry, config.max_disparity, buildReport(req, out),
-               extra);
+  const std::string report = buildReport(req, out);
+  const auto write_start = std::chrono::steady_clock::now();
+  writeOutputs(req.out_dir, out.result, out.geometry, config.max_disparity, report, extra);
+  out.write_ms = millisecondsSince(write_start);
   return out;
 }
 
@@ -436,6 +446,8 @@ int processCommand(const std::vector<std::string>& args) {
                   s.cpu_milliseconds);
     std::printf("  %-20s %9.1f ms %9.1f ms CPU\n", "total", out.median_total_ms,
                 out.median_total_cpu_ms);
+    std::printf("read %.1f ms, prepare %.1f ms, first frame %.1f ms, outputs written in %.1f ms\n",
+                out.read_ms, out.prepare_ms, out.first_total_ms, out.write_ms);
     std::cout << "outputs written to " << req.out_dir << "/\n";
   }
   return 0;

@@ -32,7 +32,9 @@ struct ProcessOutcome {
   double median_total_ms = 0;
   double median_total_cpu_ms = 0;  ///< process CPU time of a frame (StageTiming::cpu_milliseconds)
   double first_total_ms = 0;       ///< of the first run (its smaller buffers allocated)
+  double read_ms = 0;              ///< reading and checking the two input images
   double prepare_ms = 0;           ///< Pipeline::prepare before the first run (the large buffers)
+  double write_ms = 0;             ///< writing the output files (after report.json is made)
   long first_page_faults = 0;      ///< minor page faults of the first run
   long median_page_faults = 0;     ///< minor page faults of a run, median over the repeats
   StereoGeometry geometry;         ///< the geometry used (rectified one with --calib)

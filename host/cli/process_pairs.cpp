@@ -130,6 +130,8 @@ int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir)
     frame_request.nir_path = pairs[i].nir;
     frame_request.repeat = 1;
     InputPair pair = readInputPair(pairs[i].rgb, pairs[i].nir, frame_request);
+    const double read_ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - frame_start).count();
     if (!rect && !request.calib_path.empty())
       rect = makeRectifier(request, pair.rgb.size(), &config);
     const bool first = !pipeline;
@@ -139,6 +141,7 @@ int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir)
     }
     checkMatchableArea(config, pair.rgb.size(), request.quiet);
     ProcessOutcome out;
+    out.read_ms = read_ms;
     out.config = config;
     out.geometry = rectifyPair(request, rect, pair);
     // The working memory's page faults before the first frame, as in a single process call; a
