@@ -95,10 +95,10 @@ TEST(PipelinePrefaultHeap, UsesHugePagesWhereTheKernelOffersThem) {
   for (void* p : filler) std::free(p);
   EXPECT_LT(faults, 2048) << "faults of prefaultHeap(64 MB), mode '" << mode << "'";
 }
-#endif
 
 // The descriptor images (10 MB each at 1280x1024, 4-6 per frame) on huge pages too: mapped in
-// 4 KB pages they were 135 ms of Pipeline::prepare on the development VM.
+// 4 KB pages they were 135 ms of Pipeline::prepare on the development VM. (Not under
+// AddressSanitizer either, whose allocator keeps these blocks so that it can check them.)
 TEST(PipelinePrefaultHeap, DescriptorImagesUseHugePagesWhereTheKernelOffersThem) {
   const std::string mode = hugePageMode();
   if (mode != "always" && mode != "madvise")
@@ -111,3 +111,4 @@ TEST(PipelinePrefaultHeap, DescriptorImagesUseHugePagesWhereTheKernelOffersThem)
   // 2 560 in 4 KB pages, 5 in 2 MB pages.
   EXPECT_LT(faults, 256) << "faults of a 1280x1024 descriptor image, mode '" << mode << "'";
 }
+#endif
