@@ -11,11 +11,6 @@
 #include "msstereo/large_buffer.hpp"
 
 namespace msstereo {
-namespace {
-
-constexpr std::size_t kHuge = std::size_t{2} << 20;
-
-}  // namespace
 
 void adviseHugePages(void* p, std::size_t bytes) {
 #ifdef MADV_HUGEPAGE
@@ -31,7 +26,7 @@ void adviseHugePages(void* p, std::size_t bytes) {
 // AddressSanitizer checks heap blocks only: there the blocks stay on the heap.
 void* mapHugePages(std::size_t bytes) {
   void* p = nullptr;
-  if (posix_memalign(&p, kHuge, bytes ? bytes : 1) != 0) return nullptr;
+  if (posix_memalign(&p, kHugePageBytes, bytes ? bytes : 1) != 0) return nullptr;
   adviseHugePages(p, bytes);
   return p;
 }
@@ -48,14 +43,14 @@ std::size_t pageRounded(std::size_t bytes) {
 
 void* mapHugePages(std::size_t bytes) {
   const std::size_t size = pageRounded(bytes);
-  // Mapped kHuge larger, then trimmed to the aligned part: mmap aligns to small pages only.
-  void* raw =
-      mmap(nullptr, size + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  // Mapped 2 MiB larger, then trimmed to the aligned part: mmap aligns to small pages only.
+  void* raw = mmap(nullptr, size + kHugePageBytes, PROT_READ | PROT_WRITE,
+                   MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (raw == MAP_FAILED) return nullptr;
   const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(raw);
-  const std::uintptr_t aligned = (start + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t aligned = (start + kHugePageBytes - 1) & ~(kHugePageBytes - 1);
   if (aligned > start) munmap(raw, aligned - start);
-  const std::uintptr_t tail = aligned + size, end = start + size + kHuge;
+  const std::uintptr_t tail = aligned + size, end = start + size + kHugePageBytes;
   if (end > tail) munmap(reinterpret_cast<void*>(tail), end - tail);
   void* p = reinterpret_cast<void*>(aligned);
   adviseHugePages(p, size);

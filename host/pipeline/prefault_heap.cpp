@@ -28,7 +28,6 @@ namespace {
 // there once freed (a block from its own mapping would be unmapped by free()).
 constexpr std::size_t kBlockBytes = 8u << 20;
 constexpr std::size_t kPageBytes = 4096;
-constexpr std::uintptr_t kHugeBytes = std::uintptr_t{2} << 20;
 // glibc's default M_MMAP_MAX (DEFAULT_MMAP_MAX in its malloc.c), put back after the one block.
 constexpr int kDefaultMmapMax = 65536;
 
@@ -37,8 +36,8 @@ constexpr int kDefaultMmapMax = 65536;
 // and they stay huge when glibc hands the memory out again. Only a 2 MB page none of whose small
 // pages is mapped yet can become one, so this comes before any write.
 void adviseWholeHugePages(std::uintptr_t from, std::uintptr_t to) {
-  const std::uintptr_t begin = (from + kHugeBytes - 1) & ~(kHugeBytes - 1),
-                       end = to & ~(kHugeBytes - 1);
+  constexpr std::uintptr_t huge = kHugePageBytes;
+  const std::uintptr_t begin = (from + huge - 1) & ~(huge - 1), end = to & ~(huge - 1);
   if (end > begin) adviseHugePages(reinterpret_cast<void*>(begin), end - begin);
 }
 
