@@ -241,7 +241,7 @@ if(MSSTEREO_BUILD_FUZZ)
   set(MSSTEREO_FUZZ_CORE
     acquire/acquisition_config acquire/weighted_luminance backends/cpu/cpu_backend
     backends/create_backend calib/implausible_calibration calib/load_stereo_calibration
-    calib/rectifier calib/ros_camera_info
+    calib/opencv_safe_text calib/rectifier calib/ros_camera_info
     common/huge_page_memory config/config_choices config/config_yaml config/validate_config
     eval/read_disparity_map eval/score_disparity eval/score_point_matches io/atomic_write io/disparity16 io/pfm
     io/read_image io/regular_file io/yaml_file matching/compute_descriptors

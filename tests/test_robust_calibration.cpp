@@ -131,6 +131,60 @@ TEST_F(RobustCalibration, EmptyKeyIsRefusedBeforeOpenCvParsesIt) {
   }
 }
 
+// Found by the CI fuzz run: a document that ends before the file does (here '---' with the map on
+// its own line, so the map starts in column 4) sent OpenCV's document loop into an endless loop
+// at the next line that starts with a '-'. Each such layout is refused, naming the line, and the
+// layouts OpenCV writes and reads safely still load.
+TEST_F(RobustCalibration, YamlLayoutsThatHangOpenCvAreRefused) {
+  const std::string entries =
+      "image_width: 96\nimage_height: 64\nM1: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n"
+      "  data: [100, 0, 47.5, 0, 100, 31.5, 0, 0, 1]\n";
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"%YAML:1.0\n---hYAML:1.0\n- --\n# msst\n%", "line 2: only one '---' line"},
+      {"%YAML:1.0\n--- x: 1\n- --\n", "line 2: only one '---' line"},
+      {"%YAML:1.0\n  a: 1\n- --\n", "line 2: the first entry is indented"},
+      {"%YAML:1.0\n---\n---\n" + entries, "line 3: only one '---' line"},
+      {"%YAML:1.0\n{a: 1}\n-- x\n", "line 2: the top level is not a block"},
+      {"%YAML:1.0\n" + entries + "...\n- -\n", "line 9: a document marker"},
+      {"%YAML:1.0\n" + entries + "---\n- -\n", "line 9: a document marker"},
+  };
+  for (const auto& [text, message] : refused) {
+    writeText("layout.yaml", text);
+    try {
+      msstereo::loadStereoCalibration(path("layout.yaml"));
+      ADD_FAILURE() << "loaded: " << text;
+    } catch (const msstereo::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(path("layout.yaml")), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
+  // What still reaches OpenCV: its own layout, a marker with a comment, JSON.
+  // Each of these fails on the missing entries after parsing, not on the layout.
+  for (const std::string& text :
+       {"%YAML:1.0\n---\n" + entries, "%YAML:1.0\n--- # rig 2\n\n# c\n" + entries,
+        std::string("{\n  \"image_width\": 96\n}\n")}) {
+    writeText("layout.yaml", text);
+    try {
+      msstereo::loadStereoCalibration(path("layout.yaml"));
+      ADD_FAILURE() << "loaded without D1 .. T: " << text;
+    } catch (const msstereo::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("is missing"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Found by fuzz_calibration: an entry holding an empty list made reshape throw from OpenCV.
+TEST_F(RobustCalibration, EmptyListIsRefusedNamingTheEntry) {
+  writeText("list.yaml", "%YAML:1.0\nimage_width: 96\nimage_height: 64\nM1: []\n");
+  try {
+    msstereo::loadStereoCalibration(path("list.yaml"));
+    FAIL() << "loaded";
+  } catch (const msstereo::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("entry 'M1' is an empty sequence"), std::string::npos)
+        << e.what();
+  }
+}
+
 // Item 9 through the CLI: exit 2 before the pipeline, nothing written.
 TEST_F(RobustCalibration, ProcessRefusesImplausibleCalibration) {
   writePair();

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "calib/implausible_calibration.hpp"
+#include "calib/opencv_safe_text.hpp"
 #include "msstereo/calibration.hpp"
 #include "msstereo/io.hpp"
 
@@ -76,35 +77,8 @@ class CalibrationSource {
       throw InputError(where + " does not exist or is not a regular file");
     }
     if (std::filesystem::file_size(path, ec) == 0) throw InputError(where + " is empty");
-    // OpenCV's parser ends the process (std::terminate from inside the library, found by
-    // fuzzing) on some binary bytes, so only plain text is handed to it: UTF-8 without control
-    // characters other than tab and line breaks.
-    const std::string text = readRegularFile(path, "calibration file", 16u << 20);
-    for (std::size_t i = 0; i < text.size(); ++i) {
-      const auto c = static_cast<unsigned char>(text[i]);
-      int follow = c < 0x80 ? 0 : (c >> 5) == 6 ? 1 : (c >> 4) == 14 ? 2 : (c >> 3) == 30 ? 3 : -1;
-      bool ok = follow >= 0 && (c >= 0x20 || c == '\t' || c == '\n' || c == '\r') && c != 0x7f;
-      for (int k = 1; ok && k <= follow; ++k)
-        ok = i + k < text.size() && (static_cast<unsigned char>(text[i + k]) >> 6) == 2;
-      if (!ok)
-        throw InputError(where + " is not a text file (byte " + std::to_string(c) + " at offset " +
-                         std::to_string(i) + ")");
-      i += static_cast<std::size_t>(std::max(0, follow));
-    }
-    // OpenCV's YAML parser also ends the process on a line whose key is empty (its first
-    // non-blank character a ':'; found by fuzzing), which no valid file has.
-    std::size_t line = 1;
-    for (std::size_t i = 0; i < text.size(); ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        continue;
-      }
-      if (i > 0 && text[i - 1] != '\n') continue;
-      std::size_t j = i;
-      while (j < text.size() && (text[j] == ' ' || text[j] == '\t')) ++j;
-      if (j < text.size() && text[j] == ':')
-        throw InputError(where + " line " + std::to_string(line) + ": a key is empty");
-    }
+    // Some texts end or hang OpenCV's parser (found by fuzzing); they are refused first.
+    calib::refuseTextOpenCvMishandles(readRegularFile(path, "calibration file", 16u << 20), where);
     auto fs = std::make_unique<cv::FileStorage>();
     try {
       if (!fs->open(path, cv::FileStorage::READ)) {
@@ -133,6 +107,8 @@ std::string where(const CalibrationSource::Entry& e, const std::string& name) {
 cv::Mat readMatrix(const CalibrationSource::Entry& e, const std::string& name) {
   cv::Mat m;
   if (e.node.isSeq()) {
+    // An empty list (found by fuzzing) would make reshape throw from inside OpenCV.
+    if (e.node.size() == 0) throw InputError(where(e, name) + " is an empty sequence");
     std::vector<double> values;
     for (const cv::FileNode& item : e.node) {
       if (!item.isInt() && !item.isReal()) {

@@ -1,0 +1,3 @@
+%YAML:1.= NIR)
+M1: !!opena: []
+D1: !!op(nc
