@@ -276,7 +276,9 @@ TEST(MatchingAggregateBox, MatchesNaiveFlooredMean) {
   struct Size {
     int w, h, nd;
   };
-  for (const Size s : {Size{11, 9, 5}, Size{1, 1, 3}, Size{6, 2, 4}, Size{17, 13, 2}}) {
+  // 101 disparities: the vector loops of the usual volume, with their tails.
+  for (const Size s :
+       {Size{11, 9, 5}, Size{1, 1, 3}, Size{6, 2, 4}, Size{17, 13, 2}, Size{13, 8, 101}}) {
     // Include saturated costs so the largest sums occur.
     const CostVolume v = randomVolume(s.w, s.h, s.nd, rng, 0.2);
     for (int r : {0, 1, 2, 3}) {
@@ -304,7 +306,8 @@ TEST(MatchingAggregateBox, InPlaceEqualsNaiveWithAnyBandCount) {
   const int threads = cv::getNumThreads();
   for (int bands : {1, 2, 3, 5}) {
     cv::setNumThreads(bands);
-    for (const Size s : {Size{9, 23, 5}, Size{4, 3, 7}, Size{1, 1, 2}, Size{7, 11, 17}}) {
+    for (const Size s :
+         {Size{9, 23, 5}, Size{4, 3, 7}, Size{1, 1, 2}, Size{7, 11, 17}, Size{16, 17, 101}}) {
       const CostVolume v = randomVolume(s.w, s.h, s.nd, rng, 0.2);
       for (int r : {1, 2, 4, 7}) {
         CostVolume in_place = v, out_of_place;

@@ -13,6 +13,19 @@
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
+namespace {
+
+// floor(acc / n) of one pixel's window sums, as a float multiply by `inv` (exact: acc < 2^16 and
+// inv is nudged up by less than the gap to the next integer, 1/n). A function of its own with
+// restrict pointers: inline in the loop below, the byte stores could alias everything the loop
+// read through references (nd, the sums' pointer), so the compiler reloaded them at every
+// element and left the loop scalar: two thirds of the box filter's time.
+inline void storeWindowMeans(const std::uint16_t* __restrict acc, int nd, float inv,
+                             std::uint8_t* __restrict out) {
+  for (int d = 0; d < nd; ++d) out[d] = static_cast<std::uint8_t>(static_cast<float>(acc[d]) * inv);
+}
+
+}  // namespace
 
 void aggregateCosts(const CostVolume& costs, int radius, CostVolume& out) {
   if (radius <= 0) {
@@ -90,12 +103,8 @@ void aggregateCosts(const CostVolume& costs, int radius, CostVolume& out) {
             acc[d] = static_cast<std::uint16_t>(acc[d] + col[static_cast<std::size_t>(x) * nd + d]);
         for (int x = 0; x < w; ++x) {
           const int nx = right - left + 1;
-          // floor(acc / n) as a float multiply (vectorises; exact: acc < 2^16 and the product is
-          // nudged up by less than the gap to the next integer, 1/n).
           const float inv = 1.0f / static_cast<float>(nx * ny) * (1.0f + 1e-6f);
-          std::uint8_t* o = dst + static_cast<std::size_t>(x) * nd;
-          for (int d = 0; d < nd; ++d)
-            o[d] = static_cast<std::uint8_t>(static_cast<float>(acc[d]) * inv);
+          storeWindowMeans(acc.data(), nd, inv, dst + static_cast<std::size_t>(x) * nd);
           // Slide the window one column to the right.
           if (x + radius + 1 < w) {
             ++right;
