@@ -131,8 +131,8 @@ TEST_F(RobustCalibration, EmptyKeyIsRefusedBeforeOpenCvParsesIt) {
   }
 }
 
-// Found by the CI fuzz run: a document that ends before the file does (here '---' with the map on
-// its own line, so the map starts in column 4) sent OpenCV's document loop into an endless loop
+// Found by the CI fuzz run: a document that ends before the file does (here the map starts on the
+// '---' line itself, in column 4) sent OpenCV's document loop into an endless loop
 // at the next line that starts with a '-'. Each such layout is refused, naming the line, and the
 // layouts OpenCV writes and reads safely still load.
 TEST_F(RobustCalibration, YamlLayoutsThatHangOpenCvAreRefused) {

@@ -35,25 +35,26 @@ bool restIsEmpty(const std::string& line, std::size_t at) {
 }
 
 // The line rules: empty keys in any format, the document structure in YAML only. OpenCV counts
-// columns after a UTF-8 byte-order mark, which it skips, so the caller passes the text without one.
-void refuseLinesOpenCvMishandles(const std::string& text, bool yaml, const std::string& where) {
+// columns after a UTF-8 byte-order mark, which it skips, so the lines start at `start` (after it).
+void refuseLinesOpenCvMishandles(const std::string& text, std::size_t start, bool yaml,
+                                 const std::string& where) {
   bool content = false;  // whether the top-level map has started
   bool marker = false;   // whether the one "---" line was seen
   std::size_t line_no = 0;
-  for (std::size_t begin = 0; begin < text.size();) {
+  for (std::size_t begin = start; begin < text.size();) {
     ++line_no;
     const std::size_t end = std::min(text.find('\n', begin), text.size());
     const std::string line = text.substr(begin, end - begin);
     begin = end + 1;
-    const std::string at = where + " line " + std::to_string(line_no);
+    auto at = [&] { return where + " line " + std::to_string(line_no); };
     const std::size_t first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
-    if (line[first] == ':') throw InputError(at + ": a key is empty");
+    if (line[first] == ':') throw InputError(at() + ": a key is empty");
     if (!yaml) continue;
     const bool is_marker = startsWith(line, first, "---") || startsWith(line, first, "...");
     if (content) {
       if (is_marker)
-        throw InputError(at +
+        throw InputError(at() +
                          ": a document marker ('---' or '...') after the entries; a "
                          "calibration is one YAML document");
       continue;
@@ -61,14 +62,14 @@ void refuseLinesOpenCvMishandles(const std::string& text, bool yaml, const std::
     if (line[first] == '%') continue;  // a directive such as %YAML:1.0
     if (is_marker) {
       if (marker || line[first] == '.' || !restIsEmpty(line, first + 3))
-        throw InputError(at + ": only one '---' line, alone, may come before the entries");
+        throw InputError(at() + ": only one '---' line, alone, may come before the entries");
       marker = true;
       continue;
     }
     if (first != 0)
-      throw InputError(at + ": the first entry is indented; top-level entries start in column 1");
+      throw InputError(at() + ": the first entry is indented; top-level entries start in column 1");
     if (line[first] == '-' || line[first] == '{' || line[first] == '[')
-      throw InputError(at + ": the top level is not a block of 'name: value' entries");
+      throw InputError(at() + ": the top level is not a block of 'name: value' entries");
     content = true;
   }
 }
@@ -80,7 +81,7 @@ void refuseTextOpenCvMishandles(const std::string& text, const std::string& wher
   const std::string bom = "\xEF\xBB\xBF";
   const std::size_t start = startsWith(text, 0, bom.c_str()) ? bom.size() : 0;
   const bool yaml = !startsWith(text, start, "{") && !startsWith(text, start, "<?xml");
-  refuseLinesOpenCvMishandles(text.substr(start), yaml, where);
+  refuseLinesOpenCvMishandles(text, start, yaml, where);
 }
 
 }  // namespace msstereo::calib
