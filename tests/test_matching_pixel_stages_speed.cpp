@@ -9,6 +9,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "pixel_stages_parity.hpp"
@@ -106,6 +107,38 @@ TEST(SpeedPixelStages, EqualsReferenceWithOneThreadAndAll) {
     expectWinnersEqual(v, what);
     expectFuseEqual(in, in.invalid, msstereo::PixelMatchConfig{}, what);
     expectFillEqual(d, c, fillable, background, 20, 1.f, what);
+  }
+  cv::setNumThreads(threads);
+}
+
+// removeSpeckles floods bands of rows in parallel and decides the regions that cross a band's
+// border afterwards. A 1 px wide post taller than the speckle size has only a pixel or two in each
+// band (4 bands per thread) and must stay; a small blob across a border must go; with any number
+// of threads (bands), as the reference.
+TEST(SpeedFillHoles, SpecklesAcrossBandsEqualReferenceAtAnyThreadCount) {
+  const int threads = cv::getNumThreads();
+  cv::RNG rng(4242);
+  const cv::Size s(41, 60);
+  cv::Mat d, c;
+  blockyDisparity(s, rng, d, c);
+  // Isolated from everything around it by a disparity step of 30.
+  d(cv::Rect(5, 2, 1, 55)).setTo(60.f);     // a post: 55 px
+  d(cv::Rect(20, 27, 2, 6)).setTo(90.f);    // a blob: 12 px, across the middle
+  d(cv::Rect(30, 0, 1, 60)).setTo(120.f);   // a post over every row: 60 px
+  d(cv::Rect(35, 10, 1, 19)).setTo(150.f);  // 19 px: one fewer than the speckle size
+  for (const int n : {1, 2, 3, 8}) {
+    cv::setNumThreads(n);
+    const std::string what = std::to_string(n) + " threads";
+    cv::Mat df = d.clone(), cf = c.clone();
+    msstereo::removeSpeckles(df, cf, 20, 1.f);
+    EXPECT_EQ(df.at<float>(30, 5), 60.f) << what;
+    EXPECT_EQ(df.at<float>(0, 30), 120.f) << what;
+    EXPECT_TRUE(std::isnan(df.at<float>(29, 20))) << what;
+    EXPECT_TRUE(std::isnan(df.at<float>(15, 35))) << what;
+    const cv::Mat all(s, CV_8UC1, cv::Scalar(255));
+    for (const int speckle : {2, 20, 56, 61})
+      expectFillEqual(d, c, all, cv::Mat(), speckle, 1.f,
+                      what + " speckle " + std::to_string(speckle));
   }
   cv::setNumThreads(threads);
 }

@@ -2,12 +2,18 @@
 // matches (a patch of repeated texture, a glint); real surfaces, a thin post included, are
 // connected over many pixels. Removed here, they are filled from their surroundings afterwards.
 //
-// A flood fill from every unvisited finite pixel in raster order, with one bit per pixel for
-// "visited" (the regions' own labels are never needed), the coordinates carried on the stack
-// (no division per pixel) and only the first max_size pixels of a region remembered: a larger
-// region stays, so its members are not needed. Bit-exact with removeSpecklesReference
+// Bands of rows in parallel: each band floods its regions over its own rows (one bit per pixel
+// for "visited", the coordinates carried on the stack, only the first max_size pixels of a region
+// remembered). A region that stays inside its band is decided there. A region joined to a pixel
+// of a neighbouring band is decided afterwards, from one of its pixels, by a flood over the whole
+// image that stops as soon as it has found max_size pixels: such regions are few (at most one
+// per border pixel), and the large ones, most of them, stop after max_size pixels. The removals
+// are written once every band has read the map. Bit-exact with removeSpecklesReference
 // (tests/test_pixel_stages_speed.cpp): which pixels form a region does not depend on the order
-// they are visited in.
+// or the band they are visited in.
+#include <opencv2/core/utility.hpp>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -15,60 +21,167 @@
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
+namespace {
+
+struct Pixel {
+  int x, y;
+};
+
+// One bit per pixel of rows [y0, y1).
+class Bits {
+ public:
+  Bits(int w, int y0, int y1)
+      : w_(w), y0_(y0), bits_((static_cast<std::size_t>(w) * (y1 - y0) + 63) / 64, 0) {}
+  bool test(int x, int y) const {
+    const std::size_t i = index(x, y);
+    return (bits_[i >> 6] >> (i & 63)) & 1;
+  }
+  void set(int x, int y) {
+    const std::size_t i = index(x, y);
+    bits_[i >> 6] |= std::uint64_t{1} << (i & 63);
+  }
+  void clear(int x, int y) {
+    const std::size_t i = index(x, y);
+    bits_[i >> 6] &= ~(std::uint64_t{1} << (i & 63));
+  }
+
+ private:
+  std::size_t index(int x, int y) const { return static_cast<std::size_t>(y - y0_) * w_ + x; }
+  int w_, y0_;
+  std::vector<std::uint64_t> bits_;
+};
+
+class SpeckleMap {
+ public:
+  SpeckleMap(const cv::Mat& disparity, float max_step) : d_(disparity), step_(max_step) {}
+  int width() const { return d_.cols; }
+  int height() const { return d_.rows; }
+  float at(int x, int y) const { return d_.ptr<float>(y)[x]; }
+  // Whether (x, y), of disparity v, and its neighbour (nx, ny) lie on one surface.
+  bool joined(float v, int nx, int ny) const {
+    const float u = at(nx, ny);
+    return std::isfinite(u) && std::fabs(u - v) <= step_;
+  }
+
+ private:
+  const cv::Mat& d_;
+  float step_;
+};
+
+// What one band decided: the pixels of its small regions, and one pixel of each region it shares
+// with a neighbouring band.
+struct BandResult {
+  std::vector<Pixel> removed;
+  std::vector<Pixel> shared;
+};
+
+void floodBand(const SpeckleMap& map, int y0, int y1, int max_size, BandResult& out) {
+  const int w = map.width(), h = map.height();
+  Bits visited(w, y0, y1);
+  std::vector<Pixel> stack, region;
+  region.reserve(static_cast<std::size_t>(max_size));
+  for (int sy = y0; sy < y1; ++sy)
+    for (int sx = 0; sx < w; ++sx) {
+      if (visited.test(sx, sy) || !std::isfinite(map.at(sx, sy))) continue;
+      // The region is walked whole (not stopped at max_size) so that each pixel is visited once.
+      region.clear();
+      int size = 0;
+      bool shared = false;
+      stack.assign(1, {sx, sy});
+      visited.set(sx, sy);
+      while (!stack.empty()) {
+        const Pixel p = stack.back();
+        stack.pop_back();
+        if (size++ < max_size) region.push_back(p);
+        const float v = map.at(p.x, p.y);
+        auto visit = [&](int x, int y) {
+          if (visited.test(x, y) || !map.joined(v, x, y)) return;
+          visited.set(x, y);
+          stack.push_back({x, y});
+        };
+        if (p.x > 0) visit(p.x - 1, p.y);
+        if (p.x < w - 1) visit(p.x + 1, p.y);
+        if (p.y > y0) visit(p.x, p.y - 1);
+        if (p.y < y1 - 1) visit(p.x, p.y + 1);
+        // Across the band's borders only looked at (the other band's pixels are its own).
+        if ((p.y == y0 && p.y > 0 && map.joined(v, p.x, p.y - 1)) ||
+            (p.y == y1 - 1 && p.y < h - 1 && map.joined(v, p.x, p.y + 1)))
+          shared = true;
+      }
+      if (shared)
+        out.shared.push_back({sx, sy});
+      else if (size < max_size)
+        out.removed.insert(out.removed.end(), region.begin(), region.end());
+    }
+}
+
+// The region of (sx, sy) over the whole image, walked until it has max_size pixels: into
+// `region` (all of it when it is smaller; then `done` marks it). `seen` is left clear.
+bool smallRegion(const SpeckleMap& map, int sx, int sy, int max_size, Bits& seen, Bits& done,
+                 std::vector<Pixel>& stack, std::vector<Pixel>& region) {
+  const int w = map.width(), h = map.height();
+  region.clear();
+  stack.assign(1, {sx, sy});
+  seen.set(sx, sy);
+  std::vector<Pixel> marked(1, {sx, sy});
+  while (!stack.empty() && static_cast<int>(region.size()) < max_size) {
+    const Pixel p = stack.back();
+    stack.pop_back();
+    region.push_back(p);
+    const float v = map.at(p.x, p.y);
+    auto visit = [&](int x, int y) {
+      if (seen.test(x, y) || !map.joined(v, x, y)) return;
+      seen.set(x, y);
+      stack.push_back({x, y});
+      marked.push_back({x, y});
+    };
+    if (p.x > 0) visit(p.x - 1, p.y);
+    if (p.x < w - 1) visit(p.x + 1, p.y);
+    if (p.y > 0) visit(p.x, p.y - 1);
+    if (p.y < h - 1) visit(p.x, p.y + 1);
+  }
+  const bool small = stack.empty() && static_cast<int>(region.size()) < max_size;
+  for (const Pixel& p : marked) {
+    seen.clear(p.x, p.y);
+    if (small) done.set(p.x, p.y);
+  }
+  return small;
+}
+
+}  // namespace
 
 int removeSpeckles(cv::Mat& disparity, cv::Mat& confidence, int max_size, float max_step) {
   CV_Assert(disparity.type() == CV_32FC1 && confidence.type() == CV_32FC1 &&
             disparity.size() == confidence.size() && max_size >= 0);
   const int w = disparity.cols, h = disparity.rows;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  const std::size_t n = static_cast<std::size_t>(w) * h;
-  std::vector<std::uint64_t> visited((n + 63) / 64, 0);
-  auto seen = [&](std::size_t i) { return (visited[i >> 6] >> (i & 63)) & 1; };
-  auto mark = [&](std::size_t i) { visited[i >> 6] |= std::uint64_t{1} << (i & 63); };
-  struct Pixel {
-    int x, y;
-  };
+  // Every region has at least one pixel: none is smaller than 0 or 1.
+  if (w == 0 || h == 0 || max_size <= 1) return 0;
+  const SpeckleMap map(disparity, max_step);
+  // A few bands per thread, as the regions make some bands slower than others.
+  const int bands = std::min(h, std::max(1, cv::getNumThreads()) * 4);
+  std::vector<BandResult> result(static_cast<std::size_t>(bands));
+  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
+    for (int b = r.start; b < r.end; ++b)
+      floodBand(map, h * b / bands, h * (b + 1) / bands, max_size, result[b]);
+  });
+  std::vector<Pixel> removed;
+  for (const BandResult& band : result)
+    removed.insert(removed.end(), band.removed.begin(), band.removed.end());
+  Bits seen(w, 0, h), done(w, 0, h);
   std::vector<Pixel> stack, region;
-  region.reserve(static_cast<std::size_t>(max_size));
-  int removed = 0;
-  for (int sy = 0; sy < h; ++sy) {
-    const float* srow = disparity.ptr<float>(sy);
-    for (int sx = 0; sx < w; ++sx) {
-      const std::size_t seed = static_cast<std::size_t>(sy) * w + sx;
-      if (seen(seed) || !std::isfinite(srow[sx])) continue;
-      // Flood fill over 4-neighbours whose disparity steps by at most max_step; the region is
-      // walked whole (not stopped at max_size) so that each pixel is visited once.
-      region.clear();
-      int size = 0;
-      stack.assign(1, {sx, sy});
-      mark(seed);
-      while (!stack.empty()) {
-        const Pixel p = stack.back();
-        stack.pop_back();
-        if (size++ < max_size) region.push_back(p);
-        const float v = disparity.ptr<float>(p.y)[p.x];
-        auto visit = [&](int x, int y) {
-          const std::size_t j = static_cast<std::size_t>(y) * w + x;
-          if (seen(j)) return;
-          const float u = disparity.ptr<float>(y)[x];
-          if (!std::isfinite(u) || std::fabs(u - v) > max_step) return;
-          mark(j);
-          stack.push_back({x, y});
-        };
-        if (p.x > 0) visit(p.x - 1, p.y);
-        if (p.x < w - 1) visit(p.x + 1, p.y);
-        if (p.y > 0) visit(p.x, p.y - 1);
-        if (p.y < h - 1) visit(p.x, p.y + 1);
-      }
-      if (size >= max_size) continue;
-      for (const Pixel& p : region) {
-        disparity.ptr<float>(p.y)[p.x] = nan;
-        confidence.ptr<float>(p.y)[p.x] = nan;
-      }
-      removed += size;
+  for (const BandResult& band : result)
+    for (const Pixel& s : band.shared) {
+      // Another band's pixel of a small region already removed it whole.
+      if (done.test(s.x, s.y)) continue;
+      if (smallRegion(map, s.x, s.y, max_size, seen, done, stack, region))
+        removed.insert(removed.end(), region.begin(), region.end());
     }
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (const Pixel& p : removed) {
+    disparity.ptr<float>(p.y)[p.x] = nan;
+    confidence.ptr<float>(p.y)[p.x] = nan;
   }
-  return removed;
+  return static_cast<int>(removed.size());
 }
 
 }  // namespace msstereo
