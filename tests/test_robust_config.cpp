@@ -190,6 +190,27 @@ TEST_F(ConfigRangeTable, ComplexAndDuplicateKeysAreRefusedNamingFileAndLine) {
               {path("complex.yaml")});
 }
 
+// yaml-cpp kept a NUL inside a value (`device: or<NUL>` loaded as "or\0", which printed and loaded
+// back as "or"; found by fuzz_config): every YAML loader refuses C0 control characters but tab,
+// line feed and carriage return, and DEL, naming the file and the line.
+TEST_F(ConfigRangeTable, ControlCharactersAreRefusedNamingFileAndLine) {
+  const std::string nul = loadError(std::string("backend: cpu\ndevice: or\0\n", 25));
+  EXPECT_NE(nul.find(path("c.yaml")), std::string::npos) << nul;
+  EXPECT_NE(nul.find("line 2"), std::string::npos) << nul;
+  EXPECT_NE(nul.find("0x00"), std::string::npos) << nul;
+  const std::string esc = loadError("# a comment\n\nthreads: 1\x1b\n");
+  EXPECT_NE(esc.find("line 3"), std::string::npos) << esc;
+  EXPECT_NE(esc.find("0x1B"), std::string::npos) << esc;
+  EXPECT_NE(loadError("threads: 1\x7f\n").find("0x7F"), std::string::npos);
+  // Tab, CR LF and non-ASCII UTF-8 (in a comment) still load.
+  writeText("ok.yaml", "# caf\xc3\xa9\r\nthreads:\t1\r\n");
+  EXPECT_EQ(msstereo::loadConfig(path("ok.yaml")).threads, 1);
+  writeText("scene3.yaml", std::string("name: a\0b\n", 10));
+  expectError(run({"synth", "--scene", path("scene3.yaml"), "--out", path("s")}),
+              {path("scene3.yaml"), "line 1", "0x00"});
+  EXPECT_FALSE(std::filesystem::exists(path("s")));
+}
+
 TEST_F(ConfigRangeTable, ComplexAndDuplicateKeysInSceneAndCaptureFiles) {
   writeText("scene.yaml", "name: a\nname: b\n");
   expectError(run({"synth", "--scene", path("scene.yaml"), "--out", path("s")}),

@@ -33,11 +33,29 @@ void checkKeys(const YAML::Node& node, const std::string& where, int depth) {
   }
 }
 
+// YAML allows no C0 control character but tab, line feed and carriage return, nor DEL; yaml-cpp
+// does not check, and keeps a NUL inside a value: `device: or<NUL>` loaded as a 3-byte name that
+// printed and loaded back as "or" (found by the config fuzz harness).
+void refuseControlCharacters(const std::string& text, const std::string& where) {
+  int line = 1;
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '\n') ++line;
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F) {
+      static const char* const hex = "0123456789ABCDEF";
+      throw InputError(where + " line " + std::to_string(line) + ": control character 0x" +
+                       hex[c >> 4] + hex[c & 15] +
+                       " (YAML allows only tab, line feed and carriage return)");
+    }
+  }
+}
+
 }  // namespace
 
 YAML::Node parseYamlText(const std::string& text, const std::string& what,
                          const std::string& name) {
   const std::string where = what + " '" + name + "'";
+  refuseControlCharacters(text, where);
   YAML::Node root;
   try {
     root = YAML::Load(text);
