@@ -1,10 +1,10 @@
 // The default matcher on every scored case of ../shared/data, scored the way
 // ../shared/tools/dev_suite.sh scores it (xspectral-middlebury: bad-2 over all known pixels;
 // xspectral-warped: bad-2 over the non-occluded pixels, and the thin posts' share within 2 px,
-// a missing estimate counting as a miss). Floors: the means measured on 2026-12-22 with the 4
-// scan lines (Middlebury 27.8 %, warped 11.0 %, thin 85.3 %; 27.9 / 10.9 / 80.9 with 8) with a
-// margin of about half a point, so that a change that loses accuracy on the whole set fails
-// here, not only in the dev suite.
+// a missing estimate counting as a miss). Floors: the means measured on 2026-12-24 with P1 = 60
+// (Middlebury 27.7 %, warped 10.7 %, thin 87.2 %; 27.9 / 11.0 / 85.3 with P1 = 40, 2026-12-22)
+// with a margin of about half a point, so that a change that loses accuracy on the whole set
+// fails here, not only in the dev suite.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -72,7 +72,7 @@ TEST(MatcherFloorsRealData, MiddleburyMeanBad2) {
   double bad2 = 0;
   for (const fs::path& c : cases) bad2 += scoreAndPrint(c).bad2 / cases.size();
   RecordProperty("mean_bad2", std::to_string(bad2));
-  EXPECT_LE(bad2, 28.3);
+  EXPECT_LE(bad2, 28.2);
 }
 
 TEST(MatcherFloorsRealData, WarpedMeanBad2AndThinPosts) {
@@ -89,6 +89,6 @@ TEST(MatcherFloorsRealData, WarpedMeanBad2AndThinPosts) {
   }
   RecordProperty("mean_bad2", std::to_string(bad2));
   RecordProperty("mean_thin", std::to_string(thin));
-  EXPECT_LE(bad2, 11.5);
-  EXPECT_GE(thin, 84.8);
+  EXPECT_LE(bad2, 11.2);
+  EXPECT_GE(thin, 86.7);
 }

@@ -32,7 +32,7 @@ descriptor:  # binary descriptors (64 bit)
 aggregation:  # cost aggregation (not in the paper)
   method: sgm  # none (paper) | box | sgm (box, then semi-global)
   box_radius: 2  # box window radius, 0 = off [0 .. 7]
-  sgm_p1: 40  # penalty for a disparity change of 1 (0..255 scale) [0 .. 4096]
+  sgm_p1: 60  # penalty for a disparity change of 1 (0..255 scale) [0 .. 4096]
   sgm_p2: 300  # penalty for larger changes, >= sgm_p1 [0 .. 4096]
 
 segmentation:  # mean-shift superpixels
