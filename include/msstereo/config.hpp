@@ -91,9 +91,9 @@ struct AggregationConfig {
   AggregationMethod method = AggregationMethod::kSgm;  ///< none (the paper) | box | sgm
   int box_radius = 2;  ///< box window radius for "box" and before "sgm"; 0 = off
   /// Semi-global penalty for a disparity change of 1 (0..255 scale), and for any step across an
-  /// object border (sgm_p2_edge). 60 since 2026-12-24 (40 before): dev suite means 27.6 / 10.7 /
-  /// 87.2 against 27.8 / 11.0 / 85.3; the simulator's thin rods 0.2 points lower on average, -2.1
-  /// to +3.2 per scene (README, "Matcher v2").
+  /// object border (sgm_p2_edge). 60 since 2026-12-24 (40 before): dev suite means, rounded,
+  /// 27.7 / 10.7 / 87.2 against 27.9 / 11.0 / 85.3; the simulator's thin rods 0.2 points lower on
+  /// average, -2.1 to +3.2 per scene (README, "P1 60").
   int sgm_p1 = 60;
   int sgm_p2 = 300;  ///< semi-global penalty for larger changes
   /// Semi-global scan lines: 4 (rows and columns) or 8 (and the diagonals). 4 since 2026-12-22:
