@@ -135,6 +135,29 @@ void BM_BoxAggregationInPlace(benchmark::State& state) {
   countVolumeRate(state);
 }
 
+// The cross-shaped window of the default (radius 4, edge 24), in place as the pipeline runs it,
+// arms included, on a random colour guide (arms of every length occur).
+void BM_CrossSupportInPlace(benchmark::State& state) {
+  setThreads(state);
+  const auto& v = randomCosts();
+  const msstereo::AggregationConfig defaults;
+  cv::Mat guide(kH, kW, CV_8UC3);
+  cv::RNG rng(11);
+  rng.fill(guide, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(guide, guide, cv::Size(0, 0), 3.0);  // plain patches and borders, not noise
+  msstereo::CostVolume work = v;
+  for (auto _ : state) {
+    state.PauseTiming();
+    std::copy(v.cost.begin(), v.cost.end(), work.cost.begin());
+    state.ResumeTiming();
+    const msstereo::CrossArms arms =
+        msstereo::crossArms(guide, defaults.box_radius, defaults.box_edge);
+    msstereo::aggregateCrossSupport(work, arms, work);
+    benchmark::DoNotOptimize(work.cost.data());
+  }
+  countVolumeRate(state);
+}
+
 void BM_SemiGlobal(benchmark::State& state) {
   setThreads(state);
   const auto& v = randomCosts();
@@ -235,6 +258,7 @@ STAGE(BM_PrematchThenFuseTwoPasses);
 STAGE(BM_FusedPrematchOnePass);
 STAGE(BM_BoxAggregation);
 STAGE(BM_BoxAggregationInPlace);
+STAGE(BM_CrossSupportInPlace);
 STAGE(BM_SemiGlobal);
 STAGE(BM_SemiGlobalDefault);
 

@@ -116,7 +116,7 @@ opencl=$("$BUILD_DIR/msstereo" devices 2>/dev/null | grep -m1 '^opencl 0' | sed 
   echo "disparities, default parameters), each with the inputs the pipeline gives it;"
   echo "\`threads:1\` = one thread, \`threads:0\` = all cores. Point clouds = both clouds"
   echo "(classified and RGB) built in memory, not written. Front stages (edges, descriptors,"
-  echo "pre-matching, aggregation): \`msstereo_bench --benchmark_filter='BM_(Edges|Descriptors|Prematch|BoxAggregation|SemiGlobal)'\`."
+  echo "pre-matching, aggregation): \`msstereo_bench --benchmark_filter='BM_(Edges|Descriptors|Prematch|BoxAggregation|CrossSupport|SemiGlobal)'\`."
   echo "Command: \`$BUILD_DIR/msstereo_bench --benchmark_filter='$stages'\`."
   echo
   echo '```'

@@ -72,7 +72,10 @@ void visitConfig(C& c, V& v) {
   v.section("aggregation", "cost aggregation (not in the paper)");
   v.field("method", c.aggregation.method, "none (paper) | box | sgm (box, then semi-global)");
   // 7 is the aggregator's limit: larger windows overflow its 16-bit sums.
-  v.field("box_radius", c.aggregation.box_radius, 0, 7, "box window radius, 0 = off");
+  v.field("box_radius", c.aggregation.box_radius, 0, 7,
+          "box window radius (cross: arm length), 0 = off");
+  v.field("box_edge", c.aggregation.box_edge, 0, 255,
+          "> 0: cross window whose arms stop at RGB steps >= this, 0 = square box");
   v.field("sgm_p1", c.aggregation.sgm_p1, 0, 4096,
           "penalty for a disparity change of 1 (0..255 scale)");
   v.field("sgm_p2", c.aggregation.sgm_p2, 0, 4096, "penalty for larger changes, >= sgm_p1");

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "matching/row_bands.hpp"
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
@@ -43,20 +44,13 @@ void aggregateCosts(const CostVolume& costs, int radius, CostVolume& out) {
   const std::size_t row_len = static_cast<std::size_t>(w) * nd;
   std::uint8_t* const volume = out.cost.data();  // == costs.cost.data() in place
 
-  // Fixed bands (not the ranges parallel_for_ picks), so the halos can be saved beforehand. The
-  // result does not depend on the split: every band starts its sums from the original costs.
-  const int bands = std::max(1, std::min(h, cv::getNumThreads()));
-  auto bandStart = [&](int b) { return static_cast<int>(static_cast<long>(h) * b / bands); };
-  // halo[b]: band b's original rows [start - r, start) then [end, end + r), clipped to the image.
-  std::vector<std::vector<std::uint8_t>> halo(in_place ? bands : 0);
-  for (int b = 0; b < static_cast<int>(halo.size()); ++b) {
-    const int a = bandStart(b), e = bandStart(b + 1);
-    const int above = a - std::max(0, a - radius), below = std::min(h, e + radius) - e;
-    halo[b].resize((above + below) * row_len);
-    if (halo[b].empty()) continue;  // one band: no halo (and memcpy must not see a null pointer)
-    std::memcpy(halo[b].data(), volume + (a - above) * row_len, above * row_len);
-    std::memcpy(halo[b].data() + above * row_len, volume + e * row_len, below * row_len);
-  }
+  // The result does not depend on the split: every band starts its sums from the original costs.
+  const RowBands row_bands(h);
+  const int bands = row_bands.count;
+  auto bandStart = [&](int b) { return row_bands.start(b); };
+  const std::vector<std::vector<std::uint8_t>> halo =
+      in_place ? row_bands.saveHalos(volume, row_len, radius)
+               : std::vector<std::vector<std::uint8_t>>();
 
   cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& range) {
     std::vector<std::uint16_t> col(row_len, 0);  // <= 15 rows x 255: fits 16 bits

@@ -225,10 +225,13 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   const CostVolume* current = &ws.costs;
   if (ag.method != AggregationMethod::kNone && ag.box_radius > 0) {
     CostVolume& boxed = ws.separate_volumes ? ws.boxed : ws.costs;
-    aggregateCosts(ws.costs, ag.box_radius, boxed);
+    if (ag.box_edge > 0)
+      aggregateCrossSupport(ws.costs, crossArms(en_rgb, ag.box_radius, ag.box_edge), boxed);
+    else
+      aggregateCosts(ws.costs, ag.box_radius, boxed);
     current = &boxed;
   }
-  clock.lap("aggregation");
+  clock.lap("support_window");
 
   // Mean shift needs no costs; it runs before the semi-global aggregation so that the sky test
   // below can read the local costs before they are overwritten.
@@ -260,7 +263,7 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
     current = &aggregated;
   }
   const CostVolume& costs = *current;
-  clock.lap("aggregation");
+  clock.lap("semi_global");
 
   const int border = std::max(dc.local_radius, dc.area_radius);
   // -1: the paper's band of max-disparity columns for the superpixel path; matcher v2 needs no

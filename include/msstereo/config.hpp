@@ -89,7 +89,15 @@ struct DescriptorConfig {
 /// out of the histograms.
 struct AggregationConfig {
   AggregationMethod method = AggregationMethod::kSgm;  ///< none (the paper) | box | sgm
-  int box_radius = 2;  ///< box window radius for "box" and before "sgm"; 0 = off
+  /// Box window radius for "box" and before "sgm" (with box_edge: the longest arm); 0 = off.
+  int box_radius = 4;
+  /// > 0: the box becomes a cross-shaped window (aggregateCrossSupport) whose arms, up to
+  /// box_radius long, stop before a pixel of the enhanced RGB image differing from the centre by
+  /// this much in any channel; 0 = the square box. A cross of 4 / 24 since 2026-12-24 (square box
+  /// of radius 2 before): dev suite means 27.5 / 10.2 / 87.8 against 27.6 / 10.6 / 87.2, and the
+  /// simulator's thin rods 85.9 against 85.5 on average, where a square box of radius 4 loses
+  /// them (README, "Cross-shaped support windows").
+  int box_edge = 24;
   /// Semi-global penalty for a disparity change of 1 (0..255 scale), and for any step across an
   /// object border (sgm_p2_edge). 60 since 2026-12-24 (40 before): dev suite means, rounded,
   /// 27.7 / 10.7 / 87.2 against 27.9 / 11.0 / 85.3; the simulator's thin rods 0.2 points lower on

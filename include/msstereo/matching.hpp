@@ -98,6 +98,26 @@ inline CostVolume aggregateCosts(const CostVolume& costs, int radius) {
   return out;
 }
 
+/// Per pixel, how far its support window reaches left, right, up and down (0..radius each): the
+/// arm stops before the first pixel whose largest channel difference to the centre is `edge` or
+/// more, so a window never crosses an object border of the guide.
+struct CrossArms {
+  int width = 0, height = 0, radius = 0;
+  std::vector<std::uint8_t> left, right, up, down;  ///< row-major, width * height each
+};
+
+/// The arms of every pixel of `guide` (8-bit, 1..4 channels); radius 0..7, edge 1..255.
+CrossArms crossArms(const cv::Mat& guide, int radius, int edge);
+
+/// Cross-based aggregation: each pixel's cost becomes, per disparity, the mean (rounded down) over
+/// its vertical arm of the row means (rounded down) over each arm pixel's horizontal arm. Wide on
+/// plain surfaces, it never averages across a colour border, so a rod 3 px wide keeps costs of its
+/// own. `out` may be `costs` itself (filtered in place, a few rows of scratch).
+void aggregateCrossSupport(const CostVolume& costs, const CrossArms& arms, CostVolume& out);
+/// The same from the obvious loops: the reference the tests hold aggregateCrossSupport to.
+void aggregateCrossSupportReference(const CostVolume& costs, const CrossArms& arms,
+                                    CostVolume& out);
+
 /// Parameters of the semi-global aggregation.
 struct SemiGlobalParams {
   int p1 = 40;      ///< penalty for a disparity change of 1 (0..255 cost scale)

@@ -31,7 +31,8 @@ descriptor:  # binary descriptors (64 bit)
 
 aggregation:  # cost aggregation (not in the paper)
   method: sgm  # none (paper) | box | sgm (box, then semi-global)
-  box_radius: 2  # box window radius, 0 = off [0 .. 7]
+  box_radius: 4  # box window radius (cross: arm length), 0 = off [0 .. 7]
+  box_edge: 24  # > 0: cross window whose arms stop at RGB steps >= this, 0 = square box [0 .. 255]
   sgm_p1: 60  # penalty for a disparity change of 1 (0..255 scale) [0 .. 4096]
   sgm_p2: 300  # penalty for larger changes, >= sgm_p1 [0 .. 4096]
 
