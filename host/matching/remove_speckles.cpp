@@ -75,8 +75,51 @@ struct BandResult {
   std::vector<Pixel> shared;
 };
 
-void floodBand(const SpeckleMap& map, int y0, int y1, int max_size, BandResult& out) {
+// How a flood from one pixel ended.
+struct Flood {
+  int size = 0;              // pixels taken from the stack
+  bool beyond_rows = false;  // a pixel joins one outside rows [y0, y1)
+  bool whole = false;        // the stack ran empty: `size` is the region's size
+};
+
+// The 4-connected region of (sx, sy) within rows [y0, y1), marked in `visited` as it is walked,
+// until `stop_after` pixels have been taken. The first `keep` of them go into `region`; every
+// pixel marked also goes into `marked` when it is given (to clear the marks afterwards).
+Flood floodRegion(const SpeckleMap& map, int sx, int sy, int y0, int y1, int stop_after, int keep,
+                  Bits& visited, std::vector<Pixel>& stack, std::vector<Pixel>& region,
+                  std::vector<Pixel>* marked) {
   const int w = map.width(), h = map.height();
+  Flood f;
+  region.clear();
+  stack.assign(1, {sx, sy});
+  visited.set(sx, sy);
+  if (marked) marked->assign(1, {sx, sy});
+  while (!stack.empty() && f.size < stop_after) {
+    const Pixel p = stack.back();
+    stack.pop_back();
+    if (f.size++ < keep) region.push_back(p);
+    const float v = map.at(p.x, p.y);
+    auto visit = [&](int x, int y) {
+      if (visited.test(x, y) || !map.joined(v, x, y)) return;
+      visited.set(x, y);
+      stack.push_back({x, y});
+      if (marked) marked->push_back({x, y});
+    };
+    if (p.x > 0) visit(p.x - 1, p.y);
+    if (p.x < w - 1) visit(p.x + 1, p.y);
+    if (p.y > y0) visit(p.x, p.y - 1);
+    if (p.y < y1 - 1) visit(p.x, p.y + 1);
+    // Beyond the rows only looked at (in a band, the other band's pixels are its own).
+    if ((p.y == y0 && p.y > 0 && map.joined(v, p.x, p.y - 1)) ||
+        (p.y == y1 - 1 && p.y < h - 1 && map.joined(v, p.x, p.y + 1)))
+      f.beyond_rows = true;
+  }
+  f.whole = stack.empty();
+  return f;
+}
+
+void floodBand(const SpeckleMap& map, int y0, int y1, int max_size, BandResult& out) {
+  const int w = map.width();
   Bits visited(w, y0, y1);
   std::vector<Pixel> stack, region;
   region.reserve(static_cast<std::size_t>(max_size));
@@ -84,33 +127,11 @@ void floodBand(const SpeckleMap& map, int y0, int y1, int max_size, BandResult& 
     for (int sx = 0; sx < w; ++sx) {
       if (visited.test(sx, sy) || !std::isfinite(map.at(sx, sy))) continue;
       // The region is walked whole (not stopped at max_size) so that each pixel is visited once.
-      region.clear();
-      int size = 0;
-      bool shared = false;
-      stack.assign(1, {sx, sy});
-      visited.set(sx, sy);
-      while (!stack.empty()) {
-        const Pixel p = stack.back();
-        stack.pop_back();
-        if (size++ < max_size) region.push_back(p);
-        const float v = map.at(p.x, p.y);
-        auto visit = [&](int x, int y) {
-          if (visited.test(x, y) || !map.joined(v, x, y)) return;
-          visited.set(x, y);
-          stack.push_back({x, y});
-        };
-        if (p.x > 0) visit(p.x - 1, p.y);
-        if (p.x < w - 1) visit(p.x + 1, p.y);
-        if (p.y > y0) visit(p.x, p.y - 1);
-        if (p.y < y1 - 1) visit(p.x, p.y + 1);
-        // Across the band's borders only looked at (the other band's pixels are its own).
-        if ((p.y == y0 && p.y > 0 && map.joined(v, p.x, p.y - 1)) ||
-            (p.y == y1 - 1 && p.y < h - 1 && map.joined(v, p.x, p.y + 1)))
-          shared = true;
-      }
-      if (shared)
+      const Flood f = floodRegion(map, sx, sy, y0, y1, std::numeric_limits<int>::max(), max_size,
+                                  visited, stack, region, nullptr);
+      if (f.beyond_rows)
         out.shared.push_back({sx, sy});
-      else if (size < max_size)
+      else if (f.size < max_size)
         out.removed.insert(out.removed.end(), region.begin(), region.end());
     }
 }
@@ -119,28 +140,10 @@ void floodBand(const SpeckleMap& map, int y0, int y1, int max_size, BandResult& 
 // `region` (all of it when it is smaller; then `done` marks it). `seen` is left clear.
 bool smallRegion(const SpeckleMap& map, int sx, int sy, int max_size, Bits& seen, Bits& done,
                  std::vector<Pixel>& stack, std::vector<Pixel>& region) {
-  const int w = map.width(), h = map.height();
-  region.clear();
-  stack.assign(1, {sx, sy});
-  seen.set(sx, sy);
-  std::vector<Pixel> marked(1, {sx, sy});
-  while (!stack.empty() && static_cast<int>(region.size()) < max_size) {
-    const Pixel p = stack.back();
-    stack.pop_back();
-    region.push_back(p);
-    const float v = map.at(p.x, p.y);
-    auto visit = [&](int x, int y) {
-      if (seen.test(x, y) || !map.joined(v, x, y)) return;
-      seen.set(x, y);
-      stack.push_back({x, y});
-      marked.push_back({x, y});
-    };
-    if (p.x > 0) visit(p.x - 1, p.y);
-    if (p.x < w - 1) visit(p.x + 1, p.y);
-    if (p.y > 0) visit(p.x, p.y - 1);
-    if (p.y < h - 1) visit(p.x, p.y + 1);
-  }
-  const bool small = stack.empty() && static_cast<int>(region.size()) < max_size;
+  std::vector<Pixel> marked;
+  const Flood f =
+      floodRegion(map, sx, sy, 0, map.height(), max_size, max_size, seen, stack, region, &marked);
+  const bool small = f.whole && f.size < max_size;
   for (const Pixel& p : marked) {
     seen.clear(p.x, p.y);
     if (small) done.set(p.x, p.y);
