@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <string>
 
+#include "common/control_bytes.hpp"
 #include "msstereo/types.hpp"
 
 namespace msstereo::calib {
@@ -14,7 +15,7 @@ void refuseNonText(const std::string& text, const std::string& where) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const auto c = static_cast<unsigned char>(text[i]);
     int follow = c < 0x80 ? 0 : (c >> 5) == 6 ? 1 : (c >> 4) == 14 ? 2 : (c >> 3) == 30 ? 3 : -1;
-    bool ok = follow >= 0 && (c >= 0x20 || c == '\t' || c == '\n' || c == '\r') && c != 0x7f;
+    bool ok = follow >= 0 && !isForbiddenControlByte(c);
     for (int k = 1; ok && k <= follow; ++k)
       ok = i + k < text.size() && (static_cast<unsigned char>(text[i + k]) >> 6) == 2;
     if (!ok)

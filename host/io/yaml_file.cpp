@@ -2,6 +2,7 @@
 
 #include <set>
 
+#include "common/control_bytes.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/types.hpp"
 
@@ -41,7 +42,7 @@ void refuseControlCharacters(const std::string& text, const std::string& where) 
   for (const char ch : text) {
     const auto c = static_cast<unsigned char>(ch);
     if (c == '\n') ++line;
-    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F) {
+    if (isForbiddenControlByte(c)) {
       static const char* const hex = "0123456789ABCDEF";
       throw InputError(where + " line " + std::to_string(line) + ": control character 0x" +
                        hex[c >> 4] + hex[c & 15] +
