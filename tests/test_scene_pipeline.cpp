@@ -1,7 +1,7 @@
 // The whole pipeline scored on the simulated scenes of the paper's four experiments at the rig's
 // full resolution: bad-2 and density over the pixels both cameras see, vegetation IoU of the NDVI
 // classes, and the thin-object score (share of thin-object pixels within 2 px). The floors are
-// the values measured on 2026-12-22 (in the comments) with a margin; a regression of the
+// the values measured on 2026-12-22 and 24 (in the comments) with a margin; a regression of the
 // matcher, the refinements or the NDVI stage breaks them.
 #include <gtest/gtest.h>
 
@@ -34,8 +34,9 @@ msstereo::SceneScores scorePaperScene(const std::string& name) {
 
 // Floors since 2026-12-22 (the 4 scan lines): the measured values in the comments, with a margin
 // of 1.5-3 points on bad-2 and IoU and about 10 points on the thin-object score, which moves by
-// several points with small changes around a rod. The rods' floors are the matcher issue's
-// targets (rod-hedge 85 %, rod-3m 50 %).
+// several points with small changes around a rod. The rods' floors are at least the matcher
+// issue's targets (rod-hedge 85 %, rod-3m 50 %); rod-3m and tall-grass-occlusion were raised on
+// 2026-12-24 with the cross-shaped support window (README, "Cross-shaped support windows").
 
 // Measured: bad-2 1.6 %, density 100 %, vegetation IoU 93.1 %.
 TEST(ScenePipeline, TrunkGrass) {
@@ -65,8 +66,8 @@ TEST(ScenePipeline, PostHedge) {
   EXPECT_GE(s.iou_sky, 85.0);
 }
 
-// Measured: bad-2 1.7 %, density 100 %, vegetation IoU 97.0 %, thin-object score 94.6 % of 7808
-// rod pixels (84.3 % with 8 scan lines, 58.5 % on 2026-12-14).
+// Measured: bad-2 1.6 %, density 100 %, vegetation IoU 96.9 %, thin-object score 96.0 % of 7808
+// rod pixels (94.6 % with the square box, 84.3 % with 8 scan lines, 58.5 % on 2026-12-14).
 TEST(ScenePipeline, RodHedge) {
   const auto s = scorePaperScene("rod-hedge");
   EXPECT_LE(s.disparity.bad2, 3.5);
@@ -77,18 +78,19 @@ TEST(ScenePipeline, RodHedge) {
   EXPECT_GE(s.iou_sky, 85.0);
 }
 
-// The harder scenes. Measured on 2026-12-22: rod-3m bad-2 1.7 %, density 100 %, sky IoU 94.0 %,
-// thin-object score 61.3 % of 1575 px (55.0 % with 8 scan lines, 3.8 % on 2026-12-14);
-// tall-grass-occlusion bad-2 17.4 %, density 100 %, vegetation IoU 95.0 %, thin 56.6 % of 2007 px
-// (47.9 % with 8 lines); solar-panel bad-2 4.5 %, density 100 %, thin 100 % of 34870 px. Sky IoU
-// 87.5-94.0 % in all seven scenes: the 2 px band along every edge next to the sky is never sky.
+// The harder scenes. Measured on 2026-12-24 (cross-shaped support window): rod-3m bad-2 1.6 %,
+// density 100 %, sky IoU 94.0 %, thin-object score 65.7 % of 1575 px (60.5 % with the square box,
+// 55.0 % with 8 scan lines, 3.8 % on 2026-12-14); tall-grass-occlusion bad-2 16.9 %, density
+// 100 %, vegetation IoU 94.9 %, thin 60.1 % of 2007 px (54.5 % with the square box, 47.9 % with 8
+// lines); solar-panel bad-2 4.1 %, density 100 %, thin 100 % of 34870 px. Sky IoU 87.5-94.0 % in
+// all seven scenes: the 2 px band along every edge next to the sky is never sky.
 TEST(ScenePipeline, Rod3m) {
   const auto s = scorePaperScene("rod-3m");
   EXPECT_LE(s.disparity.bad2, 3.5);
   EXPECT_GE(s.disparity.density, 97.0);
   EXPECT_GE(s.iou_sky, 85.0);
   EXPECT_GT(s.thin_pixels, 1000);
-  EXPECT_GE(s.thin_recall, 50.0);
+  EXPECT_GE(s.thin_recall, 55.0);
 }
 
 TEST(ScenePipeline, TallGrassOcclusion) {
@@ -96,7 +98,7 @@ TEST(ScenePipeline, TallGrassOcclusion) {
   EXPECT_LE(s.disparity.bad2, 20.0);
   EXPECT_GE(s.disparity.density, 97.0);
   EXPECT_GE(s.iou_vegetation, 92.0);
-  EXPECT_GE(s.thin_recall, 45.0);
+  EXPECT_GE(s.thin_recall, 50.0);
 }
 
 TEST(ScenePipeline, SolarPanel) {
