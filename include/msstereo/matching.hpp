@@ -111,8 +111,9 @@ CrossArms crossArms(const cv::Mat& guide, int radius, int edge);
 
 /// Cross-based aggregation: each pixel's cost becomes, per disparity, the mean (rounded down) over
 /// its vertical arm of the row means (rounded down) over each arm pixel's horizontal arm. Wide on
-/// plain surfaces, it never averages across a colour border, so a rod 3 px wide keeps costs of its
-/// own. `out` may be `costs` itself (filtered in place, a few rows of scratch).
+/// plain surfaces, it averages only pixels within `edge` of a pixel within `edge` of the centre,
+/// so a rod 3 px wide of its own colour keeps costs of its own. `out` may be `costs` itself
+/// (filtered in place, a few rows of scratch).
 void aggregateCrossSupport(const CostVolume& costs, const CrossArms& arms, CostVolume& out);
 /// The same from the obvious loops: the reference the tests hold aggregateCrossSupport to.
 void aggregateCrossSupportReference(const CostVolume& costs, const CrossArms& arms,
