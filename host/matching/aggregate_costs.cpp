@@ -45,28 +45,18 @@ void aggregateCosts(const CostVolume& costs, int radius, CostVolume& out) {
   std::uint8_t* const volume = out.cost.data();  // == costs.cost.data() in place
 
   // The result does not depend on the split: every band starts its sums from the original costs.
-  const RowBands row_bands(h);
-  const int bands = row_bands.count;
-  auto bandStart = [&](int b) { return row_bands.start(b); };
-  const std::vector<std::vector<std::uint8_t>> halo =
-      in_place ? row_bands.saveHalos(volume, row_len, radius)
-               : std::vector<std::vector<std::uint8_t>>();
+  RowBands row_bands(h);
+  if (in_place) row_bands.saveHalos(volume, row_len, radius);
 
-  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& range) {
+  cv::parallel_for_(cv::Range(0, row_bands.count), [&](const cv::Range& range) {
     std::vector<std::uint16_t> col(row_len, 0);  // <= 15 rows x 255: fits 16 bits
     std::vector<std::uint16_t> acc(nd);          // <= 225 x 255: fits 16 bits
     // In place: finished rows wait here (row y in slot y % (r + 1)) until their input is dead.
     std::vector<std::uint8_t> pending(in_place ? (radius + 1) * row_len : 0);
     for (int b = range.start; b < range.end; ++b) {
-      const int first = bandStart(b), end = bandStart(b + 1);
-      const int above = first - std::max(0, first - radius);
+      const int first = row_bands.start(b), end = row_bands.start(b + 1);
       // The original costs of row y (first - r <= y < end + r).
-      auto source = [&](int y) -> const std::uint8_t* {
-        if (!in_place) return costs.cost.data() + static_cast<std::size_t>(y) * row_len;
-        if (y < first) return halo[b].data() + (y - (first - above)) * row_len;
-        if (y >= end) return halo[b].data() + (above + y - end) * row_len;
-        return volume + static_cast<std::size_t>(y) * row_len;
-      };
+      auto source = [&](int y) { return row_bands.original(b, y, costs.cost.data(), row_len); };
       auto target = [&](int y) -> std::uint8_t* {
         if (!in_place) return volume + static_cast<std::size_t>(y) * row_len;
         return pending.data() + (y % (radius + 1)) * row_len;

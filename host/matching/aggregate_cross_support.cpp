@@ -74,28 +74,19 @@ void aggregateCrossSupport(const CostVolume& costs, const CrossArms& arms, CostV
   // ring of 2r+2 rows) before row y is written, so within a band no row is read after it was
   // written. The r original rows on either side of a band, which the neighbouring bands
   // overwrite, are saved before any band starts.
-  const RowBands row_bands(h);
-  const int bands = row_bands.count;
-  auto bandStart = [&](int b) { return row_bands.start(b); };
-  const std::vector<std::vector<std::uint8_t>> halo =
-      in_place ? row_bands.saveHalos(volume, row_len, r) : std::vector<std::vector<std::uint8_t>>();
-  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& range) {
+  RowBands row_bands(h);
+  if (in_place) row_bands.saveHalos(volume, row_len, r);
+  cv::parallel_for_(cv::Range(0, row_bands.count), [&](const cv::Range& range) {
     const int slots = 2 * r + 2;
     std::vector<std::uint16_t> ring(static_cast<std::size_t>(slots) * row_len);
     std::vector<std::uint16_t> prefix(row_len + nd, 0);  // prefix[x] = sum of columns < x
     std::vector<std::uint8_t> means(row_len);
     const std::vector<std::uint16_t> zero(row_len, 0);
     for (int b = range.start; b < range.end; ++b) {
-      const int first = bandStart(b), end = bandStart(b + 1);
+      const int first = row_bands.start(b), end = row_bands.start(b + 1);
       const int start = std::max(0, first - r), last = std::min(h - 1, end - 1 + r);
       // The original costs of row y (start <= y <= last).
-      auto source = [&](int y) -> const std::uint8_t* {
-        if (!in_place) return costs.cost.data() + static_cast<std::size_t>(y) * row_len;
-        if (y < first) return halo[b].data() + static_cast<std::size_t>(y - start) * row_len;
-        if (y >= end)
-          return halo[b].data() + static_cast<std::size_t>(first - start + y - end) * row_len;
-        return volume + static_cast<std::size_t>(y) * row_len;
-      };
+      auto source = [&](int y) { return row_bands.original(b, y, costs.cost.data(), row_len); };
       // Row y's means over each pixel's horizontal arm.
       auto rowMeans = [&](int y) {
         const std::uint8_t* src = source(y);
