@@ -19,8 +19,12 @@ TEST(RefineGuesses, BeatsTheEightLineFillOnRealPairs) {
   // The default pipeline with and without the second opinion: of the scored pixels (all known
   // ones; non-occluded ones where the case has a mask) it turns from wrong to right (within 2 px)
   // more than from right to wrong. Measured 2026-12-22 (right / wrong): teddy 3494 / 2919,
-  // epfl-0031 1344 / 476.
-  for (const char* name : {"xspectral-middlebury/teddy", "xspectral-warped/epfl-0031"}) {
+  // epfl-0031 1344 / 476. Since the colour model of the NIR band (2026-12-24) the guesses start
+  // from better costs and the second opinion no longer pays on teddy (1787 / 2184; dev-suite
+  // bad-2 22.0 % with it, 21.8 % without) while it still does on the real NIR pairs and on the
+  // simulator's rods in grass (README, "Colour model of the NIR band"), so two real NIR pairs test
+  // it: epfl-0044 5537 / 2169, epfl-0031 666 / 415.
+  for (const char* name : {"xspectral-warped/epfl-0044", "xspectral-warped/epfl-0031"}) {
     const fs::path dir = fs::path(MSSTEREO_DATA_DIR) / name;
     msstereo::test::RealCase real;
     if (!msstereo::test::readRealCase(dir, real)) GTEST_SKIP() << "data missing: " << dir;

@@ -138,6 +138,13 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
                  {"superpixels", r.superpixels},
                  {"vegetation", counts[kClassVegetation]},
                  {"non_vegetation", counts[kClassNonVegetation]}};
+  // The colour model of the NIR band (second_cost.colour_model), of the last run.
+  if (r.colour_model.samples > 0)
+    j["colour_model"] = {{"used", r.colour_model.usable},
+                         {"pairs", r.colour_model.samples},
+                         {"inliers", r.colour_model.inliers},
+                         {"r2", r.colour_model.r2},
+                         {"weights", r.colour_model.weights}};
   j["traversability"] = nlohmann::json::parse(traversabilityReportJson(r.traversability));
   return j.dump(2) + "\n";
 }
@@ -440,6 +447,10 @@ int processCommand(const std::vector<std::string>& args) {
               << out.result.disparity.rows << ", max disparity " << req.config.max_disparity << ", "
               << out.result.superpixels << " superpixels, backend " << toString(req.config.backend)
               << "\n";
+    const ColourToNirModel& cm = out.result.colour_model;
+    if (cm.samples > 0)
+      std::printf("colour model of the NIR band: r2 %.2f over %d of %d matched pairs, %s\n", cm.r2,
+                  cm.inliers, cm.samples, cm.usable ? "used" : "not used (gray image only)");
     std::cout << "stage timings (median of " << req.repeat << "), wall and process CPU:\n";
     for (const auto& s : out.median)
       std::printf("  %-20s %9.1f ms %9.1f ms CPU\n", s.stage.c_str(), s.milliseconds,

@@ -69,6 +69,8 @@ void visitConfig(C& c, V& v) {
   v.field("ss_radius", c.second_cost.ss_radius, 1, 16, "self-similarity rings: radius r and 2r");
   v.field("ss_box_radius", c.second_cost.ss_box_radius, 0, 3, "self-similarity box half size");
   v.field("weight", c.second_cost.weight, 0.0, 1.0, "share of the second cost, descriptor 1-w");
+  v.field("colour_model", c.second_cost.colour_model,
+          "RGB side: half the bits from the NIR image a per-frame colour model predicts");
   v.section("aggregation", "cost aggregation (not in the paper)");
   v.field("method", c.aggregation.method, "none (paper) | box | sgm (box, then semi-global)");
   // 7 is the aggregator's limit: larger windows overflow its 16-bit sums.

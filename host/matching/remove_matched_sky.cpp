@@ -18,38 +18,13 @@
 #include <cstdlib>
 #include <vector>
 
+#include "matching/reliable_match.hpp"
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
 namespace {
 
 constexpr int kStride = 2;
-
-// The reference pixel's winner and its margin as pixelWinners defines them; -1 = no match.
-int winnerAt(const CostVolume& costs, int x, int y, float& margin) {
-  const std::uint8_t* c = costs.at(x, y);
-  int best = 0;
-  for (int d = 1; d < costs.disparities; ++d)
-    if (c[d] < c[best]) best = d;
-  if (c[best] >= CostVolume::kMaxCost) return -1;
-  int second = CostVolume::kMaxCost;
-  for (int d = 0; d < costs.disparities; ++d)
-    if (d < best - 1 || d > best + 1) second = std::min<int>(second, c[d]);
-  margin = static_cast<float>(second - c[best]) / static_cast<float>(std::max(second, 1));
-  return best;
-}
-
-// The other view's winner at its pixel xo: the reference pixel xo + d (RGB left) or xo - d.
-int otherWinnerAt(const CostVolume& costs, int xo, int y, bool rgb_is_left) {
-  int best = -1, best_cost = CostVolume::kMaxCost;
-  for (int d = 0; d < costs.disparities; ++d) {
-    const int x = rgb_is_left ? xo + d : xo - d;
-    if (x < 0 || x >= costs.width) break;
-    const int v = costs.at(x, y)[d];
-    if (v < best_cost) best_cost = v, best = d;
-  }
-  return best;
-}
 
 }  // namespace
 
@@ -75,13 +50,9 @@ cv::Mat removeMatchedSky(const cv::Mat& sky, const cv::Mat& nir_textured,
         v[c] = 0;
         if (!s[x]) continue;
         v[c] = 1;
-        float margin = 0;
-        const int d = winnerAt(costs, x, y, margin);
-        if (d < config.matched_min_disparity || margin < uniqueness) continue;
-        const int xo = rgb_is_left ? x - d : x + d;
-        if (xo < 0 || xo >= sky.cols) continue;
-        const int other = otherWinnerAt(costs, xo, y, rgb_is_left);
-        if (other >= 0 && std::abs(other - d) <= lr_tolerance) v[c] = 2;
+        if (reliableMatchAt(costs, x, y, rgb_is_left, uniqueness, lr_tolerance,
+                            config.matched_min_disparity) >= 0)
+          v[c] = 2;
       }
     }
   });

@@ -83,7 +83,8 @@ struct Pipeline::Workspace {
   CostVolume boxed, aggregated;  // only with separate_volumes
   // Reused too: on host-unified OpenCL devices the kernels write and read them in place.
   DescriptorImage loc_rgb, loc_nir, area_rgb, area_nir, second_rgb, second_nir;
-  cv::Mat parabola;  // CV_16SC4 parabola inputs
+  DescriptorImage second_model;  // the colour model's NIR image's, with second_cost.colour_model
+  cv::Mat parabola;              // CV_16SC4 parabola inputs
 };
 
 Pipeline::Pipeline(Config config) : config_(std::move(config)), workspace_(new Workspace) {
@@ -122,6 +123,7 @@ void Pipeline::prepare(cv::Size size) {
   if (c.second_cost.enabled && c.aggregation.method != AggregationMethod::kNone) {
     descriptors.push_back(&ws.second_rgb);
     descriptors.push_back(&ws.second_nir);
+    if (c.second_cost.colour_model) descriptors.push_back(&ws.second_model);
   }
   for (DescriptorImage* d : descriptors) d->bits.resize(pixels);
   // The first frame's temporaries (prefault_heap.cpp): what one frame at 1280x1024 left in the
@@ -202,18 +204,37 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
     // Matcher v2 (README, "Matcher v2"): the second cost's descriptors on the host, then one
     // pass of the backend computes the descriptor cost and blends the second cost into it.
     int bits = 64;
-    if (sc.method == "self_similarity") {
-      selfSimilarityDescriptors(gray_rgb, sc.ss_radius, sc.ss_box_radius, ws.second_rgb);
-      selfSimilarityDescriptors(en_nir, sc.ss_radius, sc.ss_box_radius, ws.second_nir);
-    } else {
-      const bool grad = sc.method == "gradient_census";
-      censusTransform(grad ? gradientMagnitude(gray_rgb) : gray_rgb, sc.census_radius_x,
-                      sc.census_radius_y, ws.second_rgb);
-      censusTransform(grad ? gradientMagnitude(en_nir) : en_nir, sc.census_radius_x,
-                      sc.census_radius_y, ws.second_nir);
-      bits = censusBits(sc.census_radius_x, sc.census_radius_y);
-    }
+    // The second cost's descriptor of one image: self-similarity or census.
+    const auto describe = [&](const cv::Mat& image, DescriptorImage& out) {
+      if (sc.method == "self_similarity") {
+        selfSimilarityDescriptors(image, sc.ss_radius, sc.ss_box_radius, out);
+      } else {
+        const bool grad = sc.method == "gradient_census";
+        censusTransform(grad ? gradientMagnitude(image) : image, sc.census_radius_x,
+                        sc.census_radius_y, out);
+        bits = censusBits(sc.census_radius_x, sc.census_radius_y);
+      }
+    };
+    describe(gray_rgb, ws.second_rgb);
+    describe(en_nir, ws.second_nir);
     clock.lap("second_cost");
+    if (sc.colour_model) {
+      // The colour model learns from the reliable winners of the costs of the gray image; then
+      // half of the RGB view's second-cost bits describe the NIR image it predicts, half the gray
+      // image (README, "Colour model of the NIR band").
+      backend.fusedPrematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, ws.second_rgb,
+                                 ws.second_nir, bits, sc.weight, config.max_disparity,
+                                 dc.local_weight, rgb_is_left, ws.costs);
+      r.colour_model =
+          fitColourModel(sampleMatchedColours(r.rgb8, nir8, ws.costs, r.sky, rgb_is_left,
+                                              config.pixel.uniqueness, config.pixel.lr_tolerance));
+      if (r.colour_model.usable) {
+        describe(enhanceContrast(predictNirFromColour(r.rgb8, r.colour_model), config.enhance),
+                 ws.second_model);
+        mergeDescriptorBits(ws.second_rgb, ws.second_model, kGrayHalfBits, ws.second_rgb);
+      }
+      clock.lap("colour_model");
+    }
     backend.fusedPrematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, ws.second_rgb,
                                ws.second_nir, bits, sc.weight, config.max_disparity,
                                dc.local_weight, rgb_is_left, ws.costs);

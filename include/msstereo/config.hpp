@@ -130,6 +130,11 @@ struct SecondCostConfig {
   int ss_radius = 3;      ///< self-similarity offsets on rings of radius r and 2r
   int ss_box_radius = 2;  ///< self-similarity patch: (2b+1)^2 box
   double weight = 0.5;    ///< share of the second cost in the fused cost, descriptor gets 1-w
+  /// Half of the bits of the RGB view's second-cost descriptor (kGrayHalfBits' complement) are
+  /// taken of the NIR image a per-frame colour model predicts (fitColourModel, fitted on the
+  /// reliable winners of a first pre-match with the gray image's), the other half of the gray
+  /// image; where the model is not usable, all of the gray image. The NIR view's are unchanged.
+  bool colour_model = true;
 };
 
 /// Mean-shift superpixels on the downsampled enhanced RGB image.

@@ -192,6 +192,18 @@ std::array<cv::Point, 16> selfSimilarityOffsets(int radius);
 void selfSimilarityDescriptors(const cv::Mat& gray8, int radius, int box_radius,
                                DescriptorImage& out);
 
+/// out = (from_mask & mask) | (rest & ~mask) per pixel: the bits of `mask` from one descriptor
+/// image, the others from the second. `out` may be either input. Rows in parallel; throws
+/// std::invalid_argument when the two differ in size.
+void mergeDescriptorBits(const DescriptorImage& from_mask, const DescriptorImage& rest,
+                         std::uint64_t mask, DescriptorImage& out);
+
+/// The bits the gray image keeps in the RGB view's second descriptor when the colour model is
+/// used: comparisons j = 0, 1 of each offset k of selfSimilarityDescriptors (bits 4k, 4k + 1);
+/// j = 2, 3 come from the colour model's NIR image. Half of the comparisons each: the same
+/// weight for the two images.
+constexpr std::uint64_t kGrayHalfBits = 0x3333333333333333ull;
+
 /// Fixed-point factors of the blend of a second binary cost into the descriptor costs.
 struct BinaryCostBlend {
   std::uint32_t descriptor_factor = 0;  ///< (256 - W) * 256, W = round(weight * 256)
@@ -226,6 +238,54 @@ void fusedPrematchCosts(const DescriptorImage& ref_local, const DescriptorImage&
                         const DescriptorImage& ref_second, const DescriptorImage& other_second,
                         int second_bits, double second_weight, int max_disparity,
                         double local_weight, bool rgb_is_left, CostVolume& out);
+
+// ---- Colour model of the NIR band (matcher v2) -------------------------------------------
+
+/// A per-frame model of the NIR view from the RGB view's colour (our addition): NIR / 255 ~
+/// sum_k weights[k] * f_k(r, g, b), with r, g, b the channels / 255 and f the ten monomials of
+/// degree <= 2: 1, r, g, b, r^2, g^2, b^2, rg, rb, gb. Which colours are bright in NIR depends on
+/// the materials and the light of each scene (leaves are bright, most paints dark), so it is
+/// fitted anew on every frame from pixels that already match reliably.
+struct ColourToNirModel {
+  static constexpr int kTerms = 10;
+  /// Fewer matched pairs than this, or r2 below kMinR2, and the model is not used.
+  static constexpr int kMinSamples = 1000;
+  /// The model must explain at least a quarter of the NIR variance of its inliers: a weaker one
+  /// predicts a flat, low-contrast image whose structure is no longer the scene's.
+  static constexpr double kMinR2 = 0.25;
+  std::array<double, kTerms> weights{};
+  int samples = 0;      ///< matched (colour, NIR) pairs offered to the fit
+  int inliers = 0;      ///< pairs left after the last trimming round
+  double r2 = 0;        ///< 1 - residual / total NIR variance, over the inliers
+  bool usable = false;  ///< samples >= kMinSamples, r2 >= kMinR2 and finite weights
+};
+
+/// One matched pair: the reference pixel's colour (8-bit B, G, R) and the NIR value it matches.
+struct ColourSample {
+  std::uint8_t b = 0, g = 0, r = 0, nir = 0;
+};
+
+/// The least-squares ColourToNirModel of `samples`, refitted on its inliers: pairs whose residual
+/// is within 2.5 robust standard deviations (1.4826 x the median absolute residual over all
+/// pairs), until their number settles (at most 8 fits). Holds against any share of wrong pairs
+/// below half. Collinear colours (a gray image) give the least-norm solution. Never throws; an
+/// empty or degenerate set gives usable = false.
+ColourToNirModel fitColourModel(const std::vector<ColourSample>& samples);
+
+/// The pairs fitColourModel learns from: every fourth pixel of every fourth row of the
+/// reference view, outside `skip` (CV_8UC1, 255 = skip, e.g. sky; empty = none), whose winner in
+/// `costs` is reliable as for the sky test (margin >= uniqueness, left-right check within
+/// lr_tolerance; pre-match or box costs, not semi-global ones), paired with the NIR pixel it
+/// matches. rgb8: CV_8UC3 BGR, nir8: CV_8UC1, both of the volume's size (else
+/// std::invalid_argument). Rows in parallel; the pairs are in row-major order.
+std::vector<ColourSample> sampleMatchedColours(const cv::Mat& rgb8, const cv::Mat& nir8,
+                                               const CostVolume& costs, const cv::Mat& skip,
+                                               bool rgb_is_left, double uniqueness,
+                                               int lr_tolerance);
+
+/// The NIR image `model` predicts from a CV_8UC3 BGR image: CV_8UC1, 255 * the model's value,
+/// rounded and clamped to 0..255. Rows in parallel.
+cv::Mat predictNirFromColour(const cv::Mat& rgb8, const ColourToNirModel& model);
 
 // ---- Superpixels -------------------------------------------------------------------------
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "msstereo/config.hpp"
+#include "msstereo/matching.hpp"
 #include "msstereo/traversability.hpp"
 #include "msstereo/types.hpp"
 
@@ -38,6 +39,9 @@ struct PipelineResult {
   /// geometry; computed = false when the caller did not run the step.
   TraversabilityMap traversability;
   int superpixels = 0;
+  /// The frame's colour model of the NIR band (second_cost.colour_model); samples = 0 when the
+  /// step did not run.
+  ColourToNirModel colour_model;
   std::vector<StageTiming> timings;  ///< one entry per stage, in order
 };
 
