@@ -115,9 +115,13 @@ else
   # borders (P1 where the CLAHE'd guide steps by >= 48, else P2) flips a pixel's penalty when that
   # 1 lands on the threshold: 8.4 % of the pixels, bad-2 28.7 / 29.4 %, density 98.0 / 98.0 %
   # (6.1 % with the gradual P2 before it), hence 10 %; the quality bound stays 1 point.
+  # The colour model of the NIR band (2026-12-24) is fitted on the pre-match winners, so such a 1
+  # moves its weights a little and with them most pixels' subpixel value: 68.8 % of the pixels
+  # differ, but 1.8 % by more than 1 px (1.2 % before), bad-2 22.00 / 22.01 %, density equal.
+  # Since then the bound counts the pixels valid in one map only or more than 1 px apart: 5 %.
   echo "cross_test: default configuration: x86-64 and aarch64 disparities differ; bounded:"
   "$NATIVE_DIR/msstereo_compare_disparity" "$work/default-x86-64.pfm" \
-    "$work/default-aarch64.pfm" "$pair/gt.pfm" 10 1.0 || status=1
+    "$work/default-aarch64.pfm" "$pair/gt.pfm" 5 1.0 || status=1
 fi
 echo "cross_test: took $(($(date +%s) - started)) s (set-up and builds $((built - started)) s, tests" \
   "$((tested - built)) s, teddy comparison $(($(date +%s) - tested)) s)"
