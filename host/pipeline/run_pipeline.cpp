@@ -203,17 +203,24 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   if (sc.enabled && ag.method != AggregationMethod::kNone) {
     // Matcher v2 (README, "Matcher v2"): the second cost's descriptors on the host, then one
     // pass of the backend computes the descriptor cost and blends the second cost into it.
-    int bits = 64;
+    const bool self_similarity = sc.method == "self_similarity";
+    const int bits = self_similarity ? 64 : censusBits(sc.census_radius_x, sc.census_radius_y);
     // The second cost's descriptor of one image: self-similarity or census.
     const auto describe = [&](const cv::Mat& image, DescriptorImage& out) {
-      if (sc.method == "self_similarity") {
+      if (self_similarity) {
         selfSimilarityDescriptors(image, sc.ss_radius, sc.ss_box_radius, out);
       } else {
         const bool grad = sc.method == "gradient_census";
         censusTransform(grad ? gradientMagnitude(image) : image, sc.census_radius_x,
                         sc.census_radius_y, out);
-        bits = censusBits(sc.census_radius_x, sc.census_radius_y);
       }
+    };
+    // Pre-matching with the current second-cost descriptors (twice with the colour model: the
+    // bootstrap, then the volume the matcher uses).
+    const auto prematch = [&] {
+      backend.fusedPrematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, ws.second_rgb,
+                                 ws.second_nir, bits, sc.weight, config.max_disparity,
+                                 dc.local_weight, rgb_is_left, ws.costs);
     };
     describe(gray_rgb, ws.second_rgb);
     describe(en_nir, ws.second_nir);
@@ -222,9 +229,7 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
       // The colour model learns from the reliable winners of the costs of the gray image; then
       // half of the RGB view's second-cost bits describe the NIR image it predicts, half the gray
       // image (README, "Colour model of the NIR band").
-      backend.fusedPrematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, ws.second_rgb,
-                                 ws.second_nir, bits, sc.weight, config.max_disparity,
-                                 dc.local_weight, rgb_is_left, ws.costs);
+      prematch();
       r.colour_model =
           fitColourModel(sampleMatchedColours(r.rgb8, nir8, ws.costs, r.sky, rgb_is_left,
                                               config.pixel.uniqueness, config.pixel.lr_tolerance));
@@ -235,9 +240,7 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
       }
       clock.lap("colour_model");
     }
-    backend.fusedPrematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, ws.second_rgb,
-                               ws.second_nir, bits, sc.weight, config.max_disparity,
-                               dc.local_weight, rgb_is_left, ws.costs);
+    prematch();
   } else {
     backend.prematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, config.max_disparity,
                           dc.local_weight, rgb_is_left, ws.costs);
