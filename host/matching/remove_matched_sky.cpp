@@ -15,7 +15,6 @@
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
-#include <cstdlib>
 #include <vector>
 
 #include "matching/reliable_match.hpp"
