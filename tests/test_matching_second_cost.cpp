@@ -249,6 +249,19 @@ static DescriptorImage randomDescriptors(int w, int h, int bits, cv::RNG& rng) {
   return out;
 }
 
+// The six inputs of fusedPrematchCosts, random: both views' local, area and second descriptors
+// (the second with `bits` meaningful bits).
+struct PrematchInputs {
+  DescriptorImage rl, ra, ol, oa, rs, os;
+  PrematchInputs(int w, int h, int bits, cv::RNG& rng)
+      : rl(randomDescriptors(w, h, 64, rng)),
+        ra(randomDescriptors(w, h, 64, rng)),
+        ol(randomDescriptors(w, h, 64, rng)),
+        oa(randomDescriptors(w, h, 64, rng)),
+        rs(randomDescriptors(w, h, bits, rng)),
+        os(randomDescriptors(w, h, bits, rng)) {}
+};
+
 TEST(MatchingSecondCostFusion, OnePassEqualsPrematchThenFuse) {
   // fusedPrematchCosts against the two passes it replaces, every element, on odd sizes (also
   // more disparities than columns), both camera sides, random weights and descriptor lengths.
@@ -260,12 +273,8 @@ TEST(MatchingSecondCostFusion, OnePassEqualsPrematchThenFuse) {
                                             {63, 7, 32, 20},
                                             {101, 3, 0, 64},
                                             {131, 9, 100, 48}}) {
-      const DescriptorImage rl = randomDescriptors(w, h, 64, rng);
-      const DescriptorImage ra = randomDescriptors(w, h, 64, rng);
-      const DescriptorImage ol = randomDescriptors(w, h, 64, rng);
-      const DescriptorImage oa = randomDescriptors(w, h, 64, rng);
-      const DescriptorImage rs = randomDescriptors(w, h, bits, rng);
-      const DescriptorImage os = randomDescriptors(w, h, bits, rng);
+      const PrematchInputs in(w, h, bits, rng);
+      const auto& [rl, ra, ol, oa, rs, os] = in;
       const double local_weight = rng.uniform(0.0, 1.0), weight = rng.uniform(0.0, 1.0);
       CostVolume two_pass;
       msstereo::prematchCosts(rl, ra, ol, oa, max_d, local_weight, rgb_is_left, two_pass);
@@ -286,6 +295,42 @@ TEST(MatchingSecondCostFusion, OnePassEqualsPrematchThenFuse) {
   EXPECT_THROW(msstereo::fusedPrematchCosts(a, a, a, a, a, a, 65, 0.5, 3, 0.5, true, fused),
                std::invalid_argument);
   EXPECT_THROW(msstereo::fusedPrematchCosts(a, a, a, a, a, a, 64, 0.5, -1, 0.5, true, fused),
+               std::invalid_argument);
+}
+
+TEST(MatchingSecondCostFusion, RowStepComputesItsRowsAndLeavesTheOthers) {
+  // The colour model's bootstrap computes every fourth row only: those rows must equal the full
+  // volume's element for element, every other row must keep what the volume held (a sentinel
+  // here), on odd heights (the last computed row is the last row or not), both camera sides.
+  cv::RNG rng(23);
+  constexpr std::uint8_t kSentinel = 77;
+  for (const bool rgb_is_left : {true, false})
+    for (const auto& [w, h, max_d, step] : {std::array<int, 4>{37, 13, 12, 4},
+                                            {41, 9, 20, 4},
+                                            {23, 7, 5, 3},
+                                            {19, 5, 30, 1},
+                                            {17, 3, 8, 5}}) {
+      const PrematchInputs in(w, h, 64, rng);
+      const auto& [rl, ra, ol, oa, rs, os] = in;
+      CostVolume full, sparse;
+      msstereo::fusedPrematchCosts(rl, ra, ol, oa, rs, os, 64, 0.5, max_d, 0.4, rgb_is_left, full);
+      sparse.width = w;
+      sparse.height = h;
+      sparse.disparities = max_d + 1;
+      sparse.cost.assign(full.cost.size(), kSentinel);
+      msstereo::fusedPrematchCosts(rl, ra, ol, oa, rs, os, 64, 0.5, max_d, 0.4, rgb_is_left, sparse,
+                                   step);
+      ASSERT_EQ(sparse.cost.size(), full.cost.size());
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          for (int d = 0; d <= max_d; ++d)
+            ASSERT_EQ(sparse.at(x, y)[d], y % step == 0 ? full.at(x, y)[d] : kSentinel)
+                << w << "x" << h << " step " << step << " at " << x << "," << y << " d " << d
+                << " left " << rgb_is_left;
+    }
+  const DescriptorImage a = randomDescriptors(8, 4, 64, rng);
+  CostVolume out;
+  EXPECT_THROW(msstereo::fusedPrematchCosts(a, a, a, a, a, a, 64, 0.5, 3, 0.5, true, out, 0),
                std::invalid_argument);
 }
 

@@ -20,14 +20,15 @@ void fusedPrematchCosts(const DescriptorImage& ref_local, const DescriptorImage&
                         const DescriptorImage& other_local, const DescriptorImage& other_area,
                         const DescriptorImage& ref_second, const DescriptorImage& other_second,
                         int second_bits, double second_weight, int max_disparity,
-                        double local_weight, bool rgb_is_left, CostVolume& v) {
+                        double local_weight, bool rgb_is_left, CostVolume& v, int row_step) {
+  if (row_step < 1) throw std::invalid_argument("fusedPrematchCosts: row_step < 1");
   const DescriptorImage* const inputs[6] = {&ref_local,  &ref_area,   &other_local,
                                             &other_area, &ref_second, &other_second};
   const BinaryCostBlend blend =
       prepareFusedPrematchCosts(inputs, second_bits, second_weight, max_disparity, v);
   const int w = v.width, nd = v.disparities;
   const int weight = quantizedLocalWeight(local_weight);
-  cv::parallel_for_(cv::Range(0, v.height), [&](const cv::Range& rows) {
+  cv::parallel_for_(cv::Range(0, (v.height + row_step - 1) / row_step), [&](const cv::Range& rows) {
     // Local copies: through the lambda's references the compiler must assume that the stores of
     // the costs (uint8, which may alias anything) change them, and the loop would not vectorise.
     const BinaryCostBlend b = blend;
@@ -39,7 +40,8 @@ void fusedPrematchCosts(const DescriptorImage& ref_local, const DescriptorImage&
       rev_a.resize(static_cast<std::size_t>(w));
       rev_s.resize(static_cast<std::size_t>(w));
     }
-    for (int y = rows.start; y < rows.end; ++y) {
+    for (int i = rows.start; i < rows.end; ++i) {
+      const int y = i * row_step;
       const std::size_t row = static_cast<std::size_t>(y) * w;
       const std::uint64_t* rl = ref_local.bits.data() + row;
       const std::uint64_t* ra = ref_area.bits.data() + row;

@@ -11,11 +11,6 @@
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
-namespace {
-
-constexpr int kStride = 4;
-
-}  // namespace
 
 std::vector<ColourSample> sampleMatchedColours(const cv::Mat& rgb8, const cv::Mat& nir8,
                                                const CostVolume& costs, const cv::Mat& skip,
@@ -27,15 +22,15 @@ std::vector<ColourSample> sampleMatchedColours(const cv::Mat& rgb8, const cv::Ma
     throw std::invalid_argument(
         "sampleMatchedColours: rgb8 (8UC3), nir8 (8UC1) and skip (8UC1 or empty) must have the "
         "cost volume's size");
-  const int rows = (size.height + kStride - 1) / kStride;
+  const int rows = (size.height + kColourSampleStride - 1) / kColourSampleStride;
   std::vector<std::vector<ColourSample>> per_row(rows);
   cv::parallel_for_(cv::Range(0, rows), [&](const cv::Range& range) {
     for (int r = range.start; r < range.end; ++r) {
-      const int y = r * kStride;
+      const int y = r * kColourSampleStride;
       const cv::Vec3b* colour = rgb8.ptr<cv::Vec3b>(y);
       const std::uint8_t* nir = nir8.ptr<std::uint8_t>(y);
       const std::uint8_t* s = skip.empty() ? nullptr : skip.ptr<std::uint8_t>(y);
-      for (int x = 0; x < size.width; x += kStride) {
+      for (int x = 0; x < size.width; x += kColourSampleStride) {
         if (s && s[x]) continue;
         const int d = reliableMatchAt(costs, x, y, rgb_is_left, uniqueness, lr_tolerance);
         if (d < 0) continue;

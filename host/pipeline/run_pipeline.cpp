@@ -215,21 +215,18 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
                         sc.census_radius_y, out);
       }
     };
-    // Pre-matching with the current second-cost descriptors (twice with the colour model: the
-    // bootstrap, then the volume the matcher uses).
-    const auto prematch = [&] {
-      backend.fusedPrematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, ws.second_rgb,
-                                 ws.second_nir, bits, sc.weight, config.max_disparity,
-                                 dc.local_weight, rgb_is_left, ws.costs);
-    };
     describe(gray_rgb, ws.second_rgb);
     describe(en_nir, ws.second_nir);
     clock.lap("second_cost");
     if (sc.colour_model) {
       // The colour model learns from the reliable winners of the costs of the gray image; then
       // half of the RGB view's second-cost bits describe the NIR image it predicts, half the gray
-      // image (README, "Colour model of the NIR band").
-      prematch();
+      // image (README, "Colour model of the NIR band"). Those costs are needed on the sampled
+      // rows only: a quarter of the volume, on the host whatever the backend (the device
+      // backends would compute and download all of it); the real pre-match overwrites it.
+      msstereo::fusedPrematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, ws.second_rgb,
+                                   ws.second_nir, bits, sc.weight, config.max_disparity,
+                                   dc.local_weight, rgb_is_left, ws.costs, kColourSampleStride);
       r.colour_model =
           fitColourModel(sampleMatchedColours(r.rgb8, nir8, ws.costs, r.sky, rgb_is_left,
                                               config.pixel.uniqueness, config.pixel.lr_tolerance));
@@ -240,7 +237,9 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
       }
       clock.lap("colour_model");
     }
-    prematch();
+    backend.fusedPrematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, ws.second_rgb,
+                               ws.second_nir, bits, sc.weight, config.max_disparity,
+                               dc.local_weight, rgb_is_left, ws.costs);
   } else {
     backend.prematchCosts(ws.loc_rgb, ws.area_rgb, ws.loc_nir, ws.area_nir, config.max_disparity,
                           dc.local_weight, rgb_is_left, ws.costs);

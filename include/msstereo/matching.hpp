@@ -231,13 +231,15 @@ void fuseBinaryCosts(const DescriptorImage& ref, const DescriptorImage& other, i
 ///                 rgb_is_left, out);
 ///   fuseBinaryCosts(ref_second, other_second, second_bits, second_weight, rgb_is_left, out);
 /// with every cost computed and blended once. Rows in parallel; `out` is resized only when its
-/// size changes. Throws std::invalid_argument when the six images differ in size, for
-/// max_disparity < 0 or second_bits outside 1..64.
+/// size changes. row_step > 1 computes rows 0, row_step, 2 row_step, ... only and leaves the
+/// others as they were (for a reader of those rows alone: sampleMatchedColours reads every
+/// kColourSampleStride-th row). Throws std::invalid_argument when the six images differ in size,
+/// for max_disparity < 0, second_bits outside 1..64 or row_step < 1.
 void fusedPrematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
                         const DescriptorImage& other_local, const DescriptorImage& other_area,
                         const DescriptorImage& ref_second, const DescriptorImage& other_second,
                         int second_bits, double second_weight, int max_disparity,
-                        double local_weight, bool rgb_is_left, CostVolume& out);
+                        double local_weight, bool rgb_is_left, CostVolume& out, int row_step = 1);
 
 // ---- Colour model of the NIR band (matcher v2) -------------------------------------------
 
@@ -272,12 +274,16 @@ struct ColourSample {
 /// empty or degenerate set gives usable = false.
 ColourToNirModel fitColourModel(const std::vector<ColourSample>& samples);
 
+/// The rows and columns sampleMatchedColours samples: every kColourSampleStride-th.
+constexpr int kColourSampleStride = 4;
+
 /// The pairs fitColourModel learns from: every fourth pixel of every fourth row of the
-/// reference view, outside `skip` (CV_8UC1, 255 = skip, e.g. sky; empty = none), whose winner in
-/// `costs` is reliable as for the sky test (margin >= uniqueness, left-right check within
-/// lr_tolerance; pre-match or box costs, not semi-global ones), paired with the NIR pixel it
-/// matches. rgb8: CV_8UC3 BGR, nir8: CV_8UC1, both of the volume's size (else
-/// std::invalid_argument). Rows in parallel; the pairs are in row-major order.
+/// reference view (kColourSampleStride; no other row of `costs` is read), outside `skip` (CV_8UC1,
+/// 255 = skip, e.g. sky; empty = none), whose winner in `costs` is reliable as for the sky test
+/// (margin >= uniqueness, left-right check within lr_tolerance; pre-match or box costs, not
+/// semi-global ones), paired with the NIR pixel it matches. rgb8: CV_8UC3 BGR, nir8: CV_8UC1, both
+/// of the volume's size (else std::invalid_argument). Rows in parallel; the pairs are in row-major
+/// order.
 std::vector<ColourSample> sampleMatchedColours(const cv::Mat& rgb8, const cv::Mat& nir8,
                                                const CostVolume& costs, const cv::Mat& skip,
                                                bool rgb_is_left, double uniqueness,
