@@ -1,7 +1,8 @@
 // The colour model of the NIR band (fitColourModel, sampleMatchedColours, predictNirFromColour)
 // and mergeDescriptorBits: the fit recovers a known model through a third of wrong pairs and
 // refuses what it cannot explain, the sampler pairs exactly the reliable matches of a volume, the
-// prediction follows the model's formula, the merge takes every bit from the right image.
+// prediction follows the model's formula, the merge takes every bit from the right image, the
+// flat-prediction mask marks where the prediction lost the gray image's texture.
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
@@ -226,8 +227,73 @@ TEST(MatchingColourModel, MergeTakesEachBitFromItsImage) {
   }
   // Half the bits from each image: 32 of 64, two of each offset's four comparisons.
   EXPECT_EQ(__builtin_popcountll(m), 32);
+  // `whole`: every bit from `a` where it is set, the masked merge elsewhere; in place too.
+  cv::Mat whole(17, 29, CV_8UC1);
+  rng.fill(whole, cv::RNG::UNIFORM, 0, 2);
+  whole *= 255;
+  msstereo::DescriptorImage w_out, a3 = a;
+  msstereo::mergeDescriptorBits(a, b, m, w_out, whole);
+  msstereo::mergeDescriptorBits(a3, b, m, a3, whole);
+  int whole_pixels = 0;
+  for (std::size_t i = 0; i < a.bits.size(); ++i) {
+    const bool all = whole.data[i] != 0;
+    whole_pixels += all;
+    ASSERT_EQ(w_out.bits[i], all ? a.bits[i] : out.bits[i]) << i;
+    ASSERT_EQ(a3.bits[i], w_out.bits[i]) << i;
+  }
+  EXPECT_GT(whole_pixels, 100);  // both kinds of pixel were tested
+  EXPECT_LT(whole_pixels, 29 * 17 - 100);
+  EXPECT_THROW(msstereo::mergeDescriptorBits(a, b, m, w_out, cv::Mat(16, 29, CV_8UC1)),
+               std::invalid_argument);
+  EXPECT_THROW(msstereo::mergeDescriptorBits(a, b, m, w_out, cv::Mat(17, 29, CV_32FC1)),
+               std::invalid_argument);
   b.bits.pop_back();
   EXPECT_THROW(msstereo::mergeDescriptorBits(a, b, m, out), std::invalid_argument);
+}
+
+// flatPredictionMask on a textured gray image whose prediction keeps the texture (at a quarter of
+// its contrast: the normalisation by the median makes that no loss) except in a flat rectangle:
+// the mask is set in the rectangle (away from its border by the box radius) and nowhere farther
+// than the box radius from it.
+TEST(MatchingColourModel, FlatPredictionMaskFindsWhereThePredictionLostTheTexture) {
+  cv::RNG rng(5);
+  const int w = 67, h = 41, radius = 3;
+  cv::Mat gray(h, w, CV_8UC1);
+  rng.fill(gray, cv::RNG::UNIFORM, 0, 256);
+  cv::Mat predicted;
+  gray.convertTo(predicted, CV_8UC1, 0.25, 90);
+  const cv::Rect flat(20, 9, 25, 17);
+  predicted(flat).setTo(120);
+  const cv::Mat mask = msstereo::flatPredictionMask(predicted, gray, radius, 0.3);
+  ASSERT_EQ(mask.type(), CV_8UC1);
+  ASSERT_EQ(mask.size(), gray.size());
+  const cv::Rect inner(flat.x + radius, flat.y + radius, flat.width - 2 * radius,
+                       flat.height - 2 * radius);
+  const cv::Rect near(flat.x - radius, flat.y - radius, flat.width + 2 * radius,
+                      flat.height + 2 * radius);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const cv::Point p(x, y);
+      if (inner.contains(p)) ASSERT_EQ(mask.at<std::uint8_t>(y, x), 255) << p;
+      if (!near.contains(p)) ASSERT_EQ(mask.at<std::uint8_t>(y, x), 0) << p;
+    }
+  // A prediction as textured as the gray image: nowhere; ratio 0: nowhere either.
+  EXPECT_EQ(cv::countNonZero(msstereo::flatPredictionMask(gray, gray, radius, 0.3)), 0);
+  EXPECT_EQ(cv::countNonZero(msstereo::flatPredictionMask(predicted, gray, radius, 0.0)), 0);
+  // A flat gray image: the prediction is never flatter than it.
+  EXPECT_EQ(cv::countNonZero(msstereo::flatPredictionMask(
+                predicted, cv::Mat(h, w, CV_8UC1, cv::Scalar(40)), radius, 0.3)),
+            0);
+  // Bad arguments name what is wrong.
+  EXPECT_THROW(msstereo::flatPredictionMask(predicted, gray(cv::Rect(0, 0, 10, 10)), radius, 0.3),
+               std::invalid_argument);
+  cv::Mat gray16;
+  gray.convertTo(gray16, CV_16UC1);
+  EXPECT_THROW(msstereo::flatPredictionMask(predicted, gray16, radius, 0.3), std::invalid_argument);
+  EXPECT_THROW(msstereo::flatPredictionMask(predicted, gray, 0, 0.3), std::invalid_argument);
+  EXPECT_THROW(msstereo::flatPredictionMask(predicted, gray, radius, -0.1), std::invalid_argument);
+  EXPECT_THROW(msstereo::flatPredictionMask(predicted, gray, radius, std::nan("")),
+               std::invalid_argument);
 }
 
 }  // namespace

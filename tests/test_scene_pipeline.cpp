@@ -83,14 +83,16 @@ TEST(ScenePipeline, RodHedge) {
 // 55.0 % with 8 scan lines, 3.8 % on 2026-12-14); tall-grass-occlusion bad-2 16.9 %, density
 // 100 %, vegetation IoU 94.9 %, thin 60.1 % of 2007 px (54.5 % with the square box, 47.9 % with 8
 // lines); solar-panel bad-2 4.1 %, density 100 %, thin 100 % of 34870 px. Sky IoU 87.5-94.0 % in
-// all seven scenes: the 2 px band along every edge next to the sky is never sky.
+// all seven scenes: the 2 px band along every edge next to the sky is never sky. With the colour
+// model's flat-prediction fallback (README, "Where the prediction is flat"): rod-3m 75.7 % (72.1
+// without it), tall-grass-occlusion 60.7 % (53.5 without it, which the floor of 55 rejects).
 TEST(ScenePipeline, Rod3m) {
   const auto s = scorePaperScene("rod-3m");
   EXPECT_LE(s.disparity.bad2, 3.5);
   EXPECT_GE(s.disparity.density, 97.0);
   EXPECT_GE(s.iou_sky, 85.0);
   EXPECT_GT(s.thin_pixels, 1000);
-  EXPECT_GE(s.thin_recall, 55.0);
+  EXPECT_GE(s.thin_recall, 65.0);
 }
 
 TEST(ScenePipeline, TallGrassOcclusion) {
@@ -98,7 +100,7 @@ TEST(ScenePipeline, TallGrassOcclusion) {
   EXPECT_LE(s.disparity.bad2, 20.0);
   EXPECT_GE(s.disparity.density, 97.0);
   EXPECT_GE(s.iou_vegetation, 92.0);
-  EXPECT_GE(s.thin_recall, 50.0);
+  EXPECT_GE(s.thin_recall, 55.0);
 }
 
 TEST(ScenePipeline, SolarPanel) {

@@ -71,6 +71,8 @@ void visitConfig(C& c, V& v) {
   v.field("weight", c.second_cost.weight, 0.0, 1.0, "share of the second cost, descriptor 1-w");
   v.field("colour_model", c.second_cost.colour_model,
           "RGB side: half the bits from the NIR image a per-frame colour model predicts");
+  v.field("colour_model_flat_ratio", c.second_cost.colour_model_flat_ratio, 0.0, 1.0,
+          "gray bits only where the prediction's texture < this x the gray's, 0 = off");
   v.section("aggregation", "cost aggregation (not in the paper)");
   v.field("method", c.aggregation.method, "none (paper) | box | sgm (box, then semi-global)");
   // 7 is the aggregator's limit: larger windows overflow its 16-bit sums.

@@ -10,10 +10,13 @@
 namespace msstereo {
 
 void mergeDescriptorBits(const DescriptorImage& from_mask, const DescriptorImage& rest,
-                         std::uint64_t mask, DescriptorImage& out) {
+                         std::uint64_t mask, DescriptorImage& out, const cv::Mat& whole) {
   if (from_mask.width != rest.width || from_mask.height != rest.height ||
       from_mask.bits.size() != rest.bits.size())
     throw std::invalid_argument("mergeDescriptorBits: the two descriptor images differ in size");
+  if (!whole.empty() &&
+      (whole.type() != CV_8UC1 || whole.cols != rest.width || whole.rows != rest.height))
+    throw std::invalid_argument("mergeDescriptorBits: `whole` must be CV_8UC1 of the images' size");
   const std::size_t n = rest.bits.size();
   if (&out != &rest && &out != &from_mask) out.bits.resize(n);
   out.width = rest.width;
@@ -24,8 +27,14 @@ void mergeDescriptorBits(const DescriptorImage& from_mask, const DescriptorImage
   const int rows = rest.height;
   const std::size_t w = static_cast<std::size_t>(rest.width);
   cv::parallel_for_(cv::Range(0, rows), [&](const cv::Range& range) {
-    for (std::size_t i = range.start * w; i < static_cast<std::size_t>(range.end) * w; ++i)
-      o[i] = (a[i] & mask) | (b[i] & ~mask);
+    for (int y = range.start; y < range.end; ++y) {
+      const std::size_t row = static_cast<std::size_t>(y) * w;
+      const std::uint8_t* all = whole.empty() ? nullptr : whole.ptr<std::uint8_t>(y);
+      for (std::size_t x = 0; x < w; ++x) {
+        const std::uint64_t m = all && all[x] ? ~std::uint64_t{0} : mask;
+        o[row + x] = (a[row + x] & m) | (b[row + x] & ~m);
+      }
+    }
   });
 }
 

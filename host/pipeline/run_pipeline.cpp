@@ -231,9 +231,14 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
           fitColourModel(sampleMatchedColours(r.rgb8, nir8, ws.costs, r.sky, rgb_is_left,
                                               config.pixel.uniqueness, config.pixel.lr_tolerance));
       if (r.colour_model.usable) {
-        describe(enhanceContrast(predictNirFromColour(r.rgb8, r.colour_model), config.enhance),
-                 ws.second_model);
-        mergeDescriptorBits(ws.second_rgb, ws.second_model, kGrayHalfBits, ws.second_rgb);
+        const cv::Mat predicted = predictNirFromColour(r.rgb8, r.colour_model);
+        describe(enhanceContrast(predicted, config.enhance), ws.second_model);
+        // Where the prediction lost the RGB view's texture, the gray image's bits alone.
+        cv::Mat flat;
+        if (sc.colour_model_flat_ratio > 0)
+          flat = flatPredictionMask(predicted, toGray(r.rgb8), sc.ss_radius + sc.ss_box_radius,
+                                    sc.colour_model_flat_ratio);
+        mergeDescriptorBits(ws.second_rgb, ws.second_model, kGrayHalfBits, ws.second_rgb, flat);
       }
       clock.lap("colour_model");
     }

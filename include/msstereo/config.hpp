@@ -135,6 +135,10 @@ struct SecondCostConfig {
   /// reliable winners of a first pre-match with the gray image's), the other half of the gray
   /// image; where the model is not usable, all of the gray image. The NIR view's are unchanged.
   bool colour_model = true;
+  /// With the colour model: pixels where its NIR image is flat beside the gray image
+  /// (flatPredictionMask with this ratio, over the self-similarity descriptor's box of radius
+  /// ss_radius + ss_box_radius) keep all of the gray image's bits. 0 = off.
+  double colour_model_flat_ratio = 0.3;
 };
 
 /// Mean-shift superpixels on the downsampled enhanced RGB image.

@@ -193,10 +193,22 @@ void selfSimilarityDescriptors(const cv::Mat& gray8, int radius, int box_radius,
                                DescriptorImage& out);
 
 /// out = (from_mask & mask) | (rest & ~mask) per pixel: the bits of `mask` from one descriptor
-/// image, the others from the second. `out` may be either input. Rows in parallel; throws
-/// std::invalid_argument when the two differ in size.
+/// image, the others from the second; where `whole` (CV_8UC1 of the images' size, or empty =
+/// nowhere) is non-zero, all bits from `from_mask`. `out` may be either input. Rows in parallel;
+/// throws std::invalid_argument when the sizes differ.
 void mergeDescriptorBits(const DescriptorImage& from_mask, const DescriptorImage& rest,
-                         std::uint64_t mask, DescriptorImage& out);
+                         std::uint64_t mask, DescriptorImage& out,
+                         const cv::Mat& whole = cv::Mat());
+
+/// CV_8UC1, 255 where the colour model's NIR image `predicted8` is flat beside the gray image
+/// `gray8` (both CV_8UC1, one size): its local standard deviation over a (2 radius + 1)^2 box,
+/// divided by its median over the image, is below `ratio` times the gray image's, divided by
+/// its. There the model has most likely missed a material (a thin rod of a colour it was not
+/// fitted on, a metamer) and the pipeline keeps the gray image's bits alone. ratio 0: nowhere.
+/// Throws std::invalid_argument for other types or sizes, radius < 1, a negative or non-finite
+/// ratio.
+cv::Mat flatPredictionMask(const cv::Mat& predicted8, const cv::Mat& gray8, int radius,
+                           double ratio);
 
 /// The bits the gray image keeps in the RGB view's second descriptor when the colour model is
 /// used: comparisons j = 0, 1 of each offset k of selfSimilarityDescriptors (bits 4k, 4k + 1);
