@@ -1,11 +1,11 @@
 // Where the colour model's NIR image has lost the texture the RGB view shows. The model is one
 // quadratic of the colour for the whole frame, fitted where pixels already match; a material it
-// was not fitted on (a thin gray rod is a few hundred of a million pixels) or a metamer (a gray
+// was not fitted on (a thin gray rod is a few thousand of a million pixels) or a metamer (a gray
 // rod and a dark green hedge the model maps to about the same NIR) comes out flat, and the
 // prediction's half of the descriptor then describes noise. There the gray image's structure is
 // the better guess of the NIR view's, so the pipeline gives those pixels all of the gray image's
-// bits. Measured (README, "Colour model of the NIR band"): the simulator's rods in grass
-// (tall-grass-occlusion) 53.5 / 62.6 -> 60.6 / 73.9 % within 2 px at ratio 0.3.
+// bits. Measured (README, "Where the prediction is flat"): the simulator's rods in grass
+// (tall-grass-occlusion, seeds 1 / 7) 53.5 / 62.6 -> 60.7 / 73.7 % within 2 px at ratio 0.3.
 //
 // Each image's local standard deviation is divided by its median over the frame, so the two
 // bands' overall contrast (and the model's gain) does not decide; the median is taken over every
@@ -71,7 +71,8 @@ cv::Mat flatPredictionMask(const cv::Mat& predicted8, const cv::Mat& gray8, int 
     throw std::invalid_argument("flatPredictionMask: ratio must be a finite number >= 0");
   cv::Mat mask(predicted8.size(), CV_8UC1, cv::Scalar(0));
   if (ratio == 0.0 || predicted8.empty()) return mask;
-  // The four box filters at once (each one runs on a single thread inside OpenCV).
+  // The four box filters side by side (measured at 1280x1024: the mask took 9-12 ms with them
+  // one after another, 5 ms so).
   const cv::Size box(2 * radius + 1, 2 * radius + 1);
   BoxMoments mp, mg;
   cv::parallel_for_(cv::Range(0, 4), [&](const cv::Range& tasks) {
