@@ -52,6 +52,9 @@ find_package(PCL 1.10 REQUIRED COMPONENTS common io)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+# PNG in and out without imgcodecs (host/io/png_codec.hpp).
+find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
 # Cameras (GenICam: USB3 Vision, GigE Vision, in-process fakes) for `msstereo capture`.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
@@ -107,13 +110,28 @@ endif()
 
 msstereo_add_layer(io ${MSSTEREO_IO_SOURCES})
 target_link_libraries(msstereo_io PUBLIC msstereo_core
-  PRIVATE opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json)
+  PRIVATE PNG::PNG ZLIB::ZLIB yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# OpenCV's imgcodecs (the formats other than PNG) in a plugin that msstereo::io loads on first
+# use, so that a program reading and writing PNG never loads it and the GDAL stack behind it
+# (host/codecs/imgcodecs_plugin.hpp). A static build links it in.
+if(BUILD_SHARED_LIBS)
+  add_library(msstereo_imgcodecs MODULE ${MSSTEREO_HOST}/codecs/imgcodecs_plugin.cpp)
+  target_include_directories(msstereo_imgcodecs PRIVATE ${MSSTEREO_HOST})
+  target_link_libraries(msstereo_imgcodecs PRIVATE opencv_imgcodecs opencv_core)
+  add_dependencies(msstereo_io msstereo_imgcodecs)
+  install(TARGETS msstereo_imgcodecs LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+else()
+  target_sources(msstereo_io PRIVATE ${MSSTEREO_HOST}/codecs/imgcodecs_plugin.cpp)
+  target_compile_definitions(msstereo_io PRIVATE MSSTEREO_IMGCODECS_LINKED)
+  target_link_libraries(msstereo_io PRIVATE opencv_imgcodecs)
+endif()
 
 msstereo_add_layer(cloud ${MSSTEREO_CLOUD_SOURCES})
 # include/msstereo/cloud.hpp names PCL's types.
 target_include_directories(msstereo_cloud SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_compile_definitions(msstereo_cloud PUBLIC ${PCL_DEFINITIONS})
-target_link_libraries(msstereo_cloud PUBLIC msstereo_core ${PCL_LIBRARIES} PRIVATE msstereo_io)
+# PCL's headers and pcl_common only: the files are written without pcl_io (host/cloud/write_cloud.cpp).
+target_link_libraries(msstereo_cloud PUBLIC msstereo_core ${PCL_COMMON_LIBRARIES} PRIVATE msstereo_io)
 
 msstereo_add_layer(outputs ${MSSTEREO_OUTPUTS_SOURCES})
 target_link_libraries(msstereo_outputs PUBLIC msstereo_io msstereo_cloud)
@@ -171,8 +189,11 @@ include(CPack)
 set(MSSTEREO_CLI_MAIN ${CMAKE_SOURCE_DIR}/host/cli/main.cpp)
 list(REMOVE_ITEM MSSTEREO_CLI_SOURCES ${MSSTEREO_CLI_MAIN})
 add_library(msstereo_commands STATIC ${MSSTEREO_CLI_SOURCES})
-target_link_libraries(msstereo_commands PUBLIC msstereo_all msstereo_internal ${OpenCV_LIBS}
-                      yaml-cpp nlohmann_json::nlohmann_json)
+# Not imgcodecs: the CLI starts in 20 ms instead of 160 without it (see msstereo_imgcodecs).
+set(MSSTEREO_OPENCV_WITHOUT_CODECS ${OpenCV_LIBS})
+list(REMOVE_ITEM MSSTEREO_OPENCV_WITHOUT_CODECS opencv_imgcodecs)
+target_link_libraries(msstereo_commands PUBLIC msstereo_all msstereo_internal
+                      ${MSSTEREO_OPENCV_WITHOUT_CODECS} yaml-cpp nlohmann_json::nlohmann_json)
 add_executable(msstereo_cli ${MSSTEREO_CLI_MAIN})
 set_target_properties(msstereo_cli PROPERTIES OUTPUT_NAME msstereo)
 target_link_libraries(msstereo_cli PRIVATE msstereo_commands)
@@ -186,7 +207,9 @@ if(MSSTEREO_BUILD_TESTS)
   find_package(GTest REQUIRED)
   file(GLOB MSSTEREO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
   add_executable(msstereo_tests ${MSSTEREO_TEST_SOURCES})
-  target_link_libraries(msstereo_tests PRIVATE msstereo_commands GTest::gtest GTest::gtest_main)
+  # imgcodecs and pcl_io to check our own PNG, TIFF, PCD and PLY files against OpenCV and PCL.
+  target_link_libraries(msstereo_tests PRIVATE msstereo_commands ${OpenCV_LIBS} ${PCL_LIBRARIES}
+                        PNG::PNG GTest::gtest GTest::gtest_main)
   target_compile_definitions(msstereo_tests PRIVATE
     MSSTEREO_DATA_DIR="${MSSTEREO_DATA_DIR}"
     MSSTEREO_CLI="$<TARGET_FILE:msstereo_cli>"
@@ -244,7 +267,7 @@ if(MSSTEREO_BUILD_FUZZ)
     calib/opencv_safe_text calib/rectifier calib/ros_camera_info
     common/huge_page_memory config/config_choices config/config_yaml config/validate_config
     eval/read_disparity_map eval/score_disparity eval/score_point_matches io/atomic_write io/disparity16 io/pfm
-    io/read_image io/regular_file io/yaml_file matching/compute_descriptors
+    io/read_image io/png_codec io/opencv_codecs codecs/imgcodecs_plugin io/regular_file io/yaml_file matching/compute_descriptors
     matching/fuse_binary_costs matching/fused_prematch_costs matching/prematch_costs
     matching/subpixel_disparity preprocess/enhance_image
     preprocess/laplace_edges preprocess/robinson_edges synth/material_table
@@ -257,8 +280,9 @@ if(MSSTEREO_BUILD_FUZZ)
   target_include_directories(msstereo_fuzz_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS}
     ${PCL_INCLUDE_DIRS})
   target_compile_definitions(msstereo_fuzz_core PUBLIC ${PCL_DEFINITIONS}
-    MSSTEREO_VERSION="${PROJECT_VERSION}")
+    MSSTEREO_VERSION="${PROJECT_VERSION}" MSSTEREO_IMGCODECS_LINKED)
   target_link_libraries(msstereo_fuzz_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen ${PCL_LIBRARIES}
+    PNG::PNG ZLIB::ZLIB
     yaml-cpp nlohmann_json::nlohmann_json Threads::Threads PkgConfig::ARAVIS)
   file(GLOB MSSTEREO_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
   foreach(source IN LISTS MSSTEREO_FUZZ_SOURCES)

@@ -95,8 +95,10 @@ endif()
 if(MSSTEREO_BUILD_TESTS)
   file(GLOB MSSTEREO_ROS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
   add_executable(msstereo_ros_tests ${MSSTEREO_ROS_TEST_SOURCES})
+  # pcl_io reads the node's clouds back (msstereo::cloud writes them without it).
   target_link_libraries(msstereo_ros_tests PRIVATE msstereo_ros ${rosbag_LIBRARIES}
-                                                   ${image_geometry_LIBRARIES} GTest::gtest GTest::gtest_main)
+                                                   ${image_geometry_LIBRARIES} ${PCL_LIBRARIES}
+                                                   GTest::gtest GTest::gtest_main)
   target_compile_definitions(msstereo_ros_tests PRIVATE
     MSSTEREO_CLI="$<TARGET_FILE:msstereo_cli>"
     MSSTEREO_NODE="$<TARGET_FILE:msstereo_node>"

@@ -1,11 +1,11 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
 #include "io/atomic_file.hpp"
+#include "io/png_codec.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/types.hpp"
 
@@ -36,14 +36,7 @@ void writeDisparity16(const std::string& path, const cv::Mat& disparity) {
       dst[x] = (std::isfinite(v) && v > 0.0 && v <= 65535.0) ? static_cast<std::uint16_t>(v) : 0;
     }
   }
-  std::vector<uchar> bytes;
-  bool ok = false;
-  try {
-    ok = cv::imencode(".png", encoded, bytes);
-  } catch (const cv::Exception&) {
-    ok = false;
-  }
-  if (!ok) throw InputError(std::string(kWhat) + " '" + path + "': PNG encoding failed");
+  const std::vector<std::uint8_t> bytes = detail::encodePng(encoded, kWhat, path);
   detail::writeBytesAtomic(path, bytes.data(), bytes.size(), kWhat);
 }
 

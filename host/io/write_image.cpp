@@ -1,9 +1,10 @@
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
 #include "io/atomic_file.hpp"
+#include "io/opencv_codecs.hpp"
+#include "io/png_codec.hpp"
 #include "msstereo/io.hpp"
 #include "msstereo/types.hpp"
 
@@ -19,17 +20,16 @@ void writeImageAtomic(const std::string& path, const cv::Mat& image) {
     throw InputError(what + " '" + path + "': no file extension to choose the image format from");
   }
   // Encoding to memory first means a bad format or type is reported before any file exists.
-  std::vector<uchar> bytes;
-  bool ok = false;
-  std::string reason;
-  try {
-    ok = cv::imencode(ext, image, bytes);
-  } catch (const cv::Exception& e) {
-    reason = std::string(" (") + e.err + ")";
-  }
-  if (!ok) {
-    throw InputError(what + " '" + path + "': cannot encode a " + cv::typeToString(image.type()) +
-                     " image as '" + ext + "'" + reason);
+  std::vector<unsigned char> bytes;
+  if (ext == ".png" || ext == ".PNG") {
+    bytes = detail::encodePng(image, what, path);
+  } else {
+    std::string reason;
+    if (!detail::encodeWithImgcodecs(ext, image, {}, bytes, reason, what, path)) {
+      throw InputError(what + " '" + path + "': cannot encode a " + cv::typeToString(image.type()) +
+                       " image as '" + ext + "'" +
+                       (reason.empty() ? std::string() : " (" + reason + ")"));
+    }
   }
   detail::writeBytesAtomic(path, bytes.data(), bytes.size(), what);
 }

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
+#include "msstereo/io.hpp"
 #include "msstereo/traversability.hpp"
 #include "msstereo/traversability_files.hpp"
 
@@ -34,8 +34,7 @@ TraversabilityOutput readTraversabilityOutput(const std::string& dir) {
   }
   if (!(g.cell_size > 0) || g.cols < 1 || g.rows < 1)
     throw InputError("traversability map '" + yaml_path + "': bad grid geometry");
-  const cv::Mat img = cv::imread(png_path, cv::IMREAD_UNCHANGED);
-  if (img.empty()) throw InputError("traversability classes '" + png_path + "': cannot be read");
+  const cv::Mat img = readImageChecked(png_path, "traversability classes");
   if (img.type() != CV_8UC1 || img.cols != g.cols || img.rows != g.rows)
     throw InputError("traversability classes '" + png_path + "': must be 8-bit gray, " +
                      std::to_string(g.cols) + "x" + std::to_string(g.rows));
