@@ -52,12 +52,12 @@ find_package(PCL 1.10 REQUIRED COMPONENTS common io)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
-# PNG in and out without imgcodecs (host/io/png_codec.hpp).
+# PNG in and out without imgcodecs (host/io/png_codec.hpp): libpng reads, libdeflate writes.
 find_package(PNG REQUIRED)
-find_package(ZLIB REQUIRED)
 # Cameras (GenICam: USB3 Vision, GigE Vision, in-process fakes) for `msstereo capture`.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 
 # The library layers (README, "Library"): shared libraries by default, so a program linking one
 # layer loads only that layer's dependencies (msstereo::core: OpenCV core + imgproc, and the
@@ -110,7 +110,7 @@ endif()
 
 msstereo_add_layer(io ${MSSTEREO_IO_SOURCES})
 target_link_libraries(msstereo_io PUBLIC msstereo_core
-  PRIVATE PNG::PNG ZLIB::ZLIB yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+  PRIVATE PNG::PNG PkgConfig::LIBDEFLATE yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # OpenCV's imgcodecs (the formats other than PNG) in a plugin that msstereo::io loads on first
 # use, so that a program reading and writing PNG never loads it and the GDAL stack behind it
 # (host/codecs/imgcodecs_plugin.hpp). A static build links it in.
@@ -282,7 +282,7 @@ if(MSSTEREO_BUILD_FUZZ)
   target_compile_definitions(msstereo_fuzz_core PUBLIC ${PCL_DEFINITIONS}
     MSSTEREO_VERSION="${PROJECT_VERSION}" MSSTEREO_IMGCODECS_LINKED)
   target_link_libraries(msstereo_fuzz_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen ${PCL_LIBRARIES}
-    PNG::PNG ZLIB::ZLIB
+    PNG::PNG PkgConfig::LIBDEFLATE
     yaml-cpp nlohmann_json::nlohmann_json Threads::Threads PkgConfig::ARAVIS)
   file(GLOB MSSTEREO_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
   foreach(source IN LISTS MSSTEREO_FUZZ_SOURCES)

@@ -1,6 +1,7 @@
 // msstereo::io's own image codecs against OpenCV's imgcodecs: PNG decoding (every colour type,
-// bit depth, tRNS and interlacing libpng can write) and encoding (byte for byte), the hand-written
-// float TIFF, the imgcodecs plugin for the other formats, and the CLI's start without imgcodecs.
+// bit depth, tRNS and interlacing libpng can write) and encoding (pixels and size), the
+// hand-written float TIFF, the imgcodecs plugin for the other formats, and the CLI's start without
+// imgcodecs.
 #include <gtest/gtest.h>
 #include <png.h>
 
@@ -11,6 +12,7 @@
 #include <iterator>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
 #include <vector>
@@ -112,17 +114,15 @@ Bytes craftPng(const PngKind& k, int w, int h, std::mt19937& rng) {
 
 class ImageCodecs : public msstereo::test::TempDirTest {};
 
-TEST_F(ImageCodecs, PngEncodingGivesOpenCvsBytesAndDecodesBackExactly) {
+TEST_F(ImageCodecs, PngEncodingDecodesBackExactlyWithOursAndOpenCvs) {
   std::mt19937 rng(11);
   for (const int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_16UC1, CV_16UC3, CV_16UC4}) {
-    for (const cv::Size size : {cv::Size(1, 1), cv::Size(37, 23), cv::Size(301, 117)}) {
+    for (const cv::Size size :
+         {cv::Size(1, 1), cv::Size(2, 3), cv::Size(37, 23), cv::Size(301, 117)}) {
       const cv::Mat image = randomImage(size.height, size.width, type, rng);
       const std::string what = cv::typeToString(type) + " " + std::to_string(size.width) + "x" +
                                std::to_string(size.height);
       const Bytes ours = msstereo::detail::encodePng(image, "test image", "memory.png");
-      std::vector<uchar> opencv;
-      ASSERT_TRUE(cv::imencode(".png", image, opencv)) << what;
-      EXPECT_EQ(ours, Bytes(opencv.begin(), opencv.end())) << what;
       expectSameImage(image, decode(ours), what + ", ours back");
       expectSameImage(image, cv::imdecode(ours, cv::IMREAD_UNCHANGED), what + ", OpenCV back");
     }
@@ -131,6 +131,26 @@ TEST_F(ImageCodecs, PngEncodingGivesOpenCvsBytesAndDecodesBackExactly) {
   const cv::Mat big = randomImage(64, 80, CV_8UC3, rng);
   const cv::Mat view = big(cv::Rect(3, 5, 41, 29));
   expectSameImage(view, decode(msstereo::detail::encodePng(view, "t", "view.png")), "view");
+}
+
+TEST_F(ImageCodecs, PngFilesOfRealImagesAreNoLargerThanOpenCvs) {
+  // The faster compressor must not cost the files their size: within 10 % of OpenCV's default
+  // on real pictures of every kind we write (photo, colour map, 16-bit disparity, gray).
+  const fs::path data(MSSTEREO_DATA_DIR);
+  cv::Mat photo =
+      cv::imread((data / "xspectral-middlebury/art/rgb.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(photo.empty());
+  cv::Mat gray, wide, colours;
+  cv::cvtColor(photo, gray, cv::COLOR_BGR2GRAY);
+  gray.convertTo(wide, CV_16UC1, 97.0);  // a smooth 16-bit image, as disparity16.png
+  cv::applyColorMap(gray, colours, cv::COLORMAP_TURBO);
+  for (const cv::Mat& image : {photo, gray, wide, colours}) {
+    const Bytes ours = msstereo::detail::encodePng(image, "t", "real.png");
+    std::vector<uchar> opencv;
+    ASSERT_TRUE(cv::imencode(".png", image, opencv));
+    EXPECT_LE(double(ours.size()), 1.1 * double(opencv.size())) << cv::typeToString(image.type());
+    expectSameImage(image, cv::imdecode(ours, cv::IMREAD_UNCHANGED), "real");
+  }
 }
 
 TEST_F(ImageCodecs, PngDecodingEqualsOpenCvForEveryKindOfFile) {

@@ -23,7 +23,7 @@ PACKAGES=(
   build-essential cmake pkg-config clang-format
   # core libraries
   libopencv-dev libopencv-contrib-dev libeigen3-dev libpcl-dev libyaml-cpp-dev nlohmann-json3-dev
-  libpng-dev zlib1g-dev
+  libpng-dev libdeflate-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # OpenCL on the CPU (PoCL)

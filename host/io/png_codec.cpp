@@ -1,14 +1,15 @@
-// PNG decoding and encoding with libpng, mirroring what OpenCV's imgcodecs does for
-// IMREAD_UNCHANGED and for imencode without parameters (tests/test_png_codec.cpp compares both,
-// pixel by pixel and byte by byte). libpng reports errors by longjmp: each step that can fail runs
-// in its own function whose locals are all trivial, so no C++ destructor is ever skipped.
+// PNG decoding with libpng, mirroring what OpenCV's imgcodecs does for IMREAD_UNCHANGED; encoding
+// with libdeflate into PNG chunks we write ourselves (tests/test_image_codecs.cpp compares both
+// with OpenCV, pixel by pixel). libpng reports errors by longjmp: each step that can fail runs in
+// its own function whose locals are all trivial, so no C++ destructor is ever skipped.
 #include "io/png_codec.hpp"
 
+#include <libdeflate.h>
 #include <png.h>
-#include <zlib.h>
 
 #include <cstdio>
 #include <cstring>
+#include <memory>
 
 #include "msstereo/types.hpp"
 
@@ -19,10 +20,14 @@ namespace {
 // allocation, so a hostile file cannot make us allocate gigabytes.
 constexpr double kMaxPixels = double(1 << 30);
 
+// libdeflate's fastest level: 1.4-2x zlib level 1 with its run-length strategy (OpenCV's
+// default) on our pictures, and smaller files but for the 16-bit disparity (README, "PNG
+// written with libdeflate").
+constexpr int kDeflateLevel = 1;
+
 struct Stream {
   const std::uint8_t* data = nullptr;
   std::size_t size = 0, pos = 0;
-  std::vector<std::uint8_t>* out = nullptr;
   char error[256] = {0};
 };
 
@@ -40,19 +45,6 @@ void readBytes(png_structp png, png_bytep out, png_size_t n) {
   std::memcpy(out, s->data + s->pos, n);
   s->pos += n;
 }
-
-void writeBytes(png_structp png, png_bytep data, png_size_t n) {
-  auto* s = static_cast<Stream*>(png_get_io_ptr(png));
-  bool failed = false;
-  try {
-    s->out->insert(s->out->end(), data, data + n);
-  } catch (...) {  // no exception may cross libpng's C frames
-    failed = true;
-  }
-  if (failed) png_error(png, "out of memory");
-}
-
-void flushNothing(png_structp) {}
 
 struct Header {
   png_uint_32 width = 0, height = 0;
@@ -102,31 +94,6 @@ bool readRows(png_structp png, png_infop info, const Header* h, int channels, pn
   png_read_update_info(png, info);
   png_read_image(png, rows);
   png_read_end(png, nullptr);
-  return true;
-}
-
-bool writeImage(png_structp png, png_infop info, const cv::Mat* image, png_bytepp rows) {
-  if (setjmp(png_jmpbuf(png))) return false;
-  const int channels = image->channels();
-  png_set_IHDR(png, info, static_cast<png_uint_32>(image->cols),
-               static_cast<png_uint_32>(image->rows), image->depth() == CV_8U ? 8 : 16,
-               channels == 1   ? PNG_COLOR_TYPE_GRAY
-               : channels == 3 ? PNG_COLOR_TYPE_RGB
-                               : PNG_COLOR_TYPE_RGBA,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  // OpenCV's default for speed: one cheap filter instead of libpng's per-row search, and the
-  // fastest zlib level with run-length matching.
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-  png_set_compression_level(png, Z_BEST_SPEED);
-  png_set_compression_strategy(png, Z_RLE);
-  png_write_info(png, info);
-  png_set_bgr(png);
-  if (image->depth() == CV_16U) {
-    const std::uint16_t one = 1;
-    if (*reinterpret_cast<const std::uint8_t*>(&one) == 1) png_set_swap(png);
-  }
-  png_write_image(png, rows);
-  png_write_end(png, info);
   return true;
 }
 
@@ -180,6 +147,64 @@ cv::Mat decodePng(const std::uint8_t* data, std::size_t size, const std::string&
   return image;
 }
 
+namespace {
+
+void putBigEndian32(std::vector<std::uint8_t>& out, std::uint32_t v) {
+  const std::uint8_t b[4] = {std::uint8_t(v >> 24), std::uint8_t(v >> 16), std::uint8_t(v >> 8),
+                             std::uint8_t(v)};
+  out.insert(out.end(), b, b + 4);
+}
+
+// Length, type, data, CRC of type and data.
+void putChunk(std::vector<std::uint8_t>& out, const char type[5], const std::uint8_t* data,
+              std::size_t size) {
+  putBigEndian32(out, static_cast<std::uint32_t>(size));
+  const std::size_t crc_from = out.size();
+  out.insert(out.end(), type, type + 4);
+  if (size) out.insert(out.end(), data, data + size);
+  putBigEndian32(out, libdeflate_crc32(0, out.data() + crc_from, out.size() - crc_from));
+}
+
+// PNG's byte order of one row (RGB(A), 16-bit big-endian) with the Sub filter: each byte minus
+// the byte one pixel to its left, the first pixel as it is.
+template <typename T, int kChannels>
+void filterRow(const T* src, int cols, std::uint8_t* out) {
+  constexpr int kBpp = kChannels * int(sizeof(T));
+  std::uint8_t* const raw = out;  // written in PNG order first, then differenced from the end
+  for (int x = 0; x < cols; ++x) {
+    const T* p = src + x * kChannels;
+    std::uint8_t* o = raw + x * kBpp;
+    for (int c = 0; c < kChannels; ++c) {
+      // BGR(A) -> RGB(A): channels 0 and 2 swap places.
+      const int from = (kChannels >= 3 && c < 3) ? 2 - c : c;
+      const T v = p[from];
+      if constexpr (sizeof(T) == 1) {
+        o[c] = v;
+      } else {
+        o[2 * c] = std::uint8_t(v >> 8);
+        o[2 * c + 1] = std::uint8_t(v);
+      }
+    }
+  }
+  for (int i = cols * kBpp - 1; i >= kBpp; --i) raw[i] = std::uint8_t(raw[i] - raw[i - kBpp]);
+}
+
+template <typename T, int kChannels>
+void filterRows(const cv::Mat& image, std::vector<std::uint8_t>& rows) {
+  const std::size_t stride = 1 + std::size_t(image.cols) * kChannels * sizeof(T);
+  for (int y = 0; y < image.rows; ++y) {
+    std::uint8_t* out = rows.data() + y * stride;
+    out[0] = 1;  // filter type Sub
+    filterRow<T, kChannels>(image.ptr<T>(y), image.cols, out + 1);
+  }
+}
+
+struct CompressorDeleter {
+  void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
+};
+
+}  // namespace
+
 std::vector<std::uint8_t> encodePng(const cv::Mat& image, const std::string& what,
                                     const std::string& path) {
   const int depth = image.depth(), channels = image.channels();
@@ -189,23 +214,52 @@ std::vector<std::uint8_t> encodePng(const cv::Mat& image, const std::string& wha
                      (image.empty() ? std::string("empty") : cv::typeToString(image.type())) +
                      " image as '.png' (8- or 16-bit, 1, 3 or 4 channels)");
   }
-  std::vector<std::uint8_t> out;
-  out.reserve(image.total() * image.elemSize() / 2 + 1024);
-  Stream s;
-  s.out = &out;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &s, onError, onWarning);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!info) {
-    png_destroy_write_struct(&png, nullptr);
-    throw InputError(what + " '" + path + "': PNG encoding failed (out of memory)");
+  const std::size_t stride = 1 + std::size_t(image.cols) * image.elemSize();
+  std::vector<std::uint8_t> rows(stride * image.rows);
+  switch (image.type()) {
+    case CV_8UC1:
+      filterRows<std::uint8_t, 1>(image, rows);
+      break;
+    case CV_8UC3:
+      filterRows<std::uint8_t, 3>(image, rows);
+      break;
+    case CV_8UC4:
+      filterRows<std::uint8_t, 4>(image, rows);
+      break;
+    case CV_16UC1:
+      filterRows<std::uint16_t, 1>(image, rows);
+      break;
+    case CV_16UC3:
+      filterRows<std::uint16_t, 3>(image, rows);
+      break;
+    default:
+      filterRows<std::uint16_t, 4>(image, rows);
+      break;
   }
-  png_set_write_fn(png, &s, writeBytes, flushNothing);
-  std::vector<png_bytep> rows(image.rows);
-  // libpng only reads the rows (png_set_bgr / png_set_swap work on its own row copy).
-  for (int y = 0; y < image.rows; ++y) rows[y] = const_cast<png_bytep>(image.ptr<png_byte>(y));
-  const bool ok = writeImage(png, info, &image, rows.data());
-  png_destroy_write_struct(&png, &info);
-  if (!ok) throw InputError(what + " '" + path + "': PNG encoding failed" + reasonOf(s));
+  // One compressor per thread (the writers run side by side), kept: allocating one costs more
+  // than compressing a small image.
+  thread_local std::unique_ptr<libdeflate_compressor, CompressorDeleter> compressor(
+      libdeflate_alloc_compressor(kDeflateLevel));
+  if (!compressor) throw InputError(what + " '" + path + "': PNG encoding failed (out of memory)");
+  std::vector<std::uint8_t> idat(libdeflate_zlib_compress_bound(compressor.get(), rows.size()));
+  const std::size_t compressed = libdeflate_zlib_compress(compressor.get(), rows.data(),
+                                                          rows.size(), idat.data(), idat.size());
+  if (compressed == 0) throw InputError(what + " '" + path + "': PNG encoding failed");
+  std::vector<std::uint8_t> out;
+  out.reserve(compressed + 64);
+  static const std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  out.insert(out.end(), kSignature, kSignature + 8);
+  std::vector<std::uint8_t> ihdr;
+  putBigEndian32(ihdr, static_cast<std::uint32_t>(image.cols));
+  putBigEndian32(ihdr, static_cast<std::uint32_t>(image.rows));
+  ihdr.push_back(depth == CV_8U ? 8 : 16);
+  ihdr.push_back(channels == 1 ? 0 : channels == 3 ? 2 : 6);  // gray, RGB, RGBA
+  ihdr.push_back(0);                                          // deflate
+  ihdr.push_back(0);  // adaptive filtering (each row names its filter)
+  ihdr.push_back(0);  // not interlaced
+  putChunk(out, "IHDR", ihdr.data(), ihdr.size());
+  putChunk(out, "IDAT", idat.data(), compressed);
+  putChunk(out, "IEND", nullptr, 0);
   return out;
 }
 

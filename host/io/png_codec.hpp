@@ -1,6 +1,7 @@
-// PNG through libpng directly (internal to msstereo::io). OpenCV's imgcodecs drags in GDAL and a
-// hundred more libraries whose loading cost every `msstereo` start about 0.1 s; the PNGs we read
-// and write on every frame no longer need it (opencv_codecs.hpp loads it for the other formats).
+// PNG without OpenCV's imgcodecs (internal to msstereo::io): libpng decodes, libdeflate encodes.
+// OpenCV's imgcodecs drags in GDAL and a hundred more libraries whose loading cost every `msstereo`
+// start about 0.1 s; the PNGs we read and write on every frame no longer need it (opencv_codecs.hpp
+// loads it for the other formats).
 #pragma once
 
 #include <cstddef>
@@ -21,10 +22,10 @@ bool hasPngSignature(const std::uint8_t* data, std::size_t size);
 cv::Mat decodePng(const std::uint8_t* data, std::size_t size, const std::string& what,
                   const std::string& path);
 
-/// PNG bytes of an 8- or 16-bit image with 1, 3 (BGR) or 4 (BGRA) channels, with the settings of
-/// OpenCV's own default (Sub filter on every row, zlib level 1 with the run-length strategy), so
-/// the bytes are those cv::imencode(".png", image) gives. Other types throw InputError naming
-/// `path`.
+/// PNG bytes of an 8- or 16-bit image with 1, 3 (BGR) or 4 (BGRA) channels: the Sub filter on
+/// every row (as OpenCV's default), compressed with libdeflate's fastest level (1.4-2x faster
+/// than zlib's, files mostly smaller); the same pixels as cv::imencode(".png", image) stores.
+/// Other types throw InputError naming `path`.
 std::vector<std::uint8_t> encodePng(const cv::Mat& image, const std::string& what,
                                     const std::string& path);
 
