@@ -41,3 +41,12 @@ awk -v v="$valid" 'BEGIN { exit !(v > 50) }' \
   || { echo "consumer: only $valid % of the pixels got a disparity" >&2; exit 1; }
 # The installed CLI runs too, beside its installed libraries.
 "$WORK/prefix/bin/msstereo" --version >/dev/null
+# A TIFF goes through OpenCV's imgcodecs in the plugin, which the installed msstereo::io must find
+# beside itself (the build tree is gone from its search path here).
+[ -e "$WORK/prefix/lib/libmsstereo_imgcodecs.so" ] \
+  || { echo "consumer: install lacks lib/libmsstereo_imgcodecs.so" >&2; exit 1; }
+CONES="$DATA_DIR/middlebury/cones-lr"
+score=$("$WORK/prefix/bin/msstereo" eval --disparity "$CONES/disp_left.tif" --gt "$CONES/disp_left.tif" \
+        --json) || { echo "consumer: the installed CLI cannot read a TIFF" >&2; exit 1; }
+echo "$score" | grep -q '"density": 100.0' \
+  || { echo "consumer: a TIFF scored against itself is not complete: $score" >&2; exit 1; }
