@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -110,6 +111,25 @@ TEST_F(ProcessPairs, OutGoesElsewhereAndIncompletePairsAreLeftOut) {
   const auto summary =
       nlohmann::json::parse(msstereo::test::readText(dir_ / "out" / "summary.json"));
   EXPECT_EQ(summary["frames_processed"], 1);
+}
+
+TEST_F(ProcessPairs, ABadPairStopsTheRunAfterTheFramesBeforeIt) {
+  // A pair that cannot be read stops the run at its turn: frames 0 and 1 complete (the writer's
+  // frame in flight finished), nothing of frame 2, and the message names the file.
+  const fs::path in = dir_ / "pairs";
+  for (int n = 0; n < 4; ++n) writePair(in, n, cv::Size(97, 64));
+  const std::string bad = (in / "000002_nir.png").string();
+  std::ofstream(bad, std::ios::binary | std::ios::trunc) << "not a PNG";
+  try {
+    msstereo::cli::runProcessPairs(request(), in.string());
+    ADD_FAILURE() << "no error";
+  } catch (const msstereo::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("NIR image '" + bad + "'"), std::string::npos) << e.what();
+  }
+  expectCompleteFrame(in / "frames" / "000000");
+  expectCompleteFrame(in / "frames" / "000001");
+  EXPECT_FALSE(fs::exists(in / "frames" / "000002"));
+  EXPECT_FALSE(fs::exists(in / "frames" / "000003"));
 }
 
 TEST_F(ProcessPairs, TraversabilityUsesTheRunsConfig) {
