@@ -18,7 +18,7 @@ list(APPEND MSSTEREO_CORE_SOURCES ${MSSTEREO_HOST}/backends/create_backend.cpp
      ${MSSTEREO_HOST}/config/config_choices.cpp)
 
 # msstereo::io: image, PFM, 16-bit and TIFF disparity files, atomic writes, config YAML, the
-# traversability files and the pictures (libpng, yaml-cpp, nlohmann-json; none in its headers;
+# traversability files and the pictures (libpng, libdeflate, yaml-cpp, nlohmann-json; none in its headers;
 # the other image formats through the msstereo_imgcodecs plugin, loaded on first use).
 file(GLOB MSSTEREO_IO_SOURCES CONFIGURE_DEPENDS ${MSSTEREO_HOST}/io/*.cpp ${MSSTEREO_HOST}/vis/*.cpp)
 list(APPEND MSSTEREO_IO_SOURCES ${MSSTEREO_HOST}/config/config_yaml.cpp

@@ -52,10 +52,9 @@ void writeFloatTiff(const std::string& path, const cv::Mat& image) {
   const std::uint32_t data_offset = 8;
   std::vector<std::uint8_t> out;
   out.reserve(data_bytes + 200);
-  const std::uint16_t one = 1;
-  const bool little = *reinterpret_cast<const std::uint8_t*>(&one) == 1;
-  out.push_back(little ? 'I' : 'M');
-  out.push_back(little ? 'I' : 'M');
+  constexpr char kOrder = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__ ? 'I' : 'M';
+  out.push_back(kOrder);
+  out.push_back(kOrder);
   put<std::uint16_t>(out, 42);
   put(out, static_cast<std::uint32_t>(data_offset + data_bytes));  // the IFD, after the strip
   for (int y = 0; y < image.rows; ++y) {

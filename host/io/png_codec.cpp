@@ -21,9 +21,11 @@ namespace {
 constexpr double kMaxPixels = double(1 << 30);
 
 // libdeflate's fastest level: 1.4-2x zlib level 1 with its run-length strategy (OpenCV's
-// default) on our pictures, and smaller files but for the 16-bit disparity (README, "PNG
-// written with libdeflate").
+// default) on our pictures, and smaller files but for the 16-bit disparity (README, "Start-up
+// without imgcodecs and pcl_io").
 constexpr int kDeflateLevel = 1;
+
+constexpr bool kLittleEndian = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
 
 struct Stream {
   const std::uint8_t* data = nullptr;
@@ -75,10 +77,7 @@ bool readHeader(png_structp png, png_infop info, Header* h) {
 // The transforms OpenCV sets for IMREAD_UNCHANGED, then every row.
 bool readRows(png_structp png, png_infop info, const Header* h, int channels, png_bytepp rows) {
   if (setjmp(png_jmpbuf(png))) return false;
-  if (h->bit_depth == 16) {
-    const std::uint16_t one = 1;
-    if (*reinterpret_cast<const std::uint8_t*>(&one) == 1) png_set_swap(png);
-  }
+  if (h->bit_depth == 16 && kLittleEndian) png_set_swap(png);  // PNG stores big-endian
   if (channels < 4)
     png_set_strip_alpha(png);
   else
