@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #if defined(__AVX2__) || defined(__AVX512BW__)
 #include <immintrin.h>
@@ -115,11 +116,21 @@ struct ChunkMasks {
   }
 };
 
+// dst[l] += v[l] for the kLanes lanes, widened to 32 bits. A plain loop: GCC 12 turns a
+// __builtin_convertvector of 64 8- or 16-bit lanes to 32 bits into an extract and an insert per
+// lane, the loop into a few vpmovzx + vpaddd (the stage's time did not measurably change: a run
+// of a superpixel is flushed once per several pixels).
+template <class Lanes>
+inline void addWidened(std::uint32_t* __restrict dst, const Lanes& v) {
+  typename std::remove_reference<decltype(v[0])>::type lanes[kLanes];
+  std::memcpy(lanes, &v, sizeof lanes);
+  for (int l = 0; l < kLanes; ++l) dst[l] += lanes[l];
+}
+
 // A band has at most kMaxBandPixels pixels, so a cost sum (255 per pixel at most) fits 32 bits.
 constexpr std::int64_t kMaxBandPixels = std::int64_t{1} << 24;
 
 typedef std::uint16_t vwords __attribute__((vector_size(2 * kLanes)));
-typedef std::uint32_t vdwords __attribute__((vector_size(4 * kLanes)));
 
 // Lane masks (0xFF: kept) of one pixel's minima: its local minima (no neighbour lower) with a
 // cost <= best + tolerance, or the `keep` lowest (cost, d) pairs of them where there are more.
@@ -249,13 +260,8 @@ void scanBand(const BandScan& scan, int y0, int y1, BandHistograms& bh) {
     if (s < 0 || run == 0) return;
     std::uint32_t* hk = bh.hist.data() + static_cast<std::size_t>(s) * 2 * lanes;
     for (int i = 0; i < chunks; ++i) {
-      vdwords cnt, sum;
-      std::memcpy(&cnt, hk + i * kLanes, sizeof cnt);
-      std::memcpy(&sum, hk + lanes + i * kLanes, sizeof sum);
-      cnt += __builtin_convertvector(run_count[i], vdwords);
-      sum += __builtin_convertvector(run_cost[i], vdwords);
-      std::memcpy(hk + i * kLanes, &cnt, sizeof cnt);
-      std::memcpy(hk + lanes + i * kLanes, &sum, sizeof sum);
+      addWidened(hk + i * kLanes, run_count[i]);
+      addWidened(hk + lanes + i * kLanes, run_cost[i]);
       run_count[i] = vbytes{};
       run_cost[i] = vwords{};
     }
@@ -367,19 +373,10 @@ void scanBand2(const BandScan& scan, int y0, int y1, BandHistograms& bh) {
       if (k != last_label || run == 255) {
         if (run > 0) {
           std::uint32_t* hk = bh.hist.data() + static_cast<std::size_t>(s) * 2 * lanes;
-          vdwords a;
-          std::memcpy(&a, hk, sizeof a);
-          a += __builtin_convertvector(n0, vdwords);
-          std::memcpy(hk, &a, sizeof a);
-          std::memcpy(&a, hk + kLanes, sizeof a);
-          a += __builtin_convertvector(n1, vdwords);
-          std::memcpy(hk + kLanes, &a, sizeof a);
-          std::memcpy(&a, hk + lanes, sizeof a);
-          a += __builtin_convertvector(s0, vdwords);
-          std::memcpy(hk + lanes, &a, sizeof a);
-          std::memcpy(&a, hk + lanes + kLanes, sizeof a);
-          a += __builtin_convertvector(s1, vdwords);
-          std::memcpy(hk + lanes + kLanes, &a, sizeof a);
+          addWidened(hk, n0);
+          addWidened(hk + kLanes, n1);
+          addWidened(hk + lanes, s0);
+          addWidened(hk + lanes + kLanes, s1);
           bh.best_sum[s] += run_best;
           bh.voters[s] += run_voters;
           n0 = n1 = vbytes{};
@@ -398,6 +395,10 @@ void scanBand2(const BandScan& scan, int y0, int y1, BandHistograms& bh) {
       }
       ++run;
       const std::uint8_t* c = c_row + static_cast<std::size_t>(x) * nd;
+      if (x + 16 < w) {
+        __builtin_prefetch(c + 16 * nd);
+        __builtin_prefetch(c + 16 * nd + 64);
+      }
       if (c == volume_begin || c + lanes + 1 > volume_end) {
         std::memcpy(padded.data() + kLanes, c, static_cast<std::size_t>(nd));
         c = padded.data() + kLanes;
@@ -422,12 +423,10 @@ void scanBand2(const BandScan& scan, int y0, int y1, BandHistograms& bh) {
   }
   if (run > 0) {
     std::uint32_t* hk = bh.hist.data() + static_cast<std::size_t>(s) * 2 * lanes;
-    for (int d = 0; d < kLanes; ++d) {
-      hk[d] += n0[d];
-      hk[kLanes + d] += n1[d];
-      hk[lanes + d] += s0[d];
-      hk[lanes + kLanes + d] += s1[d];
-    }
+    addWidened(hk, n0);
+    addWidened(hk + kLanes, n1);
+    addWidened(hk + lanes, s0);
+    addWidened(hk + lanes + kLanes, s1);
     bh.best_sum[s] += run_best;
     bh.voters[s] += run_voters;
   }
