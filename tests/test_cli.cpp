@@ -407,6 +407,14 @@ TEST_F(CliTest, FloatImage) {
   expectBadInput(args, {path("float.tiff")});
 }
 
+TEST_F(CliTest, OutputsWithAnUnknownEntry) {
+  writePair();
+  expectBadInput(processArgs({"--outputs", "disparity,point_cloud"}),
+                 {"--outputs", "'point_cloud'"});
+  expectBadInput(processArgs({"--outputs", "disparity,,classes"}), {"--outputs", "''"});
+  expectBadInput(processArgs({"--outputs", ""}), {"--outputs"});
+}
+
 TEST_F(CliTest, CalibrationForOtherImageSize) {
   writePair();
   writeCalibration("calib.yaml");
@@ -599,6 +607,37 @@ TEST_F(CliTest, RerunIntoSameFolderReplacesOutputs) {
                                            msstereo::outputFileNames().end()));
   const auto report = nlohmann::json::parse(readText(out_ + "/report.json"));
   EXPECT_EQ(report.at("repeat").get<int>(), 2);
+}
+
+// --outputs writes the files it names (and report.json), no other; a rerun into the same folder
+// with fewer removes the earlier run's others, one with more or all brings them back.
+TEST_F(CliTest, OutputsWritesTheSelectionAndRemovesTheRest) {
+  writePair();
+  auto present = [&] {
+    const std::vector<std::string> files = filesBelow(out_);
+    return std::set<std::string>(files.begin(), files.end());
+  };
+  ASSERT_EQ(run(processArgs()).code, 0);
+  const std::string full_disparity = readText(out_ + "/disparity.pfm");
+  const CliRun r = run(processArgs({"--outputs", "disparity,cloud_rgb.ply,pcd"}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(present(),
+            (std::set<std::string>{"disparity.pfm", "disparity.png", "cloud_rgb.ply",
+                                   "cloud_rgb.pcd", "cloud_classified.pcd", "report.json"}));
+  EXPECT_EQ(readText(out_ + "/disparity.pfm"), full_disparity);
+  const auto report = nlohmann::json::parse(readText(out_ + "/report.json"));
+  EXPECT_EQ(report.at("outputs").get<std::vector<std::string>>(),
+            (std::vector<std::string>{"disparity.pfm", "disparity.png", "cloud_classified.pcd",
+                                      "cloud_rgb.pcd", "cloud_rgb.ply", "report.json"}));
+  ASSERT_EQ(run(processArgs({"--outputs", "pictures"})).code, 0);
+  std::set<std::string> pictures{"report.json"};
+  for (const auto& n : msstereo::outputFileNames())
+    if (n.size() > 4 && n.compare(n.size() - 4, 4, ".png") == 0) pictures.insert(n);
+  EXPECT_EQ(present(), pictures);
+  ASSERT_EQ(run(processArgs({"--outputs", "all"})).code, 0);
+  EXPECT_EQ(present(), std::set<std::string>(msstereo::outputFileNames().begin(),
+                                             msstereo::outputFileNames().end()));
+  EXPECT_TRUE(temporaries().empty());
 }
 
 // A failed run must not touch the outputs of an earlier successful one in the same folder.

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
 #include <thread>
 
 #include "cli/process_command.hpp"
@@ -111,6 +112,23 @@ TEST_F(ProcessPairs, OutGoesElsewhereAndIncompletePairsAreLeftOut) {
   const auto summary =
       nlohmann::json::parse(msstereo::test::readText(dir_ / "out" / "summary.json"));
   EXPECT_EQ(summary["frames_processed"], 1);
+}
+
+TEST_F(ProcessPairs, OutputsSelectsTheFilesOfEveryFrame) {
+  const fs::path in = dir_ / "pairs";
+  for (int n = 0; n < 2; ++n) writePair(in, n, cv::Size(97, 64));
+  auto req = request();
+  req.outputs = msstereo::selectOutputs("disparity.pfm,traversability,obstacles", "--outputs");
+  ASSERT_EQ(msstereo::cli::runProcessPairs(req, in.string()), 0);
+  for (const char* frame : {"000000", "000001"}) {
+    std::set<std::string> present;
+    for (const auto& e : fs::directory_iterator(in / "frames" / frame))
+      present.insert(e.path().filename().string());
+    EXPECT_EQ(present, (std::set<std::string>{"disparity.pfm", "report.json", "traversability.png",
+                                              "traversability.pgm", "traversability.yaml",
+                                              "obstacles.json"}))
+        << frame;
+  }
 }
 
 TEST_F(ProcessPairs, ABadPairStopsTheRunAfterTheFramesBeforeIt) {

@@ -102,6 +102,7 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   j["device"] = out.config.device;
   j["parameters"] = yamlToJson(YAML::Load(configToYaml(out.config)));
   j["repeat"] = req.repeat;
+  j["outputs"] = req.outputs.empty() ? outputFileNames() : req.outputs;
   nlohmann::json t = nlohmann::json::object(), cpu = nlohmann::json::object();
   nlohmann::json order = nlohmann::json::array();  // the objects below list stages by name
   for (const auto& s : out.median) {
@@ -379,7 +380,8 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   }
   const std::string report = buildReport(req, out);
   const auto write_start = std::chrono::steady_clock::now();
-  writeOutputs(req.out_dir, out.result, out.geometry, config.max_disparity, report, extra);
+  writeOutputs(req.out_dir, out.result, out.geometry, config.max_disparity, report, extra,
+               req.outputs);
   out.write_ms = millisecondsSince(write_start);
   return out;
 }
@@ -392,7 +394,7 @@ int processCommand(const std::vector<std::string>& args) {
   Arguments a("process", args,
               {"--rgb", "--nir", "--out", "--calib", "--focal", "--baseline", "--cx", "--cy",
                "--rgb-side", "--max-disparity", "--config", "--repeat", "--backend", "--device",
-               "--threads", "--pairs", "--min-confidence"},
+               "--threads", "--pairs", "--min-confidence", "--outputs"},
               {"--rectified", "--print-config", "--quiet", "--save-rectified"});
   ProcessRequest req;
   // Not checked yet: the options below and the calibration's gray card change it, and the
@@ -426,6 +428,7 @@ int processCommand(const std::vector<std::string>& args) {
   req.repeat = a.getInt("--repeat", 1, 1, kMaxRepeat);
   req.quiet = a.has("--quiet");
   req.save_rectified = a.has("--save-rectified");
+  if (a.has("--outputs")) req.outputs = selectOutputs(a.get("--outputs"), "process: --outputs");
   const std::string side = a.get("--rgb-side", "left");
   if (side != "left" && side != "right")
     throw InputError("process: --rgb-side must be 'left' or 'right', got '" + side + "'");

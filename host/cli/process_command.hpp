@@ -20,7 +20,8 @@ struct ProcessRequest {
   std::string config_path;  ///< the --config file `config` was read from, named in its errors
   int repeat = 1;
   bool quiet = false;
-  bool save_rectified = false;  ///< also write rectified_rgb.png and rectified_nir.png
+  bool save_rectified = false;       ///< also write rectified_rgb.png and rectified_nir.png
+  std::vector<std::string> outputs;  ///< --outputs: the files written (selectOutputs); empty = all
 };
 
 /// Largest --repeat: a benchmark of a thousand runs is plenty, a typo of 1e9 must not run forever.

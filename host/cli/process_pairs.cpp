@@ -115,7 +115,7 @@ int runProcessPairs(const ProcessRequest& request, const std::string& pairs_dir)
   Config config = request.config;
   std::optional<Pipeline> pipeline;
   std::optional<Rectifier> rect;
-  OutputWriter writer;
+  OutputWriter writer(request.outputs);
   nlohmann::json frames = nlohmann::json::array();
   std::vector<double> totals;
   bool interrupted = false;

@@ -33,7 +33,8 @@ inline std::string processUsage() {
                         (--calib CALIB.yaml | --rectified --focal F --baseline B [--cx CX --cy CY])
                         [--rgb-side left|right] [--max-disparity N] [--config CONFIG.yaml]
                         [--repeat N] [--backend cpu|opencl|vulkan|auto] [--device D]
-                        [--threads N] [--min-confidence C] [--save-rectified] [--quiet]
+                        [--threads N] [--min-confidence C] [--outputs LIST]
+                        [--save-rectified] [--quiet]
        msstereo process --pairs DIR [--out ROOT] (--calib ... | --rectified ...) [options above]
        msstereo process [--config CONFIG.yaml] --print-config
 
@@ -63,6 +64,10 @@ inline std::string processUsage() {
   --threads N          worker threads for CPU stages, 0 .. 1024 (default 0 = all cores)
   --min-confidence C   drop disparities (and their points) whose confidence is below C, 0..1
                        (config key pixel.min_confidence; default 0 = keep all)
+  --outputs LIST       the files to write, comma-separated (default all; report.json always):
+                       file names (cloud_rgb.ply), names without extension for all of that name
+                       (disparity = disparity.pfm + disparity.png), clouds, pcd, ply, pictures
+                       (every .png), all; files of an earlier run left out are removed
   --save-rectified     also write rectified_rgb.png and rectified_nir.png (the views matched)
   --quiet              print nothing but errors (no warnings, no PCL messages)
   --print-config       print the parameters (defaults, or as loaded) as YAML, each number with

@@ -18,11 +18,11 @@ void OutputWriter::wait() {
 void OutputWriter::submit(std::string dir, PipelineResult result, StereoGeometry geometry,
                           int max_disparity, std::string report_json) {
   wait();
-  pending_ =
-      std::async(std::launch::async, [dir = std::move(dir), result = std::move(result), geometry,
-                                      max_disparity, report = std::move(report_json)] {
-        writeOutputs(dir, result, geometry, max_disparity, report);
-      });
+  pending_ = std::async(std::launch::async,
+                        [dir = std::move(dir), result = std::move(result), geometry, max_disparity,
+                         report = std::move(report_json), selected = selected_] {
+                          writeOutputs(dir, result, geometry, max_disparity, report, {}, selected);
+                        });
 }
 
 }  // namespace msstereo

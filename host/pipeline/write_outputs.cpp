@@ -1,5 +1,6 @@
 // All-or-nothing output writing for `process` (writeFileSet): a failed run leaves an earlier
 // run's files exactly as they were.
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -59,6 +60,45 @@ const std::vector<std::string>& outputFileNames() {
   return names;
 }
 
+std::vector<std::string> selectOutputs(const std::string& list, const std::string& what) {
+  const std::vector<std::string>& names = outputFileNames();
+  auto extension = [](const std::string& name) { return name.substr(name.rfind('.') + 1); };
+  auto stem = [](const std::string& name) { return name.substr(0, name.rfind('.')); };
+  auto isCloud = [](const std::string& name) { return name.rfind("cloud_", 0) == 0; };
+  std::vector<bool> chosen(names.size(), false);
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = list.find(',', start);
+    const std::string entry =
+        list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    bool matched = false;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const std::string& n = names[i];
+      const bool in = entry == "all" || entry == n || entry == stem(n) ||
+                      (entry == "clouds" && isCloud(n)) ||
+                      ((entry == "pcd" || entry == "ply") && isCloud(n) && extension(n) == entry) ||
+                      (entry == "pictures" && extension(n) == "png");
+      if (in) chosen[i] = matched = true;
+    }
+    if (!matched) {
+      std::vector<std::string> accepted = {"all", "clouds", "pcd", "ply", "pictures"};
+      for (const std::string& n : names)
+        for (const std::string& a : {stem(n), n})
+          if (std::find(accepted.begin(), accepted.end(), a) == accepted.end())
+            accepted.push_back(a);
+      std::string message = what + ": '" + entry + "' is not an output; accepted:";
+      for (std::size_t i = 0; i < accepted.size(); ++i) message += (i ? ", " : " ") + accepted[i];
+      throw InputError(message);
+    }
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (chosen[i] || names[i] == "report.json") out.push_back(names[i]);
+  return out;
+}
+
 const std::vector<std::string>& optionalOutputFileNames() {
   static const std::vector<std::string> names = {"rectified_rgb.png", "rectified_nir.png"};
   return names;
@@ -66,7 +106,7 @@ const std::vector<std::string>& optionalOutputFileNames() {
 
 void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoGeometry& geometry,
                   int max_disparity, const std::string& report_json,
-                  const std::vector<ExtraOutput>& extra) {
+                  const std::vector<ExtraOutput>& extra, const std::vector<std::string>& selected) {
   // Straight from the disparity into the files: no PCL cloud is built.
   const DisparityCloud classified{r.disparity, r.classes, r.sky, r.confidence, geometry};
   const DisparityCloud coloured{r.disparity, r.rgb8, r.sky, r.confidence, geometry};
@@ -100,16 +140,22 @@ void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoG
       [&](const std::string& p) { writeImageAtomic(p, tfiles.classes); },
       [&](const std::string& p) { writeTextAtomic(p, tfiles.obstacles_json); },
   };
-  std::vector<std::string> names = outputFileNames();
-  for (const ExtraOutput& e : extra) {
-    names.push_back(e.name);
-    writers.push_back(e.write);
-  }
+  const std::vector<std::string>& names = outputFileNames();
+  for (const std::string& n : selected)
+    if (std::find(names.begin(), names.end(), n) == names.end())
+      throw std::invalid_argument("writeOutputs: '" + n + "' is not one of outputFileNames()");
+  // Every optional name and every standard one not selected is stale, so that an output left from
+  // an earlier run with other options (e.g. rectified_rgb.png) does not stay beside this run's.
+  std::vector<std::string> stale = optionalOutputFileNames();
   std::vector<FileWriter> files;
-  for (std::size_t i = 0; i < writers.size(); ++i) files.push_back({names[i], writers[i]});
-  // Every optional name too, so that an output left from an earlier run with other options (e.g.
-  // rectified_rgb.png) does not stay beside this run's files.
-  writeFileSet(dir, files, optionalOutputFileNames());
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (selected.empty() || std::find(selected.begin(), selected.end(), names[i]) != selected.end())
+      files.push_back({names[i], writers[i]});
+    else
+      stale.push_back(names[i]);
+  }
+  for (const ExtraOutput& e : extra) files.push_back(e);
+  writeFileSet(dir, files, stale);
 }
 
 }  // namespace msstereo
