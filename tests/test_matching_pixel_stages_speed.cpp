@@ -12,6 +12,7 @@
 #include <cmath>
 #include <string>
 
+#include "matching/reliable_match.hpp"
 #include "pixel_stages_parity.hpp"
 
 namespace {
@@ -24,7 +25,7 @@ TEST(SpeedPixelWinners, EqualsReferenceOnRandomVolumes) {
   const cv::Size sizes[] = {{1, 1},  {2, 3},  {15, 2}, {16, 3}, {17, 2}, {31, 3},
                             {32, 2}, {33, 3}, {47, 5}, {64, 2}, {97, 3}, {130, 2}};
   for (const cv::Size s : sizes)
-    for (const int nd : {1, 2, 17, 101, 300})
+    for (const int nd : {1, 2, 17, 63, 64, 65, 101, 128, 129, 191, 192, 193, 256, 300})
       for (const int levels : {3, 40}) {
         const std::string what = std::to_string(s.width) + "x" + std::to_string(s.height) + " nd " +
                                  std::to_string(nd) + " levels " + std::to_string(levels);
@@ -35,6 +36,76 @@ TEST(SpeedPixelWinners, EqualsReferenceOnRandomVolumes) {
         expectWinnersEqual(tiedVolume(s.width, s.height, nd, rng, 0.95, levels, true),
                            what + " mostly kMaxCost");
       }
+}
+
+TEST(SpeedPixelWinners, OfRowsAreTheRowsOfTheWholeImage) {
+  cv::RNG rng(77);
+  for (const int nd : {5, 64, 101, 200})
+    for (const int step : {1, 2, 4, 7})
+      for (const bool left : {true, false}) {
+        const CostVolume v = tiedVolume(45, 13, nd, rng, 0.1, 6, left);
+        const msstereo::PixelWinners all = msstereo::pixelWinners(v, left);
+        const msstereo::PixelWinners some = msstereo::pixelWinnersOfRows(v, left, step);
+        const std::string what =
+            "nd " + std::to_string(nd) + " step " + std::to_string(step) + (left ? " left" : "");
+        ASSERT_EQ(some.disparity.rows, (v.height + step - 1) / step) << what;
+        for (int r = 0; r < some.disparity.rows; ++r) {
+          const int y = r * step;
+          expectSameMat(some.disparity.row(r), all.disparity.row(y), what);
+          expectSameMat(some.margin.row(r), all.margin.row(y), what);
+          expectSameMat(some.other_disparity.row(r), all.other_disparity.row(y), what);
+        }
+      }
+}
+
+// The colour model's pairs are the samples whose match reliableMatchAt finds reliable (the
+// per-sample definition they were first taken with), each with the NIR pixel it matches.
+TEST(SpeedColourSamples, AreTheReliableMatchesOfTheSampledPixels) {
+  cv::RNG rng(91);
+  for (const int nd : {17, 101})
+    for (const bool left : {true, false}) {
+      const int w = 131, h = 37;
+      CostVolume v = tiedVolume(w, h, nd, rng, 0.05, 12, left);
+      // A surface most pixels match at (its costs 0, the others at least 40): many reliable
+      // matches, some not.
+      for (std::uint8_t& c : v.cost) c = std::max<std::uint8_t>(c, 40);
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          const int d = (x / 9 + y / 5) % std::min(nd, 12);
+          if ((left ? x - d : x + d) >= 0 && (left ? x - d : x + d) < w &&
+              rng.uniform(0.0, 1.0) < 0.7)
+            v.at(x, y)[d] = 0;
+        }
+      cv::Mat rgb(h, w, CV_8UC3), nir(h, w, CV_8UC1), skip(h, w, CV_8UC1);
+      rng.fill(rgb, cv::RNG::UNIFORM, 0, 256);
+      rng.fill(nir, cv::RNG::UNIFORM, 0, 256);
+      rng.fill(skip, cv::RNG::UNIFORM, 0, 2);
+      skip *= 255;
+      for (const double uniqueness : {0.0, 0.1})
+        for (const int tolerance : {0, 1}) {
+          std::vector<msstereo::ColourSample> want;
+          for (int y = 0; y < h; y += msstereo::kColourSampleStride)
+            for (int x = 0; x < w; x += msstereo::kColourSampleStride) {
+              if (skip.at<std::uint8_t>(y, x)) continue;
+              const int d = msstereo::reliableMatchAt(v, x, y, left, uniqueness, tolerance);
+              if (d < 0) continue;
+              const cv::Vec3b c = rgb.at<cv::Vec3b>(y, x);
+              want.push_back({c[0], c[1], c[2], nir.at<std::uint8_t>(y, left ? x - d : x + d)});
+            }
+          const std::vector<msstereo::ColourSample> got =
+              msstereo::sampleMatchedColours(rgb, nir, v, skip, left, uniqueness, tolerance);
+          const std::string what = "nd " + std::to_string(nd) + (left ? " left" : " right") +
+                                   " uniqueness " + std::to_string(uniqueness);
+          ASSERT_EQ(got.size(), want.size()) << what;
+          ASSERT_GT(want.size(), 20u) << what;
+          for (std::size_t i = 0; i < got.size(); ++i) {
+            EXPECT_EQ(got[i].b, want[i].b) << what << " sample " << i;
+            EXPECT_EQ(got[i].g, want[i].g) << what << " sample " << i;
+            EXPECT_EQ(got[i].r, want[i].r) << what << " sample " << i;
+            EXPECT_EQ(got[i].nir, want[i].nir) << what << " sample " << i;
+          }
+        }
+    }
 }
 
 TEST(SpeedPixelWinners, EqualsReferenceOnAllEqualAndAllMaxCosts) {

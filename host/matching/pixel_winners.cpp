@@ -14,6 +14,7 @@
 #include <cstring>
 #include <vector>
 
+#include "matching/byte_lanes.hpp"
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
@@ -85,8 +86,9 @@ inline V loadCosts(const std::uint8_t* c, const std::uint8_t* end) {
   return __builtin_convertvector(loadVec<v32b>(c), V);
 }
 
+// Output rows `rows` of `out`, each from image row r * row_step.
 template <class K>
-void winnersRows(const CostVolume& costs, bool rgb_is_left, const cv::Range& rows,
+void winnersRows(const CostVolume& costs, bool rgb_is_left, const cv::Range& rows, int row_step,
                  PixelWinners& out) {
   using Scalar = typename K::Scalar;
   using Vec = typename K::Vec;
@@ -105,9 +107,10 @@ void winnersRows(const CostVolume& costs, bool rgb_is_left, const cv::Range& row
   // consecutive slots either way. The slots from w on catch the lanes whose xo is outside the
   // image (never read).
   std::vector<Scalar> other(static_cast<std::size_t>(w) + chunks * kLanes), best_keys(w);
-  for (int y = rows.start; y < rows.end; ++y) {
-    short* dref = out.disparity.ptr<short>(y);
-    float* mref = out.margin.ptr<float>(y);
+  for (int r = rows.start; r < rows.end; ++r) {
+    const int y = r * row_step;
+    short* dref = out.disparity.ptr<short>(r);
+    float* mref = out.margin.ptr<float>(r);
     std::fill(other.begin(), other.end(), none);
     // Two passes over the row, each short enough that the out-of-order core overlaps several
     // pixels' minimum chains. First the winner's key of both views.
@@ -149,11 +152,100 @@ void winnersRows(const CostVolume& costs, bool rgb_is_left, const cv::Range& row
       dref[x] = static_cast<short>(best);
       mref[x] = static_cast<float>(second - best_cost) / static_cast<float>(std::max(second, 1));
     }
-    short* doth = out.other_disparity.ptr<short>(y);
+    short* doth = out.other_disparity.ptr<short>(r);
     for (int xo = 0; xo < w; ++xo) {
       const Scalar k = other[rgb_is_left ? w - 1 - xo : xo];
       doth[xo] =
           (k >> K::kShift) >= CostVolume::kMaxCost ? short(-1) : static_cast<short>(k & d_mask);
+    }
+  }
+}
+
+// The costs of a pixel in kChunks byte steps, the lanes at or past nd read as kMaxCost (`past`:
+// 0xFF there). The bytes past nd are the next pixel's; only near the end of the volume is the copy
+// shortened (out of line, so that the usual path is plain loads).
+template <int kChunks>
+[[gnu::noinline]] void loadLastByteCosts(const std::uint8_t* c, const std::uint8_t* end,
+                                         byte_lanes::vbytes* v) {
+  std::uint8_t bytes[kChunks * byte_lanes::kLanes] = {};
+  std::memcpy(bytes, c, static_cast<std::size_t>(end - c));
+  for (int i = 0; i < kChunks; ++i) v[i] = byte_lanes::loadBytes(bytes + i * byte_lanes::kLanes);
+}
+
+// winnersRows for nd <= 192 with the costs in bytes, 64 lanes a step, and everything of a pixel
+// from one load of its costs: half the vector operations of the 16-bit keys. The other view's
+// least cost per slot (as in winnersRows) and its d in two byte arrays; its ties go to the least d
+// as the keys' do: visited in increasing x, one slot sees d decrease (RGB right), so an equal
+// cost replaces, or increase (RGB left), so it does not. (nd <= 192: the excluded lanes
+// best - 1 .. best + 1 of the second candidate, found by a wrapping byte subtraction, stay apart
+// from lane 255.)
+template <int kChunks>
+void winnersRowsBytes(const CostVolume& costs, bool rgb_is_left, const cv::Range& rows,
+                      int row_step, PixelWinners& out) {
+  using byte_lanes::vbytes;
+  constexpr int kL = byte_lanes::kLanes;
+  const int w = costs.width, nd = costs.disparities;
+  const std::uint8_t* end = costs.cost.data() + costs.cost.size();
+  const vbytes max_cost = vbytes{} + static_cast<std::uint8_t>(CostVolume::kMaxCost);
+  vbytes lane[kChunks], past[kChunks];
+  for (int i = 0; i < kChunks; ++i)
+    for (int l = 0; l < kL; ++l) {
+      lane[i][l] = static_cast<std::uint8_t>(i * kL + l);
+      past[i][l] = i * kL + l >= nd ? 0xFF : 0;
+    }
+  const std::size_t slots = static_cast<std::size_t>(w) + kChunks * kL;
+  std::vector<std::uint8_t> other_cost(slots), other_d(slots);
+  for (int r = rows.start; r < rows.end; ++r) {
+    const int y = r * row_step;
+    short* dref = out.disparity.ptr<short>(r);
+    float* mref = out.margin.ptr<float>(r);
+    std::fill(other_cost.begin(), other_cost.end(), std::uint8_t{CostVolume::kMaxCost});
+    for (int x = 0; x < w; ++x) {
+      const std::uint8_t* c = costs.at(x, y);
+      vbytes v[kChunks];
+      if (c + kChunks * kL > end)
+        loadLastByteCosts<kChunks>(c, end, v);
+      else
+        for (int i = 0; i < kChunks; ++i) v[i] = byte_lanes::loadBytes(c + i * kL);
+      vbytes m = v[0] |= past[0];
+      for (int i = 1; i < kChunks; ++i) m = byte_lanes::vmin(m, v[i] |= past[i]);
+      const int best_cost = byte_lanes::hmin(m);
+      const std::size_t slot = rgb_is_left ? w - 1 - x : x;
+      for (int i = 0; i < kChunks; ++i) {
+        std::uint8_t* oc = other_cost.data() + slot + i * kL;
+        std::uint8_t* od = other_d.data() + slot + i * kL;
+        const vbytes cost = byte_lanes::loadBytes(oc);
+        const vbytes take = rgb_is_left ? v[i] < cost : v[i] <= cost;
+        byte_lanes::storeBytes(oc, take ? v[i] : cost);
+        byte_lanes::storeBytes(od, take ? lane[i] : byte_lanes::loadBytes(od));
+      }
+      if (best_cost >= CostVolume::kMaxCost) {
+        dref[x] = -1;
+        mref[x] = 0.f;
+        continue;
+      }
+      const vbytes at_best = vbytes{} + static_cast<std::uint8_t>(best_cost);
+      int best = 0;
+      for (int i = 0; i < kChunks; ++i) {
+        const std::uint64_t bits = byte_lanes::laneBits(v[i] == at_best);
+        if (bits) {
+          best = i * kL + __builtin_ctzll(bits);
+          break;
+        }
+      }
+      // The second candidate, as in winnersRows: the least cost outside best-1 .. best+1.
+      const vbytes below = vbytes{} + static_cast<std::uint8_t>(best - 1);
+      vbytes second_v = max_cost;
+      for (int i = 0; i < kChunks; ++i)
+        second_v = byte_lanes::vmin(second_v, vbytes(lane[i] - below) <= 2 ? max_cost : v[i]);
+      const int second = byte_lanes::hmin(second_v);
+      dref[x] = static_cast<short>(best);
+      mref[x] = static_cast<float>(second - best_cost) / static_cast<float>(std::max(second, 1));
+    }
+    short* doth = out.other_disparity.ptr<short>(r);
+    for (int xo = 0; xo < w; ++xo) {
+      const std::size_t slot = rgb_is_left ? w - 1 - xo : xo;
+      doth[xo] = other_cost[slot] >= CostVolume::kMaxCost ? short(-1) : short(other_d[slot]);
     }
   }
 }
@@ -183,19 +275,33 @@ inline std::uint8_t occludedAt(const short* d, const short* o, int x, int w, boo
 
 }  // namespace
 
-PixelWinners pixelWinners(const CostVolume& costs, bool rgb_is_left) {
-  const int w = costs.width, h = costs.height, nd = costs.disparities;
+PixelWinners pixelWinnersOfRows(const CostVolume& costs, bool rgb_is_left, int row_step) {
+  CV_Assert(row_step >= 1);
+  const int w = costs.width, h = (costs.height + row_step - 1) / row_step, nd = costs.disparities;
   PixelWinners out;
   out.disparity.create(h, w, CV_16SC1);
   out.margin.create(h, w, CV_32FC1);
   out.other_disparity.create(h, w, CV_16SC1);
+  const int chunks = (nd + byte_lanes::kLanes - 1) / byte_lanes::kLanes;
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
-    if (nd <= 256)
-      winnersRows<Key16>(costs, rgb_is_left, rows, out);
-    else
-      winnersRows<Key32>(costs, rgb_is_left, rows, out);
+    if (nd <= 192) {
+      if (chunks == 1)
+        winnersRowsBytes<1>(costs, rgb_is_left, rows, row_step, out);
+      else if (chunks == 2)
+        winnersRowsBytes<2>(costs, rgb_is_left, rows, row_step, out);
+      else
+        winnersRowsBytes<3>(costs, rgb_is_left, rows, row_step, out);
+    } else if (nd <= 256) {
+      winnersRows<Key16>(costs, rgb_is_left, rows, row_step, out);
+    } else {
+      winnersRows<Key32>(costs, rgb_is_left, rows, row_step, out);
+    }
   });
   return out;
+}
+
+PixelWinners pixelWinners(const CostVolume& costs, bool rgb_is_left) {
+  return pixelWinnersOfRows(costs, rgb_is_left, 1);
 }
 
 cv::Mat leftRightConsistent(const PixelWinners& winners, bool rgb_is_left, int tolerance) {

@@ -5,9 +5,9 @@
 // sampling took 31 ms instead of about 8 at 1280x1024.
 #include <opencv2/core/utility.hpp>
 
+#include <cstdlib>
 #include <stdexcept>
 
-#include "matching/reliable_match.hpp"
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
@@ -22,7 +22,11 @@ std::vector<ColourSample> sampleMatchedColours(const cv::Mat& rgb8, const cv::Ma
     throw std::invalid_argument(
         "sampleMatchedColours: rgb8 (8UC3), nir8 (8UC1) and skip (8UC1 or empty) must have the "
         "cost volume's size");
-  const int rows = (size.height + kColourSampleStride - 1) / kColourSampleStride;
+  // The winners of both views on the sampled rows, a whole row per pass (the other view's
+  // winner along a diagonal of the volume, one pixel per disparity, cost as much per sample as
+  // the whole row's vector pass): the reliable match of reliableMatchAt, for all samples at once.
+  const PixelWinners winners = pixelWinnersOfRows(costs, rgb_is_left, kColourSampleStride);
+  const int rows = winners.disparity.rows;
   std::vector<std::vector<ColourSample>> per_row(rows);
   cv::parallel_for_(cv::Range(0, rows), [&](const cv::Range& range) {
     for (int r = range.start; r < range.end; ++r) {
@@ -30,12 +34,18 @@ std::vector<ColourSample> sampleMatchedColours(const cv::Mat& rgb8, const cv::Ma
       const cv::Vec3b* colour = rgb8.ptr<cv::Vec3b>(y);
       const std::uint8_t* nir = nir8.ptr<std::uint8_t>(y);
       const std::uint8_t* s = skip.empty() ? nullptr : skip.ptr<std::uint8_t>(y);
+      const short* win = winners.disparity.ptr<short>(r);
+      const float* margin = winners.margin.ptr<float>(r);
+      const short* other = winners.other_disparity.ptr<short>(r);
       for (int x = 0; x < size.width; x += kColourSampleStride) {
         if (s && s[x]) continue;
-        const int d = reliableMatchAt(costs, x, y, rgb_is_left, uniqueness, lr_tolerance);
-        if (d < 0) continue;
+        const int d = win[x];
+        if (d < 0 || margin[x] < uniqueness) continue;
+        const int xo = rgb_is_left ? x - d : x + d;
+        if (xo < 0 || xo >= size.width || other[xo] < 0 || std::abs(other[xo] - d) > lr_tolerance)
+          continue;
         const cv::Vec3b& c = colour[x];
-        per_row[r].push_back({c[0], c[1], c[2], nir[rgb_is_left ? x - d : x + d]});
+        per_row[r].push_back({c[0], c[1], c[2], nir[xo]});
       }
     }
   });

@@ -384,6 +384,9 @@ struct PixelWinners {
   cv::Mat other_disparity;  ///< CV_16SC1 winner of each pixel of the other view; -1 = none
 };
 PixelWinners pixelWinners(const CostVolume& costs, bool rgb_is_left);
+/// pixelWinners of the image rows 0, row_step, 2 row_step, ... only (row r of each map is image
+/// row r * row_step; no other row of `costs` is read): for a stage that samples rows.
+PixelWinners pixelWinnersOfRows(const CostVolume& costs, bool rgb_is_left, int row_step);
 
 /// CV_8UC1, 255 where the reference winner passes the left-right check: the other view's winner
 /// at the matched pixel is within `tolerance` px of it. 0 where it fails or there is no winner.
