@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "matching/round_half_away.hpp"
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
@@ -161,7 +162,7 @@ void refineGuesses(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& bgr, 
         packed[q].ptr<std::uint32_t>(y >> 1)[x >> 1] =
             colour[x][0] | colour[x][1] << 8 | colour[x][2] << 16 | (reliable ? 0u : kNotReliable);
         bin_of[q].ptr<float>(y >> 1)[x >> 1] = static_cast<float>(
-            reliable ? std::min(std::max(static_cast<int>(std::lround(d[x])), 0), bins - 1) : bins);
+            reliable ? std::min(std::max(roundHalfAway(d[x]), 0), bins - 1) : bins);
       }
     }
   });

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "matching/round_half_away.hpp"
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
@@ -16,13 +17,6 @@ float parabolaOffset(float c_minus, float c0, float c_plus) {
   if (denom <= 0.f) return 0.f;  // flat or not a minimum: keep the integer position
   const float off = 0.5f * (c_minus - c_plus) / denom;
   return std::max(-0.5f, std::min(0.5f, off));
-}
-
-// std::lround's rounding (half away from zero), written so that the kernels can do exactly the
-// same in float: v - trunc(v) is exact, where v + 0.5 would round for values just below a half.
-int roundHalfAway(float v) {
-  const float t = std::trunc(v);
-  return static_cast<int>(t) + (std::fabs(v - t) >= 0.5f ? (v < 0.f ? -1 : 1) : 0);
 }
 
 // How far ahead parabolaInputs asks for the costs: about the latency of a memory read in pixels.
