@@ -29,6 +29,7 @@ using msstereo::writePfm;
 namespace {
 
 const float kNaN = std::numeric_limits<float>::quiet_NaN();
+const float kInf = std::numeric_limits<float>::infinity();
 
 // A fresh folder per test so "no temporary files left" can be checked by listing it.
 class IoTest : public msstereo::test::TempDirTest {
@@ -281,6 +282,30 @@ TEST_F(IoDisparity16, EncodesKittiValuesByHand) {
   ASSERT_EQ(raw.type(), CV_16UC1);
   for (std::size_t i = 0; i < d.size(); ++i) {
     EXPECT_EQ(raw.at<std::uint16_t>(0, static_cast<int>(i)), expected[i]) << "d = " << d[i];
+  }
+}
+
+// The encoding is std::round(256 d), 0 outside 1..65535, for every value; checked on the exact
+// halves between two codes and their float neighbours, where another rounding would differ.
+TEST_F(IoDisparity16, RoundsLikeStdRoundAtEveryHalf) {
+  std::vector<float> d;
+  for (int k = 0; k < 65536; k += 7) {
+    const float half = (k + 0.5f) / 256.0f;
+    d.push_back(half);
+    d.push_back(std::nextafter(half, 0.f));
+    d.push_back(std::nextafter(half, 1e9f));
+  }
+  for (const float v : {0.f, -0.f, -1.0f / 512.0f, 1e-30f, 255.998f, 256.0f, 1e30f, kInf, -kInf})
+    d.push_back(v);
+  cv::Mat m(1, static_cast<int>(d.size()), CV_32FC1);
+  for (std::size_t i = 0; i < d.size(); ++i) m.at<float>(0, static_cast<int>(i)) = d[i];
+  writeDisparity16(path("halves.png"), m);
+  const cv::Mat raw = cv::imread(path("halves.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(raw.type(), CV_16UC1);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    const double v = std::round(static_cast<double>(d[i]) * 256.0);
+    const int want = std::isfinite(v) && v > 0.0 && v <= 65535.0 ? static_cast<int>(v) : 0;
+    ASSERT_EQ(raw.at<std::uint16_t>(0, static_cast<int>(i)), want) << "d = " << d[i];
   }
 }
 

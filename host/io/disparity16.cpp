@@ -30,7 +30,9 @@ void writeDisparity16(const std::string& path, const cv::Mat& disparity) {
     const float* src = disparity.ptr<float>(y);
     std::uint16_t* dst = encoded.ptr<std::uint16_t>(y);
     for (int x = 0; x < disparity.cols; ++x) {
-      const double v = std::round(static_cast<double>(src[x]) * kScale);
+      // std::round for every value that can be valid (v > 0), without its libm call per pixel:
+      // a float times 256 has at most 24 significant bits, so adding 0.5 below 2^29 is exact.
+      const double v = std::floor(static_cast<double>(src[x]) * kScale + 0.5);
       // Out-of-range values become "invalid" rather than saturating: a clipped disparity would
       // be read back as a wrong but plausible-looking depth.
       dst[x] = (std::isfinite(v) && v > 0.0 && v <= 65535.0) ? static_cast<std::uint16_t>(v) : 0;
