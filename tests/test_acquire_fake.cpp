@@ -290,6 +290,20 @@ TEST_F(AcquireRecord, ProcessRunsThePipelinePerPairWithRectification) {
     EXPECT_GT(report["focal_px"].get<double>(), 250.0);
     EXPECT_EQ(report["gray_card_rows"], 0);
   }
+  // --outputs: each processed frame holds the files it names and report.json, nothing else.
+  const std::string out4 = path("cap4");
+  const std::string cmd4 = test::shellQuote(cli()) + " capture --fake --out " +
+                           test::shellQuote(out4) + " --frames 2 --quiet --process --calib " +
+                           test::shellQuote(path("stereo.yaml")) +
+                           " --max-disparity 16 --outputs disparity.pfm,obstacles";
+  ASSERT_EQ(std::system(cmd4.c_str()), 0) << cmd4;
+  for (const std::string frame : {"000000", "000001"}) {
+    std::set<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(out4 + "/frames/" + frame))
+      names.insert(e.path().filename().string());
+    EXPECT_EQ(names, (std::set<std::string>{"disparity.pfm", "obstacles.json", "report.json"}))
+        << frame;
+  }
   // The rig's gray card in the calibration and the traversability settings of the pipeline
   // config reach the frames, as in `process --calib --config`.
   cv::FileStorage fs3(path("card.yaml"), cv::FileStorage::WRITE);

@@ -39,6 +39,17 @@ TEST_F(RobustCapture, OutOfRangeProcessOptionsAreRefused) {
   }
 }
 
+// --outputs without --process, or naming no output, is refused before anything is recorded.
+TEST_F(RobustCapture, OutputsNeedProcessAndKnownNames) {
+  expectError(run(capture({"--outputs", "disparity"}), 30), {"--outputs", "--process"});
+  EXPECT_FALSE(fs::exists(path("k/pairs")));
+  expectError(run(capture({"--process", "--focal", "100", "--baseline", "0.1", "--outputs",
+                           "disparity,clouds,depth"}),
+                  30),
+              {"--outputs", "'depth'"});
+  EXPECT_FALSE(fs::exists(path("k/pairs")));
+}
+
 // Items 14 and 20: sizes and buffer counts that crashed Aravis or grew memory, a frame timeout of
 // 0 that called the camera lost (exit 3).
 TEST_F(RobustCapture, CameraSettingsAreBounded) {

@@ -127,7 +127,8 @@ struct Processor {
                              {"max_disparity", config.max_disparity},
                              {"gray_card_rows", config.exclusion.gray_card_rows}};
     for (const auto& t : result.timings) report["timings_ms"][t.stage] = t.milliseconds;
-    writeOutputs(dir, result, geometry, config.max_disparity, report.dump(2) + "\n");
+    writeOutputs(dir, result, geometry, config.max_disparity, report.dump(2) + "\n", {},
+                 request.outputs);
   }
 };
 

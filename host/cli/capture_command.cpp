@@ -9,6 +9,7 @@
 #include "cli/commands.hpp"
 #include "cli/usage.hpp"
 #include "msstereo/acquisition.hpp"
+#include "msstereo/outputs.hpp"
 
 namespace msstereo::cli {
 namespace {
@@ -61,7 +62,7 @@ int captureCommand(const std::vector<std::string>& args) {
   const Arguments a("capture", args,
                     {"--rgb-camera", "--nir-camera", "--out", "--frames", "--config", "--trigger",
                      "--on-camera-lost", "--format", "--calib", "--focal", "--baseline",
-                     "--pipeline-config", "--max-disparity", "--rgb-side"},
+                     "--pipeline-config", "--max-disparity", "--rgb-side", "--outputs"},
                     {"--fake", "--process", "--quiet", "--overwrite"});
   CaptureRequest request;
   AcquisitionConfig& config = request.config;
@@ -90,6 +91,10 @@ int captureCommand(const std::vector<std::string>& args) {
   request.out_dir = a.require("--out");
   request.frames = a.getInt("--frames", 0, 0, 1000000000);
   request.process = a.has("--process");
+  if (a.has("--outputs")) {
+    if (!request.process) throw InputError("capture: --outputs goes with --process");
+    request.outputs = selectOutputs(a.get("--outputs"), "capture: --outputs");
+  }
   request.calib_path = a.get("--calib");
   // The same ranges as `process` (a value out of them was silently replaced by the default).
   request.focal_px = a.getDouble("--focal", 0, 1e-3, 1e7);

@@ -225,7 +225,8 @@ inline std::string captureUsage() {
                         [--config CAPTURE.yaml] [--trigger software|hardware]
                         [--on-camera-lost stop|wait] [--format png|tiff]
                         [--process (--calib CALIB | --focal F --baseline B)
-                         [--pipeline-config CONFIG.yaml] [--max-disparity N] [--rgb-side left|right]]
+                         [--pipeline-config CONFIG.yaml] [--max-disparity N] [--rgb-side left|right]
+                         [--outputs LIST]]
                         [--overwrite] [--quiet]
 
 Records synchronized pairs (frames paired by timestamp; dropped and unpaired frames are counted,
@@ -254,6 +255,7 @@ exposure, gain, gray-card gains); every file is written under a temporary name a
   --baseline B         baseline in metres (rectified cameras, without --calib)
   --pipeline-config F  pipeline parameters for --process (as 'process --config')
   --max-disparity N    largest disparity searched with --process
+  --outputs LIST       the files of each processed frame, as 'process --outputs' (default all)
   --rgb-side SIDE      which camera the RGB one is: left (default) or right
   --quiet              print nothing but errors
 exit codes: 0 done (frames recorded or Ctrl-C), 2 bad input (a missing camera: the message lists

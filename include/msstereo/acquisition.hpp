@@ -203,10 +203,11 @@ std::atomic<bool>& captureStopRequested();
 struct CaptureRequest {
   AcquisitionConfig config;
   std::string out_dir;
-  int frames = 0;                       ///< 0 = until stopped
-  std::string calib_path;               ///< rectification for --process (empty: none)
-  bool process = false;                 ///< run the pipeline per pair into out_dir/frames/NNNNNN/
-  std::string pipeline_config;          ///< YAML for the pipeline (empty: defaults)
+  int frames = 0;                    ///< 0 = until stopped
+  std::string calib_path;            ///< rectification for --process (empty: none)
+  bool process = false;              ///< run the pipeline per pair into out_dir/frames/NNNNNN/
+  std::string pipeline_config;       ///< YAML for the pipeline (empty: defaults)
+  std::vector<std::string> outputs;  ///< --process: each frame's files (selectOutputs; empty = all)
   double focal_px = 0, baseline_m = 0;  ///< --process without --calib: pairs are rectified
   int max_disparity = 0;                ///< 0: the pipeline config's
   bool rgb_is_left = true;
