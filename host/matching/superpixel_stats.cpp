@@ -1,10 +1,10 @@
 // generateStatisticsForSuperpixels of Algorithm 2: mean and variance of colour, pixel count and
 // adjacency, plus the mean hue the first refinement compares (circular mean, since hue wraps).
 //
-// Speed: three passes over the pixels at the same time (cv::parallel_for_ with three tasks), each
-// with outputs of its own: the neighbours; the HSV conversion and the hue vectors (doubles, summed
-// in raster order as first written); the counts and colour sums (integers). A run of pixels of one
-// label is summed in registers. The per-superpixel results are then computed in parallel.
+// Speed: two passes over the pixels at the same time (cv::parallel_for_ with two tasks), each
+// with outputs of its own: the neighbours; the HSV conversion with the hue vectors (doubles, summed
+// in raster order as first written) and the counts and colour sums (integers). A run of pixels of
+// one label is summed in registers. The per-superpixel results are then computed in parallel.
 // Bit-exact with the single pass (tests/test_speed_stages.cpp, tests/test_speed_real_data.cpp).
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -22,9 +22,13 @@ namespace {
 // Rows converted to HSV at a time (a small buffer instead of an HSV image).
 constexpr int kHsvRows = 16;
 
-// Hue vector sums per label, weighted by saturation, in raster order.
-void hueSums(const Superpixels& superpixels, const cv::Mat& rgb8, std::vector<double>& hue_c,
-             std::vector<double>& hue_s) {
+// Per label, in one pass over the image (the runs of a label found once for both): the hue vector
+// sums weighted by saturation (doubles, in raster order), and the pixel counts, colour sums and
+// squares (integers).
+void colourAndHueSums(const Superpixels& superpixels, const cv::Mat& rgb8,
+                      std::vector<double>& hue_c, std::vector<double>& hue_s,
+                      std::vector<int>& count, std::vector<std::int64_t>& sum,
+                      std::vector<std::int64_t>& sum_sq) {
   // cos/sin of the 256 possible hues and the saturations / 255 from tables (the same values the
   // per-pixel calls and divisions gave).
   double cos_tab[256], sin_tab[256], sat_tab[256];
@@ -42,42 +46,28 @@ void hueSums(const Superpixels& superpixels, const cv::Mat& rgb8, std::vector<do
     for (int y = yc; y < yc + rows; ++y) {
       const int* l = superpixels.labels.ptr<int>(y);
       const std::uint8_t* hv = hsv.ptr<std::uint8_t>(y - yc);
+      const std::uint8_t* bgr = rgb8.ptr<std::uint8_t>(y);
       for (int x = 0; x < w;) {
-        const int k = l[x];
+        const int k = l[x], x0 = x;
         double c = hue_c[k], s = hue_s[k];
+        std::int64_t s0 = 0, s1 = 0, s2 = 0, q0 = 0, q1 = 0, q2 = 0;
         for (; x < w && l[x] == k; ++x) {
           // Hue of grey pixels is meaningless; weight each pixel's hue vector by its saturation.
           const double sat = sat_tab[hv[3 * x + 1]];
           c += sat * cos_tab[hv[3 * x]];
           s += sat * sin_tab[hv[3 * x]];
+          const int v0 = bgr[3 * x], v1 = bgr[3 * x + 1], v2 = bgr[3 * x + 2];
+          s0 += v0, s1 += v1, s2 += v2;
+          q0 += v0 * v0, q1 += v1 * v1, q2 += v2 * v2;
         }
         hue_c[k] = c;
         hue_s[k] = s;
+        count[k] += x - x0;
+        std::int64_t* sk = &sum[3 * static_cast<std::size_t>(k)];
+        std::int64_t* qk = &sum_sq[3 * static_cast<std::size_t>(k)];
+        sk[0] += s0, sk[1] += s1, sk[2] += s2;
+        qk[0] += q0, qk[1] += q1, qk[2] += q2;
       }
-    }
-  }
-}
-
-// Pixel counts, colour sums and squares.
-void colourSums(const Superpixels& superpixels, const cv::Mat& rgb8, std::vector<int>& count,
-                std::vector<std::int64_t>& sum, std::vector<std::int64_t>& sum_sq) {
-  const int w = rgb8.cols, h = rgb8.rows;
-  for (int y = 0; y < h; ++y) {
-    const int* l = superpixels.labels.ptr<int>(y);
-    const std::uint8_t* c = rgb8.ptr<std::uint8_t>(y);
-    for (int x = 0; x < w;) {
-      const int k = l[x], x0 = x;
-      std::int64_t s0 = 0, s1 = 0, s2 = 0, q0 = 0, q1 = 0, q2 = 0;
-      for (; x < w && l[x] == k; ++x) {
-        const int v0 = c[3 * x], v1 = c[3 * x + 1], v2 = c[3 * x + 2];
-        s0 += v0, s1 += v1, s2 += v2;
-        q0 += v0 * v0, q1 += v1 * v1, q2 += v2 * v2;
-      }
-      count[k] += x - x0;
-      std::int64_t* sk = &sum[3 * static_cast<std::size_t>(k)];
-      std::int64_t* qk = &sum_sq[3 * static_cast<std::size_t>(k)];
-      sk[0] += s0, sk[1] += s1, sk[2] += s2;
-      qk[0] += q0, qk[1] += q1, qk[2] += q2;
     }
   }
 }
@@ -156,17 +146,15 @@ SuperpixelStats computeSuperpixelStats(const Superpixels& superpixels, const cv:
   std::vector<std::int64_t> sum(3 * static_cast<std::size_t>(n), 0), sum_sq(sum.size(), 0);
   std::vector<double> hue_c(n, 0.0), hue_s(n, 0.0);
   cv::parallel_for_(
-      cv::Range(0, 3),
+      cv::Range(0, 2),
       [&](const cv::Range& range) {
         for (int task = range.start; task < range.end; ++task)
           if (task == 0)
             neighbourLists(superpixels, s.neighbours);
-          else if (task == 1)
-            hueSums(superpixels, rgb8, hue_c, hue_s);
           else
-            colourSums(superpixels, rgb8, s.pixel_count, sum, sum_sq);
+            colourAndHueSums(superpixels, rgb8, hue_c, hue_s, s.pixel_count, sum, sum_sq);
       },
-      3);
+      2);
 
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
     for (int k = range.start; k < range.end; ++k) {
