@@ -90,8 +90,13 @@ TEST(MatchingSuperpixelVector, EqualsScalarLoopsOnRandomVolumes) {
                                  std::to_string(c.nd) + " tolerance " +
                                  std::to_string(config.minima_tolerance) +
                                  (mask.empty() ? "" : " masked");
-        expectSame(superpixelDisparity(v, sp, mask, config),
-                   test::referenceSuperpixelDisparity(v, sp, mask, config), what);
+        const SuperpixelDisparity want = test::referenceSuperpixelDisparity(v, sp, mask, config);
+        expectSame(superpixelDisparity(v, sp, mask, config), want, what);
+        // The pixels' least costs read from their winners (as the pipeline does) instead of
+        // searched: the same result.
+        for (const bool left : {true, false})
+          expectSame(superpixelDisparity(v, sp, mask, config, pixelWinners(v, left).disparity),
+                     want, what + " with the winners");
         ++compared;
       }
     }
@@ -122,8 +127,13 @@ TEST(MatchingSuperpixelVector, EqualsScalarLoopsOverThreadCounts) {
       for (const int t : {1, 2, 3, 8}) {
         cv::setNumThreads(t);
         const SuperpixelDisparity got = superpixelDisparity(v, sp, mask, config);
+        const SuperpixelDisparity with_winners =
+            superpixelDisparity(v, sp, mask, config, pixelWinners(v, true).disparity);
         cv::setNumThreads(threads);
         expectSame(got, want, std::to_string(nd) + " disparities, threads " + std::to_string(t));
+        expectSame(
+            with_winners, want,
+            std::to_string(nd) + " disparities with the winners, threads " + std::to_string(t));
         ++compared;
       }
     }

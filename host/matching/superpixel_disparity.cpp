@@ -147,6 +147,7 @@ struct BandScan {
   const CostVolume& costs;
   const Superpixels& superpixels;
   const cv::Mat& invalid_mask;
+  const cv::Mat& winners;  // CV_16SC1 winner per pixel (-1: none), or empty
   const ChunkMasks& masks;
   int tolerance, keep, superpixel_count, bands;
 };
@@ -307,6 +308,7 @@ void scanBand2(const BandScan& scan, int y0, int y1, BandHistograms& bh) {
     const std::uint8_t* inv =
         scan.invalid_mask.empty() ? nullptr : scan.invalid_mask.ptr<std::uint8_t>(y);
     const std::uint8_t* c_row = costs.at(0, y);
+    const short* win = scan.winners.empty() ? nullptr : scan.winners.ptr<short>(y);
     for (int x = 0; x < w; ++x) {
       if (inv && inv[x]) continue;
       const int k = lab[x];
@@ -344,7 +346,13 @@ void scanBand2(const BandScan& scan, int y0, int y1, BandHistograms& bh) {
         c = padded.data() + kLanes;
       }
       const vbytes v0 = loadBytes(c), v1 = loadBytes(c + kLanes);
-      const int best = hmin(vmin(v0 | ~in0, v1 | ~in1));
+      int best;
+      if (win) {  // the winner's cost is the least
+        if (win[x] < 0) continue;
+        best = c[win[x]];
+      } else {
+        best = hmin(vmin(v0 | ~in0, v1 | ~in1));
+      }
       if (best >= CostVolume::kMaxCost) continue;  // no disparity inside the NIR image
       const vbytes lim = vbytes{} + static_cast<std::uint8_t>(std::min(best + tolerance, 255));
       vbytes k0 =
@@ -376,7 +384,8 @@ void scanBand2(const BandScan& scan, int y0, int y1, BandHistograms& bh) {
 
 SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixels& superpixels,
                                         const cv::Mat& invalid_mask,
-                                        const SuperpixelMatchConfig& config) {
+                                        const SuperpixelMatchConfig& config,
+                                        const cv::Mat& winners) {
   const int nd = costs.disparities, n = superpixels.count, w = costs.width, h = costs.height;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   SuperpixelDisparity out;
@@ -388,6 +397,8 @@ SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixe
             superpixels.labels.rows == h);
   CV_Assert(invalid_mask.empty() ||
             (invalid_mask.type() == CV_8UC1 && invalid_mask.cols == w && invalid_mask.rows == h));
+  CV_Assert(winners.empty() ||
+            (winners.type() == CV_16SC1 && winners.cols == w && winners.rows == h));
 
   const int minima_tol =
       static_cast<int>(std::lround(config.minima_tolerance * CostVolume::kMaxCost));
@@ -409,7 +420,7 @@ SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixe
   const ChunkMasks masks(nd);
 
   const int lanes = masks.chunks * kLanes;
-  const BandScan scan{costs, superpixels, invalid_mask, masks, minima_tol, keep, n, bands};
+  const BandScan scan{costs, superpixels, invalid_mask, winners, masks, minima_tol, keep, n, bands};
   cv::parallel_for_(
       cv::Range(0, bands),
       [&](const cv::Range& range) {

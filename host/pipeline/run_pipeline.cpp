@@ -306,7 +306,17 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   cv::bitwise_or(r.excluded, r.sky, invalid);
   clock.lap("exclusion");
 
-  const SuperpixelDisparity initial = superpixelDisparity(costs, sp, invalid, config.superpixel);
+  // Matcher v2: each pixel's winner in both views, before the superpixel histograms, which read
+  // the pixels' least costs from it.
+  PixelWinners winners;
+  cv::Mat consistent;
+  if (config.pixel.enabled) {
+    winners = pixelWinners(costs, rgb_is_left);
+    consistent = leftRightConsistent(winners, rgb_is_left, config.pixel.lr_tolerance);
+    clock.lap("pixel_winners");
+  }
+  const SuperpixelDisparity initial =
+      superpixelDisparity(costs, sp, invalid, config.superpixel, winners.disparity);
   clock.lap("superpixel_matching");
   const SuperpixelDisparity voted = refineByVoting(initial, stats, config.refine_vote);
   r.disparity_stage1 = paintSuperpixelDisparity(voted, sp, invalid);
@@ -316,9 +326,6 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
   if (config.pixel.enabled) {
     clock.lap("refine_clusters");
     // Matcher v2: each pixel's own winner where reliable, superpixel planes elsewhere.
-    const PixelWinners winners = pixelWinners(costs, rgb_is_left);
-    const cv::Mat consistent = leftRightConsistent(winners, rgb_is_left, config.pixel.lr_tolerance);
-    clock.lap("pixel_winners");
     FusedDisparity fused = fuseDisparity(winners, consistent, sp, clustered, invalid, config.pixel);
     if (config.pixel.fill_holes && config.pixel.fill_occluded) {
       // Rejected pixels occluded in the NIR view: their plane belongs to whichever surface the

@@ -352,10 +352,12 @@ struct SuperpixelDisparity {
 
 /// Histogram matching per superpixel (paper): pixel minima of the costs (with the near minima),
 /// per-disparity counts and mean costs, then the winning bin's mean disparity. Pixels that are
-/// excluded or sky do not vote.
+/// excluded or sky do not vote. `winners` (optional): pixelWinners(costs, ...).disparity, whose
+/// costs are the pixels' least costs, read there instead of searched (the same result, faster).
 SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixels& superpixels,
                                         const cv::Mat& invalid_mask,
-                                        const SuperpixelMatchConfig& config);
+                                        const SuperpixelMatchConfig& config,
+                                        const cv::Mat& winners = cv::Mat());
 
 /// First refinement: each superpixel is compared with its similar neighbours and takes the value
 /// that most of them (weighted by pixel count and confidence) support.
