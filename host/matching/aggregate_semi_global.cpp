@@ -284,8 +284,10 @@ inline void meanOfPaths(const std::uint16_t* sp, const std::uint8_t* c, int nd, 
 // Rows whose horizontal paths advance side by side. Along one row each step waits for the
 // previous pixel's minimum (a chain of dependent vector operations); the steps of other rows are
 // independent, so the processor overlaps them (measured: the horizontal paths took over half of
-// the aggregation with one row at a time).
-constexpr int kRowsAbreast = 4;
+// the aggregation with one row at a time). Two, not more: at 1280x1024 x 101 on the 2-core
+// development VM (AVX-512, 2026-12-24) the semi-global stage took 106-107 ms with 1 or 2 rows,
+// 130-131 with 4 and 144-148 with 3 (the vectors of more rows no longer stay in registers).
+constexpr int kRowsAbreast = 2;
 
 // The horizontal paths of rows [first, end), added into their sums (`sums`: row first's), then
 // the mean of the paths into 8 bits. Reads the costs of those rows only, each before writing it,
