@@ -271,14 +271,19 @@ TEST_F(IoPfm, WriteRejectsNonFloatImageAndCreatesNothing) {
 
 using IoDisparity16 = IoTest;
 
+namespace {
+// The codes writeDisparity16 stores for `d`, written as one row to `file` and read back by OpenCV.
+cv::Mat writtenCodes(const std::string& file, const std::vector<float>& d) {
+  writeDisparity16(file, cv::Mat(d, true).reshape(1, 1));
+  return cv::imread(file, cv::IMREAD_UNCHANGED);
+}
+}  // namespace
+
 TEST_F(IoDisparity16, EncodesKittiValuesByHand) {
   const std::vector<float> d = {1.5f,    0.25f,         kNaN,  -1.0f,        0.0f, 300.0f,
                                 255.99f, 1.0f / 512.0f, 64.0f, 255.99609375f /* 65535/256 */};
   const std::vector<std::uint16_t> expected = {384, 64, 0, 0, 0, 0, 65533, 1, 16384, 65535};
-  cv::Mat m(1, static_cast<int>(d.size()), CV_32FC1);
-  for (std::size_t i = 0; i < d.size(); ++i) m.at<float>(0, static_cast<int>(i)) = d[i];
-  writeDisparity16(path("k.png"), m);
-  const cv::Mat raw = cv::imread(path("k.png"), cv::IMREAD_UNCHANGED);
+  const cv::Mat raw = writtenCodes(path("k.png"), d);
   ASSERT_EQ(raw.type(), CV_16UC1);
   for (std::size_t i = 0; i < d.size(); ++i) {
     EXPECT_EQ(raw.at<std::uint16_t>(0, static_cast<int>(i)), expected[i]) << "d = " << d[i];
@@ -297,10 +302,7 @@ TEST_F(IoDisparity16, RoundsLikeStdRoundAtEveryHalf) {
   }
   for (const float v : {0.f, -0.f, -1.0f / 512.0f, 1e-30f, 255.998f, 256.0f, 1e30f, kInf, -kInf})
     d.push_back(v);
-  cv::Mat m(1, static_cast<int>(d.size()), CV_32FC1);
-  for (std::size_t i = 0; i < d.size(); ++i) m.at<float>(0, static_cast<int>(i)) = d[i];
-  writeDisparity16(path("halves.png"), m);
-  const cv::Mat raw = cv::imread(path("halves.png"), cv::IMREAD_UNCHANGED);
+  const cv::Mat raw = writtenCodes(path("halves.png"), d);
   ASSERT_EQ(raw.type(), CV_16UC1);
   for (std::size_t i = 0; i < d.size(); ++i) {
     const double v = std::round(static_cast<double>(d[i]) * 256.0);

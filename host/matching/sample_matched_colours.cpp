@@ -5,7 +5,6 @@
 // sampling took 31 ms instead of about 8 at 1280x1024.
 #include <opencv2/core/utility.hpp>
 
-#include <cstdlib>
 #include <stdexcept>
 
 #include "msstereo/matching.hpp"
@@ -24,8 +23,10 @@ std::vector<ColourSample> sampleMatchedColours(const cv::Mat& rgb8, const cv::Ma
         "cost volume's size");
   // The winners of both views on the sampled rows, a whole row per pass (the other view's
   // winner along a diagonal of the volume, one pixel per disparity, cost as much per sample as
-  // the whole row's vector pass): the reliable match of reliableMatchAt, for all samples at once.
+  // the whole row's vector pass) and their left-right check: the reliable match of
+  // reliableMatchAt, for all samples at once.
   const PixelWinners winners = pixelWinnersOfRows(costs, rgb_is_left, kColourSampleStride);
+  const cv::Mat consistent = leftRightConsistent(winners, rgb_is_left, lr_tolerance);
   const int rows = winners.disparity.rows;
   std::vector<std::vector<ColourSample>> per_row(rows);
   cv::parallel_for_(cv::Range(0, rows), [&](const cv::Range& range) {
@@ -36,14 +37,11 @@ std::vector<ColourSample> sampleMatchedColours(const cv::Mat& rgb8, const cv::Ma
       const std::uint8_t* s = skip.empty() ? nullptr : skip.ptr<std::uint8_t>(y);
       const short* win = winners.disparity.ptr<short>(r);
       const float* margin = winners.margin.ptr<float>(r);
-      const short* other = winners.other_disparity.ptr<short>(r);
+      const std::uint8_t* checked = consistent.ptr<std::uint8_t>(r);
       for (int x = 0; x < size.width; x += kColourSampleStride) {
-        if (s && s[x]) continue;
-        const int d = win[x];
-        if (d < 0 || margin[x] < uniqueness) continue;
-        const int xo = rgb_is_left ? x - d : x + d;
-        if (xo < 0 || xo >= size.width || other[xo] < 0 || std::abs(other[xo] - d) > lr_tolerance)
-          continue;
+        // Consistent: a winner whose match is inside the NIR image and agrees with it.
+        if ((s && s[x]) || !checked[x] || margin[x] < uniqueness) continue;
+        const int xo = rgb_is_left ? x - win[x] : x + win[x];
         const cv::Vec3b& c = colour[x];
         per_row[r].push_back({c[0], c[1], c[2], nir[xo]});
       }
