@@ -2,15 +2,18 @@
 // and mergeDescriptorBits: the fit recovers a known model through a third of wrong pairs and
 // refuses what it cannot explain, the sampler pairs exactly the reliable matches of a volume, the
 // prediction follows the model's formula, the merge takes every bit from the right image, the
-// flat-prediction mask marks where the prediction lost the gray image's texture.
+// flat-prediction mask marks where the prediction lost the gray image's texture. The fit gives
+// the bits of its first, scalar version (colour_model_reference.hpp).
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <vector>
 
+#include "colour_model_reference.hpp"
 #include "msstereo/matching.hpp"
 
 namespace {
@@ -107,6 +110,33 @@ TEST(MatchingColourModel, GrayColoursGiveTheLeastNormFit) {
   ASSERT_TRUE(fit.usable);
   for (int v = 0; v < 256; v += 5)
     EXPECT_NEAR(modelValue(fit, v, v, v), 20 + 0.5 * v + 0.0008 * v * v, 0.8) << v;
+}
+
+TEST(MatchingColourModel, FitGivesTheBitsOfTheScalarFirstVersion) {
+  // Every size class the vector sums meet (none, fewer pairs than terms, about kMinSamples, tens
+  // of thousands), gray and coloured pairs, no, a third and only wrong pairs.
+  cv::RNG rng(23);
+  const ColourToNirModel truth = truthModel();
+  int compared = 0;
+  for (const int n : {0, 1, 9, 10, 11, 37, 999, 1000, 4001, 20000, 33333})
+    for (const double wrong : {0.0, 0.35, 1.0})
+      for (const bool gray : {false, true}) {
+        std::vector<ColourSample> s = samplesOf(truth, n, wrong, rng);
+        if (gray)
+          for (ColourSample& c : s) c.g = c.r = c.b;
+        const ColourToNirModel fast = msstereo::fitColourModel(s);
+        const ColourToNirModel ref = msstereo::test::referenceFitColourModel(s);
+        SCOPED_TRACE(testing::Message() << n << " pairs, " << wrong << " wrong, gray " << gray);
+        EXPECT_EQ(fast.samples, ref.samples);
+        EXPECT_EQ(fast.inliers, ref.inliers);
+        EXPECT_EQ(fast.usable, ref.usable);
+        EXPECT_EQ(std::memcmp(&fast.r2, &ref.r2, sizeof ref.r2), 0) << fast.r2 << " " << ref.r2;
+        for (int k = 0; k < ColourToNirModel::kTerms; ++k)
+          EXPECT_EQ(std::memcmp(&fast.weights[k], &ref.weights[k], sizeof(double)), 0)
+              << k << ": " << fast.weights[k] << " " << ref.weights[k];
+        compared += ref.inliers > 0;
+      }
+  EXPECT_GE(compared, 40);  // the fits that got as far as trimming
 }
 
 TEST(MatchingColourModel, PredictionFollowsTheModelAndClamps) {
