@@ -70,6 +70,27 @@ class Map {
   const cv::Mat& f_;
 };
 
+// Sorts 8 values ascending with Batcher's network (19 compare-exchanges, no branches): a
+// hole's directions, the values that were found first and kAfterAll after them, so the first n
+// are the n found values in order, as std::sort of those n gave them (equal values are equal
+// bits: disparities are never -0). std::sort took a third of the fill's time, most of it in
+// mispredicted branches.
+constexpr float kAfterAll = std::numeric_limits<float>::infinity();
+inline void sortEight(std::array<float, kDirections>& v) {
+  auto exchange = [&](int i, int j) {
+    const float a = v[i], b = v[j];
+    v[i] = std::min(a, b);
+    v[j] = std::max(a, b);
+  };
+  exchange(0, 1), exchange(2, 3), exchange(4, 5), exchange(6, 7);
+  exchange(0, 2), exchange(1, 3), exchange(4, 6), exchange(5, 7);
+  exchange(1, 2), exchange(5, 6), exchange(0, 4), exchange(3, 7);
+  exchange(1, 5), exchange(2, 6);
+  exchange(1, 4), exchange(3, 6);
+  exchange(2, 4), exchange(3, 5);
+  exchange(3, 4);
+}
+
 // The walk from (x, y) on along (sx, sy), from the line's remembered end when (x, y) lies before
 // it. `pos`: y for the walks down, x for the walk along the row.
 inline float walkWithEnd(const Map& map, WalkEnd& e, int x, int y, int sx, int sy, int pos) {
@@ -126,14 +147,17 @@ void fillBand(const Map& map, const cv::Mat& disparity, const cv::Mat& fillable,
             walkWithEnd(map, down_left[x + y], x - 1, y + 1, -1, 1, y),
             walkWithEnd(map, down_right[x - y + h - 1], x + 1, y + 1, 1, 1, y)};
         int n = 0;
-        for (int k = 0; k < kDirections; ++k)
-          if (std::isfinite(v8[k])) found[n++] = v8[k];
+        for (int k = 0; k < kDirections; ++k) {
+          const bool keep = std::isfinite(v8[k]);
+          found[k] = keep ? v8[k] : kAfterAll;
+          n += keep;
+        }
         if (n > 0) {
           // The median of the directions: a hole inside one surface takes that surface's value,
           // and one stray neighbour (a thin post's edge, a wrong winner) does not decide it. An
           // occluded pixel belongs to the farther surface beside the occluder: the second lowest
           // (the lowest could be a stray value).
-          std::sort(found.begin(), found.begin() + n);
+          sortEight(found);
           const float v = bg && bg[x] ? found[n > 1 ? 1 : 0] : found[(n - 1) / 2];
           int agree = 0;
           for (int i = 0; i < n; ++i) agree += std::fabs(found[i] - v) <= 1.f;
