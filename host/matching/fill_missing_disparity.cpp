@@ -70,11 +70,11 @@ class Map {
   const cv::Mat& f_;
 };
 
-// Sorts 8 values ascending with Batcher's network (19 compare-exchanges, no branches): a
-// hole's directions, the values that were found first and kAfterAll after them, so the first n
-// are the n found values in order, as std::sort of those n gave them (equal values are equal
-// bits: disparities are never -0). std::sort took a third of the fill's time, most of it in
-// mispredicted branches.
+// Sorts 8 values ascending with Batcher's network (19 compare-exchanges, no branches). A hole's
+// 8 directions go in with kAfterAll where a direction found nothing, so the first n values out
+// are the n found ones in the order std::sort gave them (equal floats could differ only as -0
+// and +0, and no stage writes a disparity of -0). std::sort took a third of the fill's time,
+// most of it in mispredicted branches.
 constexpr float kAfterAll = std::numeric_limits<float>::infinity();
 inline void sortEight(std::array<float, kDirections>& v) {
   auto exchange = [&](int i, int j) {
