@@ -7,8 +7,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <memory>
 #include <numeric>
 #include <vector>
 
@@ -130,11 +133,15 @@ void mergeSmallRegions(const cv::Mat& image, std::vector<int>& label, int& count
   struct Region {
     int size;
     int sum[3];
-    float best_dist;  // least distance to a neighbour so far, at border best_key
-    int best_key;     // 2 * (the border's first pixel) + (1 for a lower border, 0 for a right one)
-    int best;         // the neighbour there, -1 = none
+    int best;  // the neighbour to fold into, -1 = none
   };
-  std::vector<Region> region(count, Region{0, {0, 0, 0}, 0.f, 0, -1});
+  std::vector<Region> region(count, Region{0, {0, 0, 0}, -1});
+  // Per region of this pass, its least (distance, border) so far as one number: the distance's
+  // float bits (a distance is >= 0, so its bits order as it does) above the border's key,
+  // 2 * (the border's first pixel) + (1 for a lower border, 0 for a right one). So the least
+  // pair is an atomic minimum, which the threads reach in any order.
+  constexpr std::uint64_t kNone = ~std::uint64_t{0};
+  std::unique_ptr<std::atomic<std::uint64_t>[]> least(new std::atomic<std::uint64_t>[count]);
   std::vector<float> mean(3 * static_cast<std::size_t>(count));  // apart: read per border
   for (int y = 0, i = 0; y < h; ++y) {
     const std::uint8_t* row = image.ptr<std::uint8_t>(y);
@@ -182,31 +189,71 @@ void mergeSmallRegions(const cv::Mat& image, std::vector<int>& label, int& count
         mean[3 * r + c] = static_cast<float>(sum * inv);
       }
       g.best = -1;
+      least[r].store(kNone, std::memory_order_relaxed);
     }
-    // The borders of the small regions: each region's least (distance, border position).
-    auto consider = [&](int ra, int rb, int key) {
-      Region& a = region[ra];
-      if (rb == a.best) {  // the same distance again: only the position can be less
-        a.best_key = std::min(a.best_key, key);
-        return;
-      }
-      // cv::norm of the float difference: squares summed in double, as OpenCV does.
-      double sq = 0.;
-      for (int c = 0; c < 3; ++c) {
-        const double d = mean[3 * ra + c] - mean[3 * rb + c];  // the difference is a float
-        sq += d * d;
-      }
-      const float dist = static_cast<float>(std::sqrt(sq));
-      if (a.best < 0 || dist < a.best_dist || (dist == a.best_dist && key < a.best_key))
-        a.best_dist = dist, a.best_key = key, a.best = rb;
-    };
+    // The borders of the small regions: each region's least (distance, border position), its
+    // pixels in parallel (measured at 1280x1024, the merge on the 640x512 image: 20 ms on one
+    // core, mean_shift 56 -> 51 ms with this loop on two).
     auto regionAt = [&](int i) { return parent[label[i]]; };
-    for (const int i : small_pixels) {
-      const int ra = regionAt(i), x = i % w;
-      if (x + 1 < w && regionAt(i + 1) != ra) consider(ra, regionAt(i + 1), 2 * i);
-      if (i + w < n && regionAt(i + w) != ra) consider(ra, regionAt(i + w), 2 * i + 1);
-      if (x > 0 && regionAt(i - 1) != ra) consider(ra, regionAt(i - 1), 2 * (i - 1));
-      if (i >= w && regionAt(i - w) != ra) consider(ra, regionAt(i - w), 2 * (i - w) + 1);
+    // One thread's walk: the least pair of the region it is on, handed to the shared minimum
+    // when the walk moves to another region (consecutive small pixels mostly share one).
+    struct Walk {
+      int ra = -1, last_rb = -1;
+      std::uint64_t last = 0, local = kNone;
+    };
+    auto handOver = [&](Walk& k) {
+      if (k.ra < 0 || k.local == kNone) return;
+      std::atomic<std::uint64_t>& a = least[k.ra];
+      std::uint64_t seen = a.load(std::memory_order_relaxed);
+      while (k.local < seen && !a.compare_exchange_weak(seen, k.local, std::memory_order_relaxed)) {
+      }
+    };
+    auto consider = [&](Walk& k, int rb, std::uint32_t key) {
+      std::uint64_t packed;
+      if (rb == k.last_rb) {  // the same pair again: the same distance
+        packed = (k.last & ~std::uint64_t{0xFFFFFFFFu}) | key;
+      } else {
+        // cv::norm of the float difference: squares summed in double, as OpenCV does.
+        double sq = 0.;
+        for (int c = 0; c < 3; ++c) {
+          const double d = mean[3 * k.ra + c] - mean[3 * rb + c];  // the difference is a float
+          sq += d * d;
+        }
+        const float dist = static_cast<float>(std::sqrt(sq));
+        std::uint32_t bits;
+        std::memcpy(&bits, &dist, sizeof bits);
+        packed = static_cast<std::uint64_t>(bits) << 32 | key;
+        k.last_rb = rb;
+      }
+      k.last = packed;
+      k.local = std::min(k.local, packed);
+    };
+    cv::parallel_for_(cv::Range(0, static_cast<int>(small_pixels.size())), [&](const cv::Range& s) {
+      Walk k;
+      for (int j = s.start; j < s.end; ++j) {
+        const int i = small_pixels[j];
+        const int ra = regionAt(i), x = i % w;
+        if (ra != k.ra) {
+          handOver(k);
+          k = Walk();
+          k.ra = ra;
+        }
+        const auto key = static_cast<std::uint32_t>(2 * i);
+        if (x + 1 < w && regionAt(i + 1) != ra) consider(k, regionAt(i + 1), key);
+        if (i + w < n && regionAt(i + w) != ra) consider(k, regionAt(i + w), key + 1);
+        if (x > 0 && regionAt(i - 1) != ra) consider(k, regionAt(i - 1), key - 2);
+        if (i >= w && regionAt(i - w) != ra)
+          consider(k, regionAt(i - w), static_cast<std::uint32_t>(2 * (i - w) + 1));
+      }
+      handOver(k);
+    });
+    // The neighbour across each small region's least border: the other side's region.
+    for (const int r : roots) {
+      const std::uint64_t packed = least[r].load(std::memory_order_relaxed);
+      if (packed == kNone) continue;
+      const int border = static_cast<int>(packed & 0xFFFFFFFFu), p = border / 2;
+      const int q = border % 2 ? p + w : p + 1;
+      region[r].best = regionAt(p) == r ? regionAt(q) : regionAt(p);
     }
     // In increasing region order, as the reference (with the smaller index as the root, the
     // order does not change the regions, but it is kept).
