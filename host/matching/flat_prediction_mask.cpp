@@ -75,6 +75,12 @@ cv::Mat flatPredictionMask(const cv::Mat& predicted8, const cv::Mat& gray8, int 
   // one after another, 5 ms so).
   const cv::Size box(2 * radius + 1, 2 * radius + 1);
   BoxMoments mp, mg;
+  // Allocated here, on the calling thread, so the pipeline's next frame gets the same blocks
+  // back; made by the tasks, they came from whichever worker ran them, and every frame that
+  // split the tasks differently page-faulted fresh ones (the colour model took 30 or 40 ms
+  // from frame to frame at 1280x1024).
+  for (cv::Mat* m : {&mp.mean, &mp.mean_sq, &mg.mean, &mg.mean_sq})
+    m->create(predicted8.size(), CV_32FC1);
   cv::parallel_for_(cv::Range(0, 4), [&](const cv::Range& tasks) {
     for (int t = tasks.start; t < tasks.end; ++t) {
       const cv::Mat& image = t < 2 ? predicted8 : gray8;
