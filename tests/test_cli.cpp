@@ -494,6 +494,13 @@ TEST_F(CliTest, RepeatThree) {
   EXPECT_GT(report.at("peak_rss_mb").get<double>(), 1.0);
   EXPECT_GE(report.at("prepare_ms").get<double>(), 0.0);
   EXPECT_GT(report.at("first_frame_ms").get<double>(), 0.0);
+  // Every run's total in order: the first is first_frame_ms, and the median is one of them.
+  const auto frames = report.at("total_ms_frames").get<std::vector<double>>();
+  ASSERT_EQ(frames.size(), 3u);
+  EXPECT_EQ(frames.front(), report.at("first_frame_ms").get<double>());
+  std::vector<double> sorted = frames;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(sorted[1], report.at("total_ms_median").get<double>());
   // Decoding two images is never free.
   EXPECT_GT(report.at("read_ms").get<double>(), 0.0);
   // Page faults per frame, counted: present, and none negative.

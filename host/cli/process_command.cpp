@@ -117,6 +117,9 @@ std::string buildReport(const ProcessRequest& req, const ProcessOutcome& out) {
   j["cpu_ms_median"] = cpu;
   j["total_cpu_ms_median"] = out.median_total_cpu_ms;
   j["first_frame_ms"] = out.first_total_ms;
+  // Every run's total in order: the first frames still page-fault some of the memory later ones
+  // reuse, so the steady state is the tail (the median of --repeat 5 can still hold them).
+  j["total_ms_frames"] = out.total_ms;
   j["prepare_ms"] = out.prepare_ms;
   // The one-time costs of a call beside the frames: reading the inputs (the writing is printed,
   // as this file is one of the outputs).
@@ -367,6 +370,7 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   out.median_total_ms = median(totals);
   out.median_total_cpu_ms = median(cpu_totals);
   out.first_total_ms = totals.front();
+  out.total_ms = totals;
   out.first_page_faults = faults.front();
   std::sort(faults.begin(), faults.end());
   out.median_page_faults = faults[faults.size() / 2];

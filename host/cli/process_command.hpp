@@ -33,6 +33,7 @@ struct ProcessOutcome {
   double median_total_ms = 0;
   double median_total_cpu_ms = 0;  ///< process CPU time of a frame (StageTiming::cpu_milliseconds)
   double first_total_ms = 0;       ///< of the first run (its smaller buffers allocated)
+  std::vector<double> total_ms;    ///< every run's total, in order (warm-up, then steady state)
   double read_ms = 0;              ///< reading and checking the two input images
   double prepare_ms = 0;           ///< Pipeline::prepare before the first run (the large buffers)
   double write_ms = 0;             ///< writing the output files (after report.json is made)
