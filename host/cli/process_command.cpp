@@ -346,6 +346,9 @@ ProcessOutcome runProcess(const ProcessRequest& req) {
   std::vector<std::vector<StageTiming>> runs;
   std::vector<long> faults;
   for (int i = 0; i < req.repeat; ++i) {
+    // The last run's result goes first: its images are the blocks this run allocates again
+    // (held through the run, they made the second frame page-fault ~40 MB of new ones in).
+    out.result = PipelineResult();
     const long faults_before = processMinorPageFaults();
     out.result = pipeline.run(rgb, nir, out.geometry.rgb_is_left);
     addTraversability(out.result, out.geometry, config.traversability);
