@@ -155,7 +155,22 @@ class VerticalPaths {
         dxs_(dxs),
         l_(costs.disparities),
         row_(static_cast<std::size_t>(costs.width) * l_.stride),
-        state_(row_ * dxs.size() + costs.width * dxs.size(), kFar) {}
+        state_(kept(dy, 0)),
+        lines_(kept(dy, 1)),
+        line_min_(kept(dy, 2)) {
+    state_.assign(row_ * dxs.size() + costs.width * dxs.size(), kFar);
+    lines_.clear();
+    line_min_.clear();
+  }
+  // The buffers of the calling thread's down (dy > 0) or up sweeps, kept from call to call and
+  // refilled with kFar: made afresh per frame, they landed wherever the heap had room, and the
+  // aggregation took 3-5 ms longer at 1280x1024 when other stages' allocations moved them
+  // (measured in alternated runs). (The worker threads see the calling thread's buffers through
+  // the references.)
+  static std::vector<std::uint16_t>& kept(int dy, int which) {
+    thread_local std::vector<std::uint16_t> buffers[6];
+    return buffers[(dy > 0 ? 0 : 3) + which];
+  }
 
   /// u16 elements of a saved state.
   std::size_t stateSize() const { return state_.size(); }
@@ -255,8 +270,8 @@ class VerticalPaths {
   const std::vector<int>& dxs_;
   const Layout l_;
   const std::size_t row_;
-  std::vector<std::uint16_t> state_;  // path costs per column, then the minima per path and column
-  std::vector<std::uint16_t> lines_, line_min_;  // a sweep's lines
+  std::vector<std::uint16_t>& state_;  // path costs per column, then the minima per path and column
+  std::vector<std::uint16_t>&lines_, &line_min_;  // a sweep's lines
 };
 
 // The mean of a pixel's path sums into 8 bits (kMaxCost stays kMaxCost). Reads each cost before
