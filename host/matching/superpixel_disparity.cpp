@@ -415,15 +415,7 @@ SuperpixelDisparity superpixelDisparity(const CostVolume& costs, const Superpixe
   const int bands = std::min(h, std::max(min_bands, 4 * std::max(1, cv::getNumThreads())));
   const int band_rows = (h + bands - 1) / bands;
   CV_Assert(static_cast<std::int64_t>(band_rows) * w <= kMaxBandPixels);
-  // Kept from call to call on the calling thread (the pipeline's), emptied but not freed: the
-  // bands' tables (12 MB at 1280x1024) grow on the worker threads, and made afresh per frame they
-  // came from whichever arena ran the band, so the second frame page-faulted them in again
-  // (measured per frame: the stage took 37-43 ms in the second frame, 16-17 in later ones).
-  // (The reference, not the thread_local's name, is what the worker threads see.)
-  thread_local std::vector<BandHistograms> kept_hist;
-  std::vector<BandHistograms>& hist = kept_hist;
-  hist.resize(bands);
-  for (BandHistograms& bh : hist) bh.hist.clear(), bh.best_sum.clear(), bh.voters.clear();
+  std::vector<BandHistograms> hist(bands);
 
   const ChunkMasks masks(nd);
 
