@@ -57,10 +57,8 @@ void applyThreads(const Config& config) {
 // What one frame allocates in the calling thread's malloc arena, bytes per pixel (measured at
 // 1280x1024, 50-200 disparities: the arena held 104 MB after the first frame; prefaulting 80 B
 // left 1 600-3 300 of 27 000 first-frame page faults, 64 B 6 700): images, masks, labels,
-// per-superpixel tables. 96 since the flat-prediction mask's box filters and the colour model's
-// tables are made on this thread (80 B then left 8 800 faults, 96 B 3 700-4 100, 112 B 3 100-3 700
-// with 16 MB more resident).
-constexpr std::size_t kCallerHeapBytesPerPixel = 96;
+// per-superpixel tables.
+constexpr std::size_t kCallerHeapBytesPerPixel = 80;
 
 // Highest confidence of a guessed (filled) pixel: below the superpixel value's 0.1 * support.
 constexpr float kFilledConfidence = 0.05f;
