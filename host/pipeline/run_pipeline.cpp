@@ -126,10 +126,6 @@ void Pipeline::prepare(cv::Size size) {
     if (c.second_cost.colour_model) descriptors.push_back(&ws.second_model);
   }
   for (DescriptorImage* d : descriptors) d->bits.resize(pixels);
-  // The subpixel stage's inputs (8 bytes a pixel), rewritten by every frame: touched now, not in
-  // the first frame (its subpixel stage took 28 ms against 8 in later ones at 1280x1024).
-  ws.parabola.create(size, CV_16SC4);
-  ws.parabola.setTo(cv::Scalar::all(0));
   // The first frame's temporaries (prefault_heap.cpp): what one frame at 1280x1024 left in the
   // calling thread's arena, per pixel (the same for 50, 100 and 200 disparities).
   prefaultHeap(pixels * kCallerHeapBytesPerPixel);
