@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "colour_model_reference.hpp"
@@ -112,6 +113,18 @@ TEST(MatchingColourModel, GrayColoursGiveTheLeastNormFit) {
     EXPECT_NEAR(modelValue(fit, v, v, v), 20 + 0.5 * v + 0.0008 * v * v, 0.8) << v;
 }
 
+// The same bits in the optimised x86-64 build, which the pipeline's outputs depend on (its
+// disparity maps did not change). Elsewhere the compiler may fuse a multiply and an add into one
+// rounding in one version and not in the other (the sanitizer build does so in the reference's
+// residuals, other targets may too), which moves the last bits: there, 1e-9 relative.
+void expectSameValue(double fast, double ref, const std::string& what) {
+#if defined(__x86_64__) && defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
+  EXPECT_EQ(std::memcmp(&fast, &ref, sizeof ref), 0) << what << ": " << fast << " " << ref;
+#else
+  EXPECT_NEAR(fast, ref, 1e-9 * std::max(1.0, std::abs(ref))) << what;
+#endif
+}
+
 TEST(MatchingColourModel, FitGivesTheBitsOfTheScalarFirstVersion) {
   // Every size class the vector sums meet (none, fewer pairs than terms, about kMinSamples, tens
   // of thousands), gray and coloured pairs, no, a third and only wrong pairs.
@@ -130,10 +143,9 @@ TEST(MatchingColourModel, FitGivesTheBitsOfTheScalarFirstVersion) {
         EXPECT_EQ(fast.samples, ref.samples);
         EXPECT_EQ(fast.inliers, ref.inliers);
         EXPECT_EQ(fast.usable, ref.usable);
-        EXPECT_EQ(std::memcmp(&fast.r2, &ref.r2, sizeof ref.r2), 0) << fast.r2 << " " << ref.r2;
+        expectSameValue(fast.r2, ref.r2, "r2");
         for (int k = 0; k < ColourToNirModel::kTerms; ++k)
-          EXPECT_EQ(std::memcmp(&fast.weights[k], &ref.weights[k], sizeof(double)), 0)
-              << k << ": " << fast.weights[k] << " " << ref.weights[k];
+          expectSameValue(fast.weights[k], ref.weights[k], "weight " + std::to_string(k));
         compared += ref.inliers > 0;
       }
   EXPECT_GE(compared, 40);  // the fits that got as far as trimming

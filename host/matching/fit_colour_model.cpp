@@ -27,7 +27,8 @@ constexpr int kTerms = ColourToNirModel::kTerms;
 // - `rows`: per pair the terms, then the target, then zeros, 16 values (two vectors of 8);
 // - `columns`: term k of every pair at k * n, so the prediction runs over 8 pairs at once.
 // Every sum below is taken in the pairs' order with the products of the first version (one
-// term per pair and accumulator), so the vectors give the same bits as scalar loops.
+// term per pair and accumulator), so the vectors give the same bits as scalar loops wherever the
+// compiler fuses the same multiply-adds in both (the optimised x86-64 build: the parity test).
 typedef double v8d __attribute__((vector_size(64)));
 constexpr int kRowValues = 16;
 
