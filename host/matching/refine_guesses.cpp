@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #include "matching/round_half_away.hpp"
 #include "msstereo/matching.hpp"
@@ -190,23 +191,21 @@ void refineGuesses(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& bgr, 
         const int qcols = (w - (x & 1) + 1) / 2;
         const int i0 = std::max(i - kHalf, 0), n = std::min(i + kHalf, qcols - 1) - i0 + 1;
         int m = 0;
-        if (n == kSide) {
-          // Away from the side borders every window row is kSide values: copies of a fixed
-          // size, which the compiler inlines (a memcpy call per row and array took about a
-          // third of the stage).
-          for (int sj = j0; sj <= j1; ++sj, m += kSide) {
+        // The window's rows of `count` values each. Away from the side borders count is kSide,
+        // passed as a compile-time constant so that the copies have a fixed size the compiler
+        // inlines (a memcpy call per row and array took about a third of the stage).
+        auto copyRows = [&](auto count) {
+          for (int sj = j0; sj <= j1; ++sj, m += count) {
             std::memcpy(samples + m, packed[q].ptr<std::uint32_t>(sj) + i0,
-                        kSide * sizeof(std::uint32_t));
-            std::memcpy(sample_bins + m, bin_of[q].ptr<float>(sj) + i0, kSide * sizeof(float));
-          }
-        } else {
-          for (int sj = j0; sj <= j1; ++sj, m += n) {
-            std::memcpy(samples + m, packed[q].ptr<std::uint32_t>(sj) + i0,
-                        static_cast<std::size_t>(n) * sizeof(std::uint32_t));
+                        static_cast<std::size_t>(count) * sizeof(std::uint32_t));
             std::memcpy(sample_bins + m, bin_of[q].ptr<float>(sj) + i0,
-                        static_cast<std::size_t>(n) * sizeof(float));
+                        static_cast<std::size_t>(count) * sizeof(float));
           }
-        }
+        };
+        if (n == kSide)
+          copyRows(std::integral_constant<int, kSide>{});
+        else
+          copyRows(n);
         for (; m % kLanes; ++m) samples[m] = kNotReliable, sample_bins[m] = 0.f;
         const WindowWeights ww =
             colourWeights(samples, sample_bins, m, packed[q].ptr<std::uint32_t>(j)[i], weights);
