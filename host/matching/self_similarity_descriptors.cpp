@@ -34,6 +34,74 @@ std::array<cv::Point, kOffsets> selfSimilarityOffsets(int radius) {
   return o;
 }
 
+namespace {
+
+// o[x] = col[x] + ... + col[x + Span - 1] (16-bit wrap-around, exact as the sums fit), in one
+// pass: a copy and Span - 1 passes adding into o cost a load and a store of o each.
+template <int Span>
+void boxRowSumsOf(const std::uint16_t* __restrict col, std::uint16_t* __restrict o, int w) {
+  for (int x = 0; x < w; ++x) {
+    std::uint16_t v = col[x];
+    for (int dx = 1; dx < Span; ++dx) v = static_cast<std::uint16_t>(v + col[x + dx]);
+    o[x] = v;
+  }
+}
+
+void boxRowSums(const std::uint16_t* col, std::uint16_t* o, int w, int span) {
+  switch (span) {  // 2 * box_radius + 1, box_radius 0..3
+    case 1:
+      return boxRowSumsOf<1>(col, o, w);
+    case 3:
+      return boxRowSumsOf<3>(col, o, w);
+    case 5:
+      return boxRowSumsOf<5>(col, o, w);
+    case 7:
+      return boxRowSumsOf<7>(col, o, w);
+    default:
+      throw std::logic_error("selfSimilarityDescriptors: box span must be 1, 3, 5 or 7");
+  }
+}
+
+// Bits 16m .. 16m + 15 of a row's descriptors, from the sums S_k of the row (kOffsets rows of w):
+// S_k < S_(k + j + 1) for the offsets k = 4m .. 4m + 3 and j = 0..3, as one 16-bit word per
+// pixel. In 16-bit lanes the comparisons and their bits stay in the sums' lanes, and each word
+// is written once; set bit by bit in the 64-bit words, every one of 64 passes over the row widened
+// its comparisons to 64 bits, and took most of the descriptor's time.
+void comparisonWord(const std::uint16_t* sums, int w, int m, std::uint16_t* __restrict word) {
+  const auto row = [&](int i) {
+    return sums + static_cast<std::size_t>((4 * m + i) % kOffsets) * w;
+  };
+  const std::uint16_t* __restrict s0 = row(0);
+  const std::uint16_t* __restrict s1 = row(1);
+  const std::uint16_t* __restrict s2 = row(2);
+  const std::uint16_t* __restrict s3 = row(3);
+  const std::uint16_t* __restrict s4 = row(4);
+  const std::uint16_t* __restrict s5 = row(5);
+  const std::uint16_t* __restrict s6 = row(6);
+  const std::uint16_t* __restrict s7 = row(7);
+  for (int x = 0; x < w; ++x) {
+    const std::uint16_t v[8] = {s0[x], s1[x], s2[x], s3[x], s4[x], s5[x], s6[x], s7[x]};
+    std::uint16_t bits = 0;
+    for (int k = 0; k < 4; ++k)
+      for (int j = 0; j < 4; ++j)
+        bits |= v[k] < v[k + j + 1] ? static_cast<std::uint16_t>(1u << (4 * k + j)) : 0;
+    word[x] = bits;
+  }
+}
+
+// The descriptors of a row from its four words (4 rows of w, bits 0-15 first).
+void joinWords(const std::uint16_t* words, int w, std::uint64_t* __restrict out) {
+  const std::uint16_t* __restrict w0 = words;
+  const std::uint16_t* __restrict w1 = words + w;
+  const std::uint16_t* __restrict w2 = words + 2 * w;
+  const std::uint16_t* __restrict w3 = words + 3 * w;
+  for (int x = 0; x < w; ++x)
+    out[x] = std::uint64_t{w0[x]} | std::uint64_t{w1[x]} << 16 | std::uint64_t{w2[x]} << 32 |
+             std::uint64_t{w3[x]} << 48;
+}
+
+}  // namespace
+
 void selfSimilarityDescriptors(const cv::Mat& gray8, int radius, int box_radius,
                                DescriptorImage& out) {
   if (gray8.type() != CV_8UC1)
@@ -65,6 +133,7 @@ void selfSimilarityDescriptors(const cv::Mat& gray8, int radius, int box_radius,
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
     std::vector<std::uint16_t> column(static_cast<std::size_t>(kOffsets) * cols);
     std::vector<std::uint16_t> sums(static_cast<std::size_t>(kOffsets) * w);
+    std::vector<std::uint16_t> words(static_cast<std::size_t>(4) * w);
     for (int y = rows.start; y < rows.end; ++y) {
       for (int k = 0; k < kOffsets; ++k) {
         // __restrict: a uint8 pointer may alias anything, which would stop the vectoriser.
@@ -86,21 +155,11 @@ void selfSimilarityDescriptors(const cv::Mat& gray8, int radius, int box_radius,
             col[x] = static_cast<std::uint16_t>(col[x] + std::abs(a_in[x] - b_in[x]) -
                                                 std::abs(a_out[x] - b_out[x]));
         }
-        std::uint16_t* __restrict o = sums.data() + static_cast<std::size_t>(k) * w;
-        std::copy(col, col + w, o);
-        for (int dx = 1; dx < span; ++dx)
-          for (int x = 0; x < w; ++x) o[x] = static_cast<std::uint16_t>(o[x] + col[x + dx]);
+        boxRowSums(col, sums.data() + static_cast<std::size_t>(k) * w, w, span);
       }
-      std::uint64_t* __restrict o = out.bits.data() + static_cast<std::size_t>(y) * w;
-      std::fill(o, o + w, std::uint64_t{0});
-      for (int k = 0; k < kOffsets; ++k)
-        for (int j = 0; j < 4; ++j) {
-          const std::uint16_t* __restrict a = sums.data() + static_cast<std::size_t>(k) * w;
-          const std::uint16_t* __restrict b =
-              sums.data() + static_cast<std::size_t>((k + j + 1) % kOffsets) * w;
-          const int bit = 4 * k + j;
-          for (int x = 0; x < w; ++x) o[x] |= static_cast<std::uint64_t>(a[x] < b[x]) << bit;
-        }
+      for (int m = 0; m < 4; ++m)
+        comparisonWord(sums.data(), w, m, words.data() + static_cast<std::size_t>(m) * w);
+      joinWords(words.data(), w, out.bits.data() + static_cast<std::size_t>(y) * w);
     }
   });
 }
