@@ -141,6 +141,79 @@ WindowSums windowSums(const Planes& pl, int minx, int maxx, int miny, int maxy, 
   return s;
 }
 
+// windowSums<1> with two window rows in one vector of 2 * kLanes lanes (rows miny + 2q in the
+// lower half, miny + 2q + 1 in the upper one): half the vector operations for a window of up to
+// kLanes columns (the default radius of 5: 11 x 11), where the lanes beyond the window are a
+// third of a 16-lane vector anyway. The running counts then advance once per pair of rows: with
+// P pair steps, N the count and R the running counts summed, the lower half's rows contribute
+// 2 (P N_lower - R_lower) and the upper half's 2 (P N_upper - R_upper) + N_upper to
+// sum (y - miny). An odd last row fills the lower half only (the upper half loads the same row
+// and passes no lane). Every lane sums at most 13 rows, so the int16 bounds of windowSums hold,
+// and so do the folded sums of both halves (26 rows at most with kMaxSpatialRadius = 12).
+typedef std::int16_t v32s __attribute__((vector_size(4 * kLanes)));
+
+WindowSums windowSumsPaired(const Planes& pl, int minx, int maxx, int miny, int maxy, int c0,
+                            int c1, int c2, int isr2, int clamp) {
+  auto both = [](v16s lo, v16s hi) {
+    return __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16,
+                                   17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31);
+  };
+  auto lower = [](v32s v) {
+    return __builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  };
+  auto upper = [](v32s v) {
+    return __builtin_shufflevector(v, v, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30,
+                                   31);
+  };
+  auto fold = [&](v32s v) { return lower(v) + upper(v); };
+  const v32s zero{};
+  const v32s vc0 = zero + static_cast<std::int16_t>(c0), vc1 = zero + static_cast<std::int16_t>(c1),
+             vc2 = zero + static_cast<std::int16_t>(c2),
+             vclamp = zero + static_cast<std::int16_t>(clamp);
+  const int width = maxx - minx + 1, rows = maxy - miny + 1;
+  v16s lane16;
+  for (int i = 0; i < kLanes; ++i) lane16[i] = static_cast<std::int16_t>(i);
+  const v16s limit16 = lane16 < splat(width) ? splat(isr2) : splat(-1);
+  const v32s limit = both(limit16, limit16);
+  const v32s limit_lower_only = both(limit16, splat(-1));
+  auto absdiff = [](v32s a, v32s b) {
+    const v32s d = a - b;
+    return d < 0 ? -d : d;
+  };
+  auto vmin = [](v32s a, v32s b) { return a < b ? a : b; };
+  v32s a0 = zero, a1 = zero, a2 = zero, an = zero, run = zero;
+  const std::size_t start = static_cast<std::size_t>(miny) * pl.stride + minx;
+  const std::int16_t *p0 = &pl.c[0][start], *p1 = &pl.c[1][start], *p2 = &pl.c[2][start];
+  const int steps = (rows + 1) / 2;
+  for (int q = 0; q < steps; ++q, p0 += 2 * pl.stride, p1 += 2 * pl.stride, p2 += 2 * pl.stride) {
+    const bool pair = 2 * q + 1 < rows;
+    const int next = pair ? pl.stride : 0;
+    const v32s t0 = both(loadLanes(p0), loadLanes(p0 + next));
+    const v32s t1 = both(loadLanes(p1), loadLanes(p1 + next));
+    const v32s t2 = both(loadLanes(p2), loadLanes(p2 + next));
+    const v32s d0 = vmin(absdiff(t0, vc0), vclamp);
+    const v32s d1 = vmin(absdiff(t1, vc1), vclamp);
+    const v32s d2 = vmin(absdiff(t2, vc2), vclamp);
+    const v32s dist = d0 * d0 + d1 * d1 + d2 * d2;
+    const v32s in = dist <= (pair ? limit : limit_lower_only);  // a true lane is -1
+    a0 += t0 & in;
+    a1 += t1 & in;
+    a2 += t2 & in;
+    an -= in;
+    run += an;
+  }
+  WindowSums s;
+  const v16s counts = fold(an);
+  s.count = laneSum(counts);
+  const int upper_count = laneSum(upper(an));
+  s.s0 = laneSum(fold(a0));
+  s.s1 = laneSum(fold(a1));
+  s.s2 = laneSum(fold(a2));
+  s.sx = minx * s.count + laneSum(lane16 * counts);
+  s.sy = miny * s.count + 2 * steps * s.count - 2 * laneSum(fold(run)) + upper_count;
+  return s;
+}
+
 // lrint(v) for the means, without the call into libm (GCC inlines lrint only under
 // -fno-math-errno): the SSE conversion rounds in the current mode, as lrint does.
 inline int roundToInt(double v) {
@@ -168,7 +241,7 @@ void filterLevel(const cv::Mat& src, cv::Mat& dst, const cv::Mat& mask, float sp
   std::vector<int> lo_x, hi_x, lo_y, hi_y;
   bounds(w, lo_x, hi_x);
   bounds(h, lo_y, hi_y);
-  static_assert(kMaxChunks == 2, "windowSums<1> or windowSums<2> below");
+  static_assert(kMaxChunks == 2, "windowSumsPaired or windowSums<2> below");
   auto sq = [](int d) { return d * d; };
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
     for (int i = rows.start; i < rows.end; ++i) {
@@ -183,7 +256,7 @@ void filterLevel(const cv::Mat& src, cv::Mat& dst, const cv::Mat& mask, float sp
           const int minx = lo_x[x0], maxx = hi_x[x0], miny = lo_y[y0], maxy = hi_y[y0];
           const WindowSums ws =
               maxx - minx < kLanes
-                  ? windowSums<1>(pl, minx, maxx, miny, maxy, c0, c1, c2, isr2, clamp)
+                  ? windowSumsPaired(pl, minx, maxx, miny, maxy, c0, c1, c2, isr2, clamp)
                   : windowSums<2>(pl, minx, maxx, miny, maxy, c0, c1, c2, isr2, clamp);
           if (ws.count == 0) break;
           // A multiply by the reciprocal, not a division, as OpenCV rounds it.
