@@ -6,7 +6,9 @@
 #include <opencv2/core/utility.hpp>
 
 #include <stdexcept>
+#include <vector>
 
+#include "matching/descriptor_words.hpp"
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
@@ -20,19 +22,24 @@ namespace {
 template <class T>
 void censusRows(const cv::Mat& padded, int rx, int ry, int w, const cv::Range& rows,
                 DescriptorImage& out) {
+  std::vector<std::uint16_t> words(static_cast<std::size_t>(4) * w);
   for (int y = rows.start; y < rows.end; ++y) {
-    std::uint64_t* o = out.bits.data() + static_cast<std::size_t>(y) * w;
-    std::fill(o, o + w, std::uint64_t{0});  // the storage is reused from the previous frame
-    const T* centre = padded.ptr<T>(y + ry) + rx;
+    std::fill(words.begin(), words.end(), std::uint16_t{0});
+    const T* __restrict centre = padded.ptr<T>(y + ry) + rx;
     int bit = 0;
-    // One neighbour offset for a whole row at a time: the comparison loop vectorises.
+    // One neighbour offset for a whole row at a time: the comparison loop vectorises, in the
+    // 16-bit lanes of its word (descriptor_words.hpp).
     for (int dy = -ry; dy <= ry; ++dy)
       for (int dx = -rx; dx <= rx; ++dx) {
         if (dx == 0 && dy == 0) continue;
-        const T* n = padded.ptr<T>(y + ry + dy) + rx + dx;
-        for (int x = 0; x < w; ++x) o[x] |= static_cast<std::uint64_t>(n[x] < centre[x]) << bit;
+        const T* __restrict n = padded.ptr<T>(y + ry + dy) + rx + dx;
+        std::uint16_t* __restrict word = words.data() + static_cast<std::size_t>(bit / 16) * w;
+        const std::uint16_t value = static_cast<std::uint16_t>(1u << (bit % 16));
+        for (int x = 0; x < w; ++x)
+          word[x] = static_cast<std::uint16_t>(word[x] | (n[x] < centre[x] ? value : 0));
         ++bit;
       }
+    detail::joinDescriptorWords(words.data(), w, out.bits.data() + static_cast<std::size_t>(y) * w);
   }
 }
 

@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "matching/descriptor_words.hpp"
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
@@ -62,11 +63,10 @@ void boxRowSums(const std::uint16_t* col, std::uint16_t* o, int w, int span) {
   }
 }
 
-// Bits 16m .. 16m + 15 of a row's descriptors, from the sums S_k of the row (kOffsets rows of w):
-// S_k < S_(k + j + 1) for the offsets k = 4m .. 4m + 3 and j = 0..3, as one 16-bit word per
-// pixel. In 16-bit lanes the comparisons and their bits stay in the sums' lanes, and each word
-// is written once; set bit by bit in the 64-bit words, every one of 64 passes over the row widened
-// its comparisons to 64 bits, and took most of the descriptor's time.
+// Bits 16m .. 16m + 15 of a row's descriptors as one 16-bit word per pixel (descriptor_words.hpp),
+// from the sums S_k of the row (kOffsets rows of w): S_k < S_(k + j + 1) for the offsets
+// k = 4m .. 4m + 3 and j = 0..3. One pass per word (second_cost took 12.2 ms at 1280x1024 with
+// a pass per bit into the 64-bit words, 5.7 ms so, with boxRowSums).
 void comparisonWord(const std::uint16_t* sums, int w, int m, std::uint16_t* __restrict word) {
   const auto row = [&](int i) {
     return sums + static_cast<std::size_t>((4 * m + i) % kOffsets) * w;
@@ -87,17 +87,6 @@ void comparisonWord(const std::uint16_t* sums, int w, int m, std::uint16_t* __re
         bits |= v[k] < v[k + j + 1] ? static_cast<std::uint16_t>(1u << (4 * k + j)) : 0;
     word[x] = bits;
   }
-}
-
-// The descriptors of a row from its four words (4 rows of w, bits 0-15 first).
-void joinWords(const std::uint16_t* words, int w, std::uint64_t* __restrict out) {
-  const std::uint16_t* __restrict w0 = words;
-  const std::uint16_t* __restrict w1 = words + w;
-  const std::uint16_t* __restrict w2 = words + 2 * w;
-  const std::uint16_t* __restrict w3 = words + 3 * w;
-  for (int x = 0; x < w; ++x)
-    out[x] = std::uint64_t{w0[x]} | std::uint64_t{w1[x]} << 16 | std::uint64_t{w2[x]} << 32 |
-             std::uint64_t{w3[x]} << 48;
 }
 
 }  // namespace
@@ -159,7 +148,8 @@ void selfSimilarityDescriptors(const cv::Mat& gray8, int radius, int box_radius,
       }
       for (int m = 0; m < 4; ++m)
         comparisonWord(sums.data(), w, m, words.data() + static_cast<std::size_t>(m) * w);
-      joinWords(words.data(), w, out.bits.data() + static_cast<std::size_t>(y) * w);
+      detail::joinDescriptorWords(words.data(), w,
+                                  out.bits.data() + static_cast<std::size_t>(y) * w);
     }
   });
 }
