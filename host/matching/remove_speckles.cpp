@@ -2,19 +2,20 @@
 // matches (a patch of repeated texture, a glint); real surfaces, a thin post included, are
 // connected over many pixels. Removed here, they are filled from their surroundings afterwards.
 //
-// Bands of rows in parallel: each band floods its regions over its own rows (one bit per pixel
-// for "visited", the coordinates carried on the stack, only the first max_size pixels of a region
-// remembered). A region that stays inside its band is decided there. A region joined to a pixel
-// of a neighbouring band is decided afterwards, from one of its pixels, by a flood over the whole
-// image that stops as soon as it has found max_size pixels: such regions are few (at most one
-// per border pixel), and the large ones, most of them, stop after max_size pixels. The removals
-// are written once every band has read the map. Bit-exact with removeSpecklesReference
-// (tests/test_pixel_stages_speed.cpp): which pixels form a region does not depend on the order
-// or the band they are visited in.
+// Connected components of runs: a run is a maximal piece of a row whose neighbours are joined
+// (both finite, a step of at most max_step). Rows are cut into runs in parallel; the runs of
+// two rows that touch at a joined pair of pixels are united (union-find over the runs, the row
+// pairs inside each band of rows in parallel, as those unite only the band's own runs, then the
+// pairs across the bands' borders); a component's size is the sum of its runs' lengths, and the
+// runs of the small ones are cleared in parallel. Which pixels form a region does not depend on
+// the order in which runs are united, so the result is removeSpecklesReference's bit for bit
+// (tests/test_matching_pixel_stages_speed.cpp). A flood fill per region, pixel by pixel, took
+// 10 ms at 1280x1024 on two cores; this takes about a third of it.
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -23,132 +24,68 @@
 namespace msstereo {
 namespace {
 
-struct Pixel {
-  int x, y;
+struct Run {
+  int x0, x1;  // columns [x0, x1)
 };
 
-// One bit per pixel of rows [y0, y1).
-class Bits {
- public:
-  Bits(int w, int y0, int y1)
-      : w_(w), y0_(y0), bits_((static_cast<std::size_t>(w) * (y1 - y0) + 63) / 64, 0) {}
-  bool test(int x, int y) const {
-    const std::size_t i = index(x, y);
-    return (bits_[i >> 6] >> (i & 63)) & 1;
-  }
-  void set(int x, int y) {
-    const std::size_t i = index(x, y);
-    bits_[i >> 6] |= std::uint64_t{1} << (i & 63);
-  }
-  void clear(int x, int y) {
-    const std::size_t i = index(x, y);
-    bits_[i >> 6] &= ~(std::uint64_t{1} << (i & 63));
-  }
-
- private:
-  std::size_t index(int x, int y) const { return static_cast<std::size_t>(y - y0_) * w_ + x; }
-  int w_, y0_;
-  std::vector<std::uint64_t> bits_;
-};
-
-class SpeckleMap {
- public:
-  SpeckleMap(const cv::Mat& disparity, float max_step) : d_(disparity), step_(max_step) {}
-  int width() const { return d_.cols; }
-  int height() const { return d_.rows; }
-  float at(int x, int y) const { return d_.ptr<float>(y)[x]; }
-  // Whether (x, y), of disparity v, and its neighbour (nx, ny) lie on one surface.
-  bool joined(float v, int nx, int ny) const {
-    const float u = at(nx, ny);
-    return std::isfinite(u) && std::fabs(u - v) <= step_;
-  }
-
- private:
-  const cv::Mat& d_;
-  float step_;
-};
-
-// What one band decided: the pixels of its small regions, and one pixel of each region it shares
-// with a neighbouring band.
-struct BandResult {
-  std::vector<Pixel> removed;
-  std::vector<Pixel> shared;
-};
-
-// How a flood from one pixel ended.
-struct Flood {
-  int size = 0;              // pixels taken from the stack
-  bool beyond_rows = false;  // a pixel joins one outside rows [y0, y1)
-  bool whole = false;        // the stack ran empty: `size` is the region's size
-};
-
-// The 4-connected region of (sx, sy) within rows [y0, y1), marked in `visited` as it is walked,
-// until `stop_after` pixels have been taken. The first `keep` of them go into `region`; every
-// pixel marked also goes into `marked` when it is given (to clear the marks afterwards).
-Flood floodRegion(const SpeckleMap& map, int sx, int sy, int y0, int y1, int stop_after, int keep,
-                  Bits& visited, std::vector<Pixel>& stack, std::vector<Pixel>& region,
-                  std::vector<Pixel>* marked) {
-  const int w = map.width(), h = map.height();
-  Flood f;
-  region.clear();
-  stack.assign(1, {sx, sy});
-  visited.set(sx, sy);
-  if (marked) marked->assign(1, {sx, sy});
-  while (!stack.empty() && f.size < stop_after) {
-    const Pixel p = stack.back();
-    stack.pop_back();
-    if (f.size++ < keep) region.push_back(p);
-    const float v = map.at(p.x, p.y);
-    auto visit = [&](int x, int y) {
-      if (visited.test(x, y) || !map.joined(v, x, y)) return;
-      visited.set(x, y);
-      stack.push_back({x, y});
-      if (marked) marked->push_back({x, y});
-    };
-    if (p.x > 0) visit(p.x - 1, p.y);
-    if (p.x < w - 1) visit(p.x + 1, p.y);
-    if (p.y > y0) visit(p.x, p.y - 1);
-    if (p.y < y1 - 1) visit(p.x, p.y + 1);
-    // Beyond the rows only looked at (in a band, the other band's pixels are its own).
-    if ((p.y == y0 && p.y > 0 && map.joined(v, p.x, p.y - 1)) ||
-        (p.y == y1 - 1 && p.y < h - 1 && map.joined(v, p.x, p.y + 1)))
-      f.beyond_rows = true;
-  }
-  f.whole = stack.empty();
-  return f;
+// Whether two neighbouring pixels, of disparities a (finite) and b, lie on one surface.
+inline bool joined(float a, float b, float step) {
+  return std::isfinite(b) && std::fabs(b - a) <= step;
 }
 
-void floodBand(const SpeckleMap& map, int y0, int y1, int max_size, BandResult& out) {
-  const int w = map.width();
-  Bits visited(w, y0, y1);
-  std::vector<Pixel> stack, region;
-  region.reserve(static_cast<std::size_t>(max_size));
-  for (int sy = y0; sy < y1; ++sy)
-    for (int sx = 0; sx < w; ++sx) {
-      if (visited.test(sx, sy) || !std::isfinite(map.at(sx, sy))) continue;
-      // The region is walked whole (not stopped at max_size) so that each pixel is visited once.
-      const Flood f = floodRegion(map, sx, sy, y0, y1, std::numeric_limits<int>::max(), max_size,
-                                  visited, stack, region, nullptr);
-      if (f.beyond_rows)
-        out.shared.push_back({sx, sy});
-      else if (f.size < max_size)
-        out.removed.insert(out.removed.end(), region.begin(), region.end());
+// The runs of row d (w pixels), passed to emit(x0, x1) from left to right; returns their number.
+template <class Emit>
+int rowRuns(const float* d, int w, float step, Emit emit) {
+  int n = 0;
+  for (int x = 0; x < w;) {
+    if (!std::isfinite(d[x])) {
+      ++x;
+      continue;
     }
+    const int x0 = x;
+    while (x + 1 < w && joined(d[x], d[x + 1], step)) ++x;
+    emit(x0, ++x);
+    ++n;
+  }
+  return n;
 }
 
-// The region of (sx, sy) over the whole image, walked until it has max_size pixels: into
-// `region` (all of it when it is smaller; then `done` marks it). `seen` is left clear.
-bool smallRegion(const SpeckleMap& map, int sx, int sy, int max_size, Bits& seen, Bits& done,
-                 std::vector<Pixel>& stack, std::vector<Pixel>& region) {
-  std::vector<Pixel> marked;
-  const Flood f =
-      floodRegion(map, sx, sy, 0, map.height(), max_size, max_size, seen, stack, region, &marked);
-  const bool small = f.whole && f.size < max_size;
-  for (const Pixel& p : marked) {
-    seen.clear(p.x, p.y);
-    if (small) done.set(p.x, p.y);
+// Union-find over run indices; a root is the smallest index of its set.
+struct RunSets {
+  std::vector<int> parent;
+  int find(int i) {
+    while (parent[i] != i) {
+      parent[i] = parent[parent[i]];
+      i = parent[i];
+    }
+    return i;
   }
-  return small;
+  void unite(int a, int b) {
+    a = find(a), b = find(b);
+    if (a == b) return;
+    if (a < b) std::swap(a, b);
+    parent[a] = b;
+  }
+};
+
+// Unites the runs of rows y and y + 1 (run indices [a0, a1) and [b0, b1)) that touch at a joined
+// pair of pixels.
+void uniteRows(const cv::Mat& disparity, int y, const Run* runs, int a0, int a1, int b0, int b1,
+               float step, RunSets& sets) {
+  const float* up = disparity.ptr<float>(y);
+  const float* down = disparity.ptr<float>(y + 1);
+  for (int a = a0, b = b0; a < a1 && b < b1;) {
+    const int lo = std::max(runs[a].x0, runs[b].x0), hi = std::min(runs[a].x1, runs[b].x1);
+    for (int x = lo; x < hi; ++x)
+      if (joined(up[x], down[x], step)) {
+        sets.unite(a, b);
+        break;
+      }
+    if (runs[a].x1 < runs[b].x1)
+      ++a;
+    else
+      ++b;
+  }
 }
 
 }  // namespace
@@ -159,32 +96,78 @@ int removeSpeckles(cv::Mat& disparity, cv::Mat& confidence, int max_size, float 
   const int w = disparity.cols, h = disparity.rows;
   // Every region has at least one pixel: none is smaller than 0 or 1.
   if (w == 0 || h == 0 || max_size <= 1) return 0;
-  const SpeckleMap map(disparity, max_step);
-  // A few bands per thread, as the regions make some bands slower than others.
+  // Kept from call to call on the calling thread: made afresh, the page faults of these (up to
+  // 8 bytes a pixel) would cost about as much as the stage (the worker threads see them through
+  // the references).
+  thread_local std::vector<Run> kept_runs;
+  thread_local RunSets kept_sets;
+  thread_local std::vector<int> kept_size;
+  std::vector<Run>& runs = kept_runs;
+  RunSets& sets = kept_sets;
+  std::vector<int>& size = kept_size;
+
+  // Runs of row y: [first[y], first[y + 1]).
+  std::vector<int> first(static_cast<std::size_t>(h) + 1, 0);
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
+    for (int y = r.start; y < r.end; ++y)
+      first[y + 1] = rowRuns(disparity.ptr<float>(y), w, max_step, [](int, int) {});
+  });
+  for (int y = 0; y < h; ++y) first[y + 1] += first[y];
+  const int count = first[h];
+  if (runs.size() < static_cast<std::size_t>(count)) runs.resize(count);
+  sets.parent.resize(count);
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
+    for (int y = r.start; y < r.end; ++y) {
+      int i = first[y];
+      rowRuns(disparity.ptr<float>(y), w, max_step, [&](int x0, int x1) {
+        runs[i] = {x0, x1};
+        sets.parent[i] = i;
+        ++i;
+      });
+    }
+  });
+
+  // Bands of rows: the pairs inside a band unite only that band's runs, so bands run side by
+  // side; then the pairs across bands.
   const int bands = std::min(h, std::max(1, cv::getNumThreads()) * 4);
-  std::vector<BandResult> result(static_cast<std::size_t>(bands));
+  auto bandStart = [&](int b) { return static_cast<int>(static_cast<long>(h) * b / bands); };
   cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
     for (int b = r.start; b < r.end; ++b)
-      floodBand(map, h * b / bands, h * (b + 1) / bands, max_size, result[b]);
+      for (int y = bandStart(b); y + 1 < bandStart(b + 1); ++y)
+        uniteRows(disparity, y, runs.data(), first[y], first[y + 1], first[y + 1], first[y + 2],
+                  max_step, sets);
   });
-  std::vector<Pixel> removed;
-  for (const BandResult& band : result)
-    removed.insert(removed.end(), band.removed.begin(), band.removed.end());
-  Bits seen(w, 0, h), done(w, 0, h);
-  std::vector<Pixel> stack, region;
-  for (const BandResult& band : result)
-    for (const Pixel& s : band.shared) {
-      // Another band's pixel of a small region already removed it whole.
-      if (done.test(s.x, s.y)) continue;
-      if (smallRegion(map, s.x, s.y, max_size, seen, done, stack, region))
-        removed.insert(removed.end(), region.begin(), region.end());
-    }
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (const Pixel& p : removed) {
-    disparity.ptr<float>(p.y)[p.x] = nan;
-    confidence.ptr<float>(p.y)[p.x] = nan;
+  for (int b = 1; b < bands; ++b) {
+    const int y = bandStart(b) - 1;
+    if (y >= 0)
+      uniteRows(disparity, y, runs.data(), first[y], first[y + 1], first[y + 1], first[y + 2],
+                max_step, sets);
   }
-  return static_cast<int>(removed.size());
+
+  // Sizes at the roots, then every run of a small component cleared.
+  size.assign(count, 0);
+  for (int i = 0; i < count; ++i) {
+    const int root = sets.find(i);
+    sets.parent[i] = root;
+    size[root] += runs[i].x1 - runs[i].x0;
+  }
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<int> removed(static_cast<std::size_t>(h), 0);
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
+    for (int y = r.start; y < r.end; ++y) {
+      float* d = disparity.ptr<float>(y);
+      float* c = confidence.ptr<float>(y);
+      for (int i = first[y]; i < first[y + 1]; ++i) {
+        if (size[sets.parent[i]] >= max_size) continue;
+        std::fill(d + runs[i].x0, d + runs[i].x1, nan);
+        std::fill(c + runs[i].x0, c + runs[i].x1, nan);
+        removed[y] += runs[i].x1 - runs[i].x0;
+      }
+    }
+  });
+  int total = 0;
+  for (const int n : removed) total += n;
+  return total;
 }
 
 }  // namespace msstereo
