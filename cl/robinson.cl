@@ -1,16 +1,40 @@
 // robinsonEdges (host/preprocess/robinson_edges.cpp) as a kernel: the largest of the eight
 // compass responses = the largest |response| of four masks (the other four are their negatives).
+// Each work-item computes a run of 8 pixels, with 8-wide vector loads away from the left and
+// right borders and pixel by pixel at them (as laplace.cl).
+int8 robinsonResponse(int8 a, int8 b, int8 c, int8 d, int8 f, int8 g, int8 h, int8 i) {
+  const int8 n = (a + 2 * b + c) - (g + 2 * h + i);
+  const int8 nw = (2 * a + b + d) - (f + h + 2 * i);
+  const int8 w = (a + 2 * d + g) - (c + 2 * f + i);
+  const int8 sw = (d + 2 * g + h) - (b + 2 * c + f);
+  return convert_int8(max(max(abs(n), abs(nw)), max(abs(w), abs(sw))));
+}
+
 __kernel void robinson(__global const uchar* src, int width, int height, __global ushort* dst) {
-  const int x = get_global_id(0), y = get_global_id(1);
-  if (x >= width || y >= height) return;
-  const int xl = max(x - 1, 0), xr = min(x + 1, width - 1);
-  const int r0 = max(y - 1, 0) * width, r1 = y * width, r2 = min(y + 1, height - 1) * width;
-  const int a = src[r0 + xl], b = src[r0 + x], c = src[r0 + xr];
-  const int d = src[r1 + xl], f = src[r1 + xr];
-  const int g = src[r2 + xl], h = src[r2 + x], i = src[r2 + xr];
-  const int n = (a + 2 * b + c) - (g + 2 * h + i);
-  const int nw = (2 * a + b + d) - (f + h + 2 * i);
-  const int w = (a + 2 * d + g) - (c + 2 * f + i);
-  const int sw = (d + 2 * g + h) - (b + 2 * c + f);
-  dst[r1 + x] = (ushort)max(max(abs(n), abs(nw)), max(abs(w), abs(sw)));
+  const int x0 = get_global_id(0) * 8, y = get_global_id(1);
+  if (x0 >= width || y >= height) return;
+  __global const uchar* p0 = src + (size_t)max(y - 1, 0) * width;
+  __global const uchar* p1 = src + (size_t)y * width;
+  __global const uchar* p2 = src + (size_t)min(y + 1, height - 1) * width;
+  __global ushort* out = dst + (size_t)y * width;
+  if (x0 >= 1 && x0 + 9 <= width) {
+    const int8 r = robinsonResponse(
+        convert_int8(vload8(0, p0 + x0 - 1)), convert_int8(vload8(0, p0 + x0)),
+        convert_int8(vload8(0, p0 + x0 + 1)), convert_int8(vload8(0, p1 + x0 - 1)),
+        convert_int8(vload8(0, p1 + x0 + 1)), convert_int8(vload8(0, p2 + x0 - 1)),
+        convert_int8(vload8(0, p2 + x0)), convert_int8(vload8(0, p2 + x0 + 1)));
+    vstore8(convert_ushort8(r), 0, out + x0);
+    return;
+  }
+  for (int x = x0; x < min(x0 + 8, width); ++x) {
+    const int xl = max(x - 1, 0), xr = min(x + 1, width - 1);
+    const int a = p0[xl], b = p0[x], c = p0[xr];
+    const int d = p1[xl], f = p1[xr];
+    const int g = p2[xl], h = p2[x], i = p2[xr];
+    const int n = (a + 2 * b + c) - (g + 2 * h + i);
+    const int nw = (2 * a + b + d) - (f + h + 2 * i);
+    const int w = (a + 2 * d + g) - (c + 2 * f + i);
+    const int sw = (d + 2 * g + h) - (b + 2 * c + f);
+    out[x] = (ushort)max(max(abs(n), abs(nw)), max(abs(w), abs(sw)));
+  }
 }

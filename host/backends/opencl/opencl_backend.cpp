@@ -319,7 +319,7 @@ class OpenclBackend final : public DeviceBackend {
       gray_.reserve(context_, CL_MEM_READ_ONLY, n);
       edge_.reserve(context_, CL_MEM_WRITE_ONLY, 2 * n);
       queue_.enqueueWriteBuffer(gray_.buffer, CL_FALSE, 0, n, src.data);
-      launch<id>(w, h, gray_.buffer, cl_int(w), cl_int(h), edge_.buffer);
+      launch<id>((w + 7) / 8, h, gray_.buffer, cl_int(w), cl_int(h), edge_.buffer);  // runs of 8
       out =
           cv::Mat(h, w, CV_16UC1);  // fresh, as the reference returns: the caller may hold the old
       queue_.enqueueReadBuffer(edge_.buffer, CL_TRUE, 0, 2 * n, out.data);
