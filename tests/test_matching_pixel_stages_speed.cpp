@@ -214,4 +214,41 @@ TEST(SpeedFillHoles, SpecklesAcrossBandsEqualReferenceAtAnyThreadCount) {
   cv::setNumThreads(threads);
 }
 
+// removeSpeckles unites runs of rows, the pairs inside each band of rows in parallel and the pairs
+// across bands afterwards. Three levels of noise at a step of 1 (levels 0, 1 and 3: 0 and 1 join,
+// 3 joins neither) make regions of every size and shape, winding across band borders again and
+// again, with holes; every size of speckle and any number of threads (bands) must remove what
+// the flood fill of the reference removes.
+TEST(SpeedFillHoles, SpecklesOfWindingRegionsEqualReference) {
+  const int threads = cv::getNumThreads();
+  cv::RNG rng(77);
+  for (const cv::Size s :
+       {cv::Size(97, 61), cv::Size(203, 149), cv::Size(1, 90), cv::Size(90, 1)}) {
+    cv::Mat d(s, CV_32FC1), c(s, CV_32FC1);
+    for (int y = 0; y < s.height; ++y)
+      for (int x = 0; x < s.width; ++x) {
+        const int level = rng.uniform(0, 7);
+        d.at<float>(y, x) = level < 3 ? 0.f : level < 5 ? 1.f : level < 6 ? 3.f : kNaN;
+        c.at<float>(y, x) = static_cast<float>(rng.uniform(0.0, 1.0));
+      }
+    for (const int n : {1, 2, 3, 8}) {
+      cv::setNumThreads(n);
+      for (const int speckle : {2, 5, 20, 200, 5000}) {
+        const std::string what = std::to_string(s.width) + "x" + std::to_string(s.height) + ", " +
+                                 std::to_string(n) + " threads, speckle " + std::to_string(speckle);
+        cv::Mat df = d.clone(), cf = c.clone(), dr = d.clone(), cr = c.clone();
+        const int removed = msstereo::removeSpeckles(df, cf, speckle, 1.f);
+        EXPECT_EQ(removed, msstereo::removeSpecklesReference(dr, cr, speckle, 1.f)) << what;
+        // Lone pixels of level 3 are everywhere: the smallest speckle size removes some.
+        if (speckle == 2) {
+          EXPECT_GT(removed, 0) << what;
+        }
+        expectSameMat(df, dr, what + " disparity");
+        expectSameMat(cf, cr, what + " confidence");
+      }
+    }
+  }
+  cv::setNumThreads(threads);
+}
+
 }  // namespace
