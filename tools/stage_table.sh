@@ -12,7 +12,8 @@
 #   BACKENDS  default "cpu opencl"
 #   REPEAT    frames per run (default 5; the median is taken)
 #   ROUNDS    runs of the whole set, one after the other (default 1); each round is one column
-#   COMPARE   msstereo_compare binary (default: beside the first of BINS)
+#   COMPARE   msstereo_compare binary (default: beside the first of BINS that has one, else
+#             build/msstereo_compare)
 # Prints the Markdown table on stdout; progress on stderr.
 set -euo pipefail
 RGB=${1:?usage: stage_table.sh RGB NIR GT MAX_DISPARITY}
@@ -24,9 +25,15 @@ BINS=${BINS:-"this=build/msstereo"}
 BACKENDS=${BACKENDS:-"cpu opencl"}
 REPEAT=${REPEAT:-5}
 ROUNDS=${ROUNDS:-1}
-first_bin=${BINS%% *}
-first_bin=${first_bin#*=}
-COMPARE=${COMPARE:-$(dirname "$first_bin")/msstereo_compare}
+# msstereo_compare beside the first of BINS that has one (a baseline built with
+# -DMSSTEREO_BUILD_COMPARE=OFF has none), else this checkout's build/.
+if [ -z "${COMPARE:-}" ]; then
+  COMPARE=build/msstereo_compare
+  for spec in $BINS; do
+    beside=$(dirname "${spec#*=}")/msstereo_compare
+    if [ -x "$beside" ]; then COMPARE=$beside; break; fi
+  done
+fi
 for f in "$RGB" "$NIR" "$GT"; do [ -f "$f" ] || { echo "stage_table: no file '$f'" >&2; exit 2; }; done
 [ -x "$COMPARE" ] || { echo "stage_table: no msstereo_compare at '$COMPARE'" >&2; exit 2; }
 WORK=$(mktemp -d)
