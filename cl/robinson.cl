@@ -1,7 +1,9 @@
 // robinsonEdges (host/preprocess/robinson_edges.cpp) as a kernel: the largest of the eight
 // compass responses = the largest |response| of four masks (the other four are their negatives).
-// Each work-item computes a run of 8 pixels, with 8-wide vector loads away from the left and
-// right borders and pixel by pixel at them (as laplace.cl).
+// Each work-item computes a run of 8 pixels: away from the left and right borders its neighbours
+// are 8-wide vector loads; at the borders they are gathered with replicated (clamped) columns, as
+// the reference reads them (clampedRun, laplace.cl: the cl/*.cl files are one program, in name
+// order).
 int8 robinsonResponse(int8 a, int8 b, int8 c, int8 d, int8 f, int8 g, int8 h, int8 i) {
   const int8 n = (a + 2 * b + c) - (g + 2 * h + i);
   const int8 nw = (2 * a + b + d) - (f + h + 2 * i);
@@ -26,15 +28,11 @@ __kernel void robinson(__global const uchar* src, int width, int height, __globa
     vstore8(convert_ushort8(r), 0, out + x0);
     return;
   }
-  for (int x = x0; x < min(x0 + 8, width); ++x) {
-    const int xl = max(x - 1, 0), xr = min(x + 1, width - 1);
-    const int a = p0[xl], b = p0[x], c = p0[xr];
-    const int d = p1[xl], f = p1[xr];
-    const int g = p2[xl], h = p2[x], i = p2[xr];
-    const int n = (a + 2 * b + c) - (g + 2 * h + i);
-    const int nw = (2 * a + b + d) - (f + h + 2 * i);
-    const int w = (a + 2 * d + g) - (c + 2 * f + i);
-    const int sw = (d + 2 * g + h) - (b + 2 * c + f);
-    out[x] = (ushort)max(max(abs(n), abs(nw)), max(abs(w), abs(sw)));
-  }
+  const int8 r = robinsonResponse(
+      clampedRun(p0, x0, -1, width), clampedRun(p0, x0, 0, width), clampedRun(p0, x0, 1, width),
+      clampedRun(p1, x0, -1, width), clampedRun(p1, x0, 1, width), clampedRun(p2, x0, -1, width),
+      clampedRun(p2, x0, 0, width), clampedRun(p2, x0, 1, width));
+  ushort v[8];
+  vstore8(convert_ushort8(r), 0, v);
+  for (int k = 0; k < min(8, width - x0); ++k) out[x0 + k] = v[k];
 }
