@@ -15,7 +15,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -106,7 +105,8 @@ int removeSpeckles(cv::Mat& disparity, cv::Mat& confidence, int max_size, float 
   RunSets& sets = kept_sets;
   std::vector<int>& size = kept_size;
 
-  // Runs of row y: [first[y], first[y + 1]).
+  // Runs of row y: [first[y], first[y + 1]). Counted first, then written in place: the scan is
+  // cheap beside per-row lists joined afterwards.
   std::vector<int> first(static_cast<std::size_t>(h) + 1, 0);
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
     for (int y = r.start; y < r.end; ++y)
@@ -151,8 +151,10 @@ int removeSpeckles(cv::Mat& disparity, cv::Mat& confidence, int max_size, float 
     sets.parent[i] = root;
     size[root] += runs[i].x1 - runs[i].x0;
   }
+  int removed = 0;
+  for (int i = 0; i < count; ++i)
+    if (sets.parent[i] == i && size[i] < max_size) removed += size[i];
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  std::vector<int> removed(static_cast<std::size_t>(h), 0);
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
     for (int y = r.start; y < r.end; ++y) {
       float* d = disparity.ptr<float>(y);
@@ -161,13 +163,10 @@ int removeSpeckles(cv::Mat& disparity, cv::Mat& confidence, int max_size, float 
         if (size[sets.parent[i]] >= max_size) continue;
         std::fill(d + runs[i].x0, d + runs[i].x1, nan);
         std::fill(c + runs[i].x0, c + runs[i].x1, nan);
-        removed[y] += runs[i].x1 - runs[i].x0;
       }
     }
   });
-  int total = 0;
-  for (const int n : removed) total += n;
-  return total;
+  return removed;
 }
 
 }  // namespace msstereo
