@@ -272,7 +272,11 @@ TEST(MatchingSecondCostFusion, OnePassEqualsPrematchThenFuse) {
                                             {9, 5, 16, 62},
                                             {63, 7, 32, 20},
                                             {101, 3, 0, 64},
-                                            {131, 9, 100, 48}}) {
+                                            {131, 9, 100, 48},
+                                            // whole blocks of 32 disparities, and many blocks
+                                            {70, 5, 31, 64},
+                                            {97, 4, 63, 33},
+                                            {300, 2, 160, 64}}) {
       const PrematchInputs in(w, h, bits, rng);
       const auto& [rl, ra, ol, oa, rs, os] = in;
       const double local_weight = rng.uniform(0.0, 1.0), weight = rng.uniform(0.0, 1.0);
@@ -289,6 +293,29 @@ TEST(MatchingSecondCostFusion, OnePassEqualsPrematchThenFuse) {
         ASSERT_EQ(fused.cost[i], two_pass.cost[i])
             << w << "x" << h << " element " << i << " left " << rgb_is_left;
     }
+  {
+    // Distances near 64 saturate the blend at 254: the reference all zeros, the other view's
+    // descriptors all ones or with a few bits set.
+    PrematchInputs in(90, 4, 64, rng);
+    auto& [rl, ra, ol, oa, rs, os] = in;
+    for (DescriptorImage* ref : {&rl, &ra, &rs}) std::fill(ref->bits.begin(), ref->bits.end(), 0);
+    for (DescriptorImage* other : {&ol, &oa, &os})
+      for (std::uint64_t& bits : other->bits)
+        bits = rng.uniform(0, 4) == 0 ? bits & 0x0101010101010101ull : ~0ull;
+    for (const bool rgb_is_left : {true, false}) {
+      CostVolume two_pass;
+      msstereo::prematchCosts(rl, ra, ol, oa, 40, 0.3, rgb_is_left, two_pass);
+      msstereo::fuseBinaryCosts(rs, os, 64, 0.6, rgb_is_left, two_pass);
+      msstereo::fusedPrematchCosts(rl, ra, ol, oa, rs, os, 64, 0.6, 40, 0.3, rgb_is_left, fused);
+      ASSERT_EQ(fused.cost.size(), two_pass.cost.size());
+      int saturated = 0;
+      for (std::size_t i = 0; i < fused.cost.size(); ++i) {
+        ASSERT_EQ(fused.cost[i], two_pass.cost[i]) << "saturating case, element " << i;
+        saturated += two_pass.cost[i] == 254;
+      }
+      EXPECT_GT(saturated, 1000);
+    }
+  }
   const DescriptorImage a = randomDescriptors(8, 4, 64, rng), b = randomDescriptors(7, 4, 64, rng);
   EXPECT_THROW(msstereo::fusedPrematchCosts(a, a, a, a, a, b, 64, 0.5, 3, 0.5, true, fused),
                std::invalid_argument);

@@ -8,14 +8,78 @@
 // forwards and vectorises (64-bit popcounts, then the integer blend in 32-bit lanes).
 #include <opencv2/core/utility.hpp>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
+#include <cstring>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #include "matching/fused_prematch_checks.hpp"
 #include "msstereo/matching.hpp"
 
 namespace msstereo {
+namespace {
+
+// The fused costs of disparities [0, n) of one pixel; `pl`, `pa`, `ps`: the other view's
+// descriptors of disparity 0 on (forwards). With n a compile-time constant the loop has no tail
+// for the vectoriser to peel.
+template <typename Count>
+inline void pixelCosts(std::uint64_t l, std::uint64_t a, std::uint64_t s,
+                       const std::uint64_t* __restrict pl, const std::uint64_t* __restrict pa,
+                       const std::uint64_t* __restrict ps, int lw, const BinaryCostBlend b, Count n,
+                       std::uint8_t* __restrict c) {
+  for (int d = 0; d < n; ++d) {
+    const int hl = __builtin_popcountll(l ^ pl[d]);
+    const int ha = __builtin_popcountll(a ^ pa[d]);
+    const std::uint32_t hs = static_cast<std::uint32_t>(__builtin_popcountll(s ^ ps[d]));
+    c[d] = fusedBinaryCost(combinedCost(hl, ha, lw), hs, b);
+  }
+}
+
+#if defined(__AVX512F__) && defined(__AVX512VPOPCNTDQ__) && defined(__AVX512BW__)
+// 32 costs, for x86 with AVX-512 popcounts (GCC vectorised the loop above in 256-bit halves with
+// a mix of lane widths, 29 ms for the 1280x1024 x 101 volume; this takes 16): the popcounts in
+// 64-bit lanes, their low halves joined into 32-bit lanes in order (vpermt2d), the blends in
+// 16 x 32-bit lanes, the same integer formulas as combinedCost and fusedBinaryCost.
+typedef std::uint32_t v16u32 __attribute__((vector_size(64)));
+typedef std::uint8_t v16u8 __attribute__((vector_size(16)));
+inline void pixelCosts(std::uint64_t l, std::uint64_t a, std::uint64_t s,
+                       const std::uint64_t* __restrict pl, const std::uint64_t* __restrict pa,
+                       const std::uint64_t* __restrict ps, int lw, const BinaryCostBlend b,
+                       std::integral_constant<int, 32>, std::uint8_t* __restrict c) {
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  // The 16 Hamming distances of v to p[16 k] .. p[16 k + 15].
+  const auto counts = [&](std::uint64_t v, const std::uint64_t* p, int k) {
+    const __m512i vv = _mm512_set1_epi64(static_cast<long long>(v));
+    const __m512i lo = _mm512_popcnt_epi64(_mm512_xor_si512(vv, _mm512_loadu_si512(p + 16 * k)));
+    const __m512i hi =
+        _mm512_popcnt_epi64(_mm512_xor_si512(vv, _mm512_loadu_si512(p + 16 * k + 8)));
+    return reinterpret_cast<v16u32>(_mm512_permutex2var_epi32(lo, even, hi));
+  };
+  const std::uint32_t wl = static_cast<std::uint32_t>(lw), wa = 256u - wl;
+  for (int k = 0; k < 2; ++k) {
+    const v16u32 x = wl * counts(l, pl, k) + wa * counts(a, pa, k);
+    const v16u32 cost = ((x << 8) - x) >> 14;  // combinedCost: x * 255 / 16384
+    v16u32 v = (b.descriptor_factor * cost + b.second_factor * counts(s, ps, k) + 32768u) >> 16;
+    v = v < 254u ? v : 254u;
+    const v16u8 bytes = __builtin_convertvector(v, v16u8);
+    std::memcpy(c + 16 * k, &bytes, sizeof bytes);
+  }
+}
+#endif
+
+// Disparities per block: the costs of a pixel with at least this many matches go in whole
+// blocks, the last one overlapping the one before (it rewrites a few costs with the same values)
+// instead of a vector epilogue and a scalar tail, which took most of the time at 101 disparities.
+constexpr int kBlock = 32;
+using Block = std::integral_constant<int, kBlock>;
+
+}  // namespace
+
 void fusedPrematchCosts(const DescriptorImage& ref_local, const DescriptorImage& ref_area,
                         const DescriptorImage& other_local, const DescriptorImage& other_area,
                         const DescriptorImage& ref_second, const DescriptorImage& other_second,
@@ -69,11 +133,15 @@ void fusedPrematchCosts(const DescriptorImage& ref_local, const DescriptorImage&
         const std::uint64_t* __restrict pa = oa + base;
         const std::uint64_t* __restrict ps = os + base;
         const std::uint64_t l = rl[x], a = ra[x], s = rs[x];
-        for (int d = 0; d <= last; ++d) {
-          const int hl = __builtin_popcountll(l ^ pl[d]);
-          const int ha = __builtin_popcountll(a ^ pa[d]);
-          const std::uint32_t hs = static_cast<std::uint32_t>(__builtin_popcountll(s ^ ps[d]));
-          c[d] = fusedBinaryCost(combinedCost(hl, ha, lw), hs, b);
+        const int n = last + 1;
+        if (n < kBlock) {
+          pixelCosts(l, a, s, pl, pa, ps, lw, b, n, c);
+          continue;
+        }
+        for (int d = 0;; d += kBlock) {
+          const int at = std::min(d, n - kBlock);
+          pixelCosts(l, a, s, pl + at, pa + at, ps + at, lw, b, Block{}, c + at);
+          if (at + kBlock == n) break;
         }
       }
     }
