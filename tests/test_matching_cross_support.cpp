@@ -93,7 +93,9 @@ TEST(MatchingCrossSupport, EqualsReferenceInPlaceAtAnyBandCount) {
   for (int bands : {1, 2, 3, 8}) {
     cv::setNumThreads(bands);
     for (const Size s :
-         {Size{1, 1, 3}, Size{9, 23, 5}, Size{17, 4, 7}, Size{31, 19, 101}, Size{3, 40, 2}}) {
+         {Size{1, 1, 3}, Size{9, 23, 5}, Size{17, 4, 7}, Size{31, 19, 101}, Size{3, 40, 2},
+          // whole blocks of 32 disparities, and one more than a block
+          Size{13, 9, 32}, Size{11, 7, 64}, Size{7, 6, 33}}) {
       const CostVolume v = randomVolume(s.w, s.h, s.nd, rng, 0.2);  // saturated sums occur
       for (int radius : {0, 1, 4, 7})
         for (int edge : {8, 24, 255}) {

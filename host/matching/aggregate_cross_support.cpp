@@ -15,6 +15,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "matching/disparity_blocks.hpp"
 #include "matching/row_bands.hpp"
 #include "msstereo/matching.hpp"
 
@@ -25,8 +26,9 @@ namespace {
 // m = ceil(2^16 / n): exact, since the sums are at most 15 x 255 = 3825, so the product's error,
 // below 3825 / 2^16 = 0.058, stays under the 1/n >= 1/15 gap to the next integer. One multiply
 // per lane (no float conversion); restrict pointers keep the loop vectorised. n = 1 copies.
+template <typename Count>
 inline void storeArmMeans(const std::uint16_t* __restrict hi, const std::uint16_t* __restrict lo,
-                          int nd, std::uint16_t m, std::uint8_t* __restrict out) {
+                          Count nd, std::uint16_t m, std::uint8_t* __restrict out) {
   if (m == 0) {
     for (int d = 0; d < nd; ++d) out[d] = static_cast<std::uint8_t>(hi[d] - lo[d]);
     return;
@@ -37,9 +39,11 @@ inline void storeArmMeans(const std::uint16_t* __restrict hi, const std::uint16_
   }
 }
 
+template <typename Count>
 inline void addRow(const std::uint16_t* __restrict prev, const std::uint8_t* __restrict row,
-                   std::size_t n, std::uint16_t* __restrict sum) {
-  for (std::size_t i = 0; i < n; ++i) sum[i] = static_cast<std::uint16_t>(prev[i] + row[i]);
+                   Count n, std::uint16_t* __restrict sum) {
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i)
+    sum[i] = static_cast<std::uint16_t>(prev[i] + row[i]);
 }
 
 // ceil(2^16 / n) for 2 <= n <= 15; 0 marks n = 1 (a plain copy).
@@ -90,16 +94,22 @@ void aggregateCrossSupport(const CostVolume& costs, const CrossArms& arms, CostV
       // Row y's means over each pixel's horizontal arm.
       auto rowMeans = [&](int y) {
         const std::uint8_t* src = source(y);
-        for (int x = 0; x < w; ++x)
-          addRow(prefix.data() + static_cast<std::size_t>(x) * nd,
-                 src + static_cast<std::size_t>(x) * nd, nd,
-                 prefix.data() + static_cast<std::size_t>(x + 1) * nd);
+        for (int x = 0; x < w; ++x) {
+          const std::uint16_t* before = prefix.data() + static_cast<std::size_t>(x) * nd;
+          const std::uint8_t* costs_x = src + static_cast<std::size_t>(x) * nd;
+          std::uint16_t* after = prefix.data() + static_cast<std::size_t>(x + 1) * nd;
+          inDisparityBlocks(nd,
+                            [&](int d, auto n) { addRow(before + d, costs_x + d, n, after + d); });
+        }
         const std::size_t a = static_cast<std::size_t>(y) * w;
         for (int x = 0; x < w; ++x) {
           const int lo = x - arms.left[a + x], hi = x + arms.right[a + x] + 1;
-          storeArmMeans(prefix.data() + static_cast<std::size_t>(hi) * nd,
-                        prefix.data() + static_cast<std::size_t>(lo) * nd, nd, inv[hi - lo],
-                        means.data() + static_cast<std::size_t>(x) * nd);
+          const std::uint16_t* p_hi = prefix.data() + static_cast<std::size_t>(hi) * nd;
+          const std::uint16_t* p_lo = prefix.data() + static_cast<std::size_t>(lo) * nd;
+          std::uint8_t* o = means.data() + static_cast<std::size_t>(x) * nd;
+          const std::uint16_t m = inv[hi - lo];
+          inDisparityBlocks(nd,
+                            [&](int d, auto n) { storeArmMeans(p_hi + d, p_lo + d, n, m, o + d); });
         }
       };
       // sums(y): the row means of rows start..y summed, for start - 1 <= y <= last.
@@ -119,7 +129,10 @@ void aggregateCrossSupport(const CostVolume& costs, const CrossArms& arms, CostV
         for (int x = 0; x < w; ++x) {
           const int lo = y - arms.up[a + x] - 1, hi = y + arms.down[a + x];
           const std::size_t off = static_cast<std::size_t>(x) * nd;
-          storeArmMeans(sums(hi) + off, sums(lo) + off, nd, inv[hi - lo], dst + off);
+          const std::uint16_t *s_hi = sums(hi) + off, *s_lo = sums(lo) + off;
+          const std::uint16_t m = inv[hi - lo];
+          inDisparityBlocks(
+              nd, [&](int d, auto n) { storeArmMeans(s_hi + d, s_lo + d, n, m, dst + off + d); });
         }
       }
     }

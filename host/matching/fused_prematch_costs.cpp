@@ -15,9 +15,9 @@
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
-#include <type_traits>
 #include <vector>
 
+#include "matching/disparity_blocks.hpp"
 #include "matching/fused_prematch_checks.hpp"
 #include "msstereo/matching.hpp"
 
@@ -50,7 +50,8 @@ typedef std::uint8_t v16u8 __attribute__((vector_size(16)));
 inline void pixelCosts(std::uint64_t l, std::uint64_t a, std::uint64_t s,
                        const std::uint64_t* __restrict pl, const std::uint64_t* __restrict pa,
                        const std::uint64_t* __restrict ps, int lw, const BinaryCostBlend b,
-                       std::integral_constant<int, 32>, std::uint8_t* __restrict c) {
+                       DisparityBlock, std::uint8_t* __restrict c) {
+  static_assert(kDisparityBlock == 32, "two 16-lane halves per block");
   const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
   // The 16 Hamming distances of v to p[16 k] .. p[16 k + 15].
   const auto counts = [&](std::uint64_t v, const std::uint64_t* p, int k) {
@@ -71,12 +72,6 @@ inline void pixelCosts(std::uint64_t l, std::uint64_t a, std::uint64_t s,
   }
 }
 #endif
-
-// Disparities per block: the costs of a pixel with at least this many matches go in whole
-// blocks, the last one overlapping the one before (it rewrites a few costs with the same values)
-// instead of a vector epilogue and a scalar tail, which took most of the time at 101 disparities.
-constexpr int kBlock = 32;
-using Block = std::integral_constant<int, kBlock>;
 
 }  // namespace
 
@@ -133,16 +128,9 @@ void fusedPrematchCosts(const DescriptorImage& ref_local, const DescriptorImage&
         const std::uint64_t* __restrict pa = oa + base;
         const std::uint64_t* __restrict ps = os + base;
         const std::uint64_t l = rl[x], a = ra[x], s = rs[x];
-        const int n = last + 1;
-        if (n < kBlock) {
-          pixelCosts(l, a, s, pl, pa, ps, lw, b, n, c);
-          continue;
-        }
-        for (int d = 0;; d += kBlock) {
-          const int at = std::min(d, n - kBlock);
-          pixelCosts(l, a, s, pl + at, pa + at, ps + at, lw, b, Block{}, c + at);
-          if (at + kBlock == n) break;
-        }
+        inDisparityBlocks(last + 1, [&](int first, auto n) {
+          pixelCosts(l, a, s, pl + first, pa + first, ps + first, lw, b, n, c + first);
+        });
       }
     }
   });
