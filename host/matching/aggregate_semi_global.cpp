@@ -33,6 +33,10 @@
 #include <cmath>
 #include <cstring>
 
+#if defined(__SSE4_1__)
+#include <immintrin.h>
+#endif
+
 #include "matching/semi_global_penalties.hpp"
 
 namespace msstereo {
@@ -63,22 +67,41 @@ inline void store(std::uint16_t* p, v16u v) {
 // vector load. So is the tail chunk while 16 bytes from c stay inside the row (the bytes past
 // the pixel's nd are the next pixel's costs, and the caller masks their lanes); only the last
 // pixel of a row pays for a variable-length copy (a memcpy call per pixel and path step cost
-// about a fifth of the recursion).
-inline v16u loadCosts(const std::uint8_t* c, int count, const std::uint8_t* end) {
+// about a fifth of the recursion). That copy is out of line: inline, it made GCC assemble every
+// chunk on the stack and widen it in two halves (measured: the aggregation 6-7 % slower).
+[[gnu::noinline]] v16u loadCostsTail(const std::uint8_t* c, int count) {
   v16b b{};
-  if (count >= kLanes || c + kLanes <= end)
-    std::memcpy(&b, c, sizeof b);
-  else
-    std::memcpy(&b, c, static_cast<std::size_t>(count));
+  std::memcpy(&b, c, static_cast<std::size_t>(count));
   return __builtin_convertvector(b, v16u);
 }
-// The smallest lane, by halving: 4 vector minima instead of 15 scalar ones per pixel and path.
+inline v16u loadCosts(const std::uint8_t* c, int count, const std::uint8_t* end) {
+  if (__builtin_expect(count >= kLanes || c + kLanes <= end, 1)) {
+    v16b b;
+    std::memcpy(&b, c, sizeof b);
+    return __builtin_convertvector(b, v16u);
+  }
+  return loadCostsTail(c, count);
+}
+// The smallest lane. On x86 the two halves' minimum, then phminposuw (the minimum of 8 u16 in
+// one instruction): the step's next one waits on this value, and the halving below took 4
+// dependent shuffle-and-minimum pairs (measured: the horizontal paths 3-4 ms faster at 1280x1024 x
+// 101). Elsewhere by halving: 4 vector minima instead of 15 scalar ones.
 inline std::uint16_t hmin(v16u v) {
+#if defined(__SSE4_1__)
+  typedef std::uint16_t v8u __attribute__((vector_size(16)));
+  const v8u lo = __builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7);
+  const v8u hi = __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15);
+  const v8u m = lo < hi ? lo : hi;
+  __m128i r;
+  std::memcpy(&r, &m, sizeof r);
+  return static_cast<std::uint16_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(r)));
+#else
   v = vmin(v, __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7));
   v = vmin(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11));
   v = vmin(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13));
   v = vmin(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14));
   return v[0];
+#endif
 }
 
 // One path buffer per pixel: slot 0 and the slots after d = nd - 1 hold kFar (the sentinels the
