@@ -31,7 +31,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <vector>
 
 #if defined(__SSE4_1__)
 #include <immintrin.h>
@@ -117,6 +119,66 @@ struct Layout {
   }
 };
 
+// P2 of every step between vertical neighbours (at the lower pixel: the step between rows y - 1
+// and y is at row y) and between horizontal ones (the step between columns x - 1 and x at column
+// x), the same values as SemiGlobalPenalties::p2At. Four of the sweeps take them from here instead
+// of computing them from the guide at each pixel (measured: a sweep 6 ms less CPU at 1280x1024).
+// The diagonal paths (8 paths) still call p2At. Kept from frame to frame, like the line buffers.
+class StepPenaltyMaps {
+ public:
+  StepPenaltyMaps(const SemiGlobalPenalties& pen, const cv::Mat& guide, int w, int h)
+      : w_(w), vertical_(kept(0)), horizontal_(kept(1)) {
+    if (!pen.hasGuide()) {  // constant P2: no maps (and none left from an earlier call)
+      vertical_.clear();
+      horizontal_.clear();
+      return;
+    }
+    vertical_.resize(static_cast<std::size_t>(w) * h);
+    horizontal_.resize(static_cast<std::size_t>(w) * h);
+    const int ch = guide.channels();
+    cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
+      std::vector<std::uint8_t> up(static_cast<std::size_t>(w)), left(static_cast<std::size_t>(w));
+      for (int y = r.start; y < r.end; ++y) {
+        const std::uint8_t* a = guide.ptr<std::uint8_t>(y);
+        const std::uint8_t* b = guide.ptr<std::uint8_t>(std::max(y - 1, 0));
+        for (int x = 0; x < w; ++x) {
+          int gu = 0, gl = 0;
+          for (int i = 0; i < ch; ++i) {
+            const int v = a[x * ch + i];
+            gu = std::max(gu, std::abs(v - b[x * ch + i]));
+            gl = std::max(gl, std::abs(v - a[std::max(x - 1, 0) * ch + i]));
+          }
+          up[x] = static_cast<std::uint8_t>(gu);
+          left[x] = static_cast<std::uint8_t>(gl);
+        }
+        std::uint16_t* vrow = vertical_.data() + static_cast<std::size_t>(y) * w;
+        std::uint16_t* hrow = horizontal_.data() + static_cast<std::size_t>(y) * w;
+        for (int x = 0; x < w; ++x) {
+          vrow[x] = pen.p2ForDifference(up[x]);
+          hrow[x] = pen.p2ForDifference(left[x]);
+        }
+      }
+    });
+  }
+  bool empty() const { return vertical_.empty(); }
+  /// P2 from row y - 1 to row y (or back) at column x, 1 <= y < h.
+  std::uint16_t vertical(int x, int y) const {
+    return vertical_[static_cast<std::size_t>(y) * w_ + x];
+  }
+  /// P2 from column x - 1 to column x (or back) in row y, 1 <= x < w.
+  std::uint16_t horizontal(int x, int y) const {
+    return horizontal_[static_cast<std::size_t>(y) * w_ + x];
+  }
+
+ private:
+  static std::vector<std::uint16_t>& kept(int which) {
+    thread_local std::vector<std::uint16_t> maps[2];
+    return maps[which];
+  }
+  int w_;
+  std::vector<std::uint16_t>&vertical_, &horizontal_;
+};
+
 // What a path step does with the pixel's sums: nothing, write them (the first path), add to them.
 enum class Sum { kNone, kWrite, kAdd };
 
@@ -170,10 +232,11 @@ inline void addInto(std::uint16_t* s, const std::uint16_t* path, const Layout& l
 // worker threads than it gained from the second core.
 class VerticalPaths {
  public:
-  VerticalPaths(const CostVolume& costs, const SemiGlobalPenalties& pen, int dy,
-                const std::vector<int>& dxs)
+  VerticalPaths(const CostVolume& costs, const SemiGlobalPenalties& pen,
+                const StepPenaltyMaps& maps, int dy, const std::vector<int>& dxs)
       : costs_(costs),
         pen_(pen),
+        maps_(maps),
         dy_(dy),
         dxs_(dxs),
         l_(costs.disparities),
@@ -268,9 +331,12 @@ class VerticalPaths {
                 m = pathStart(l_, c, out);
                 if (mode != Sum::kNone) addInto(s, out, l_, mode == Sum::kWrite);
               } else {
+                const std::uint16_t p2 = dx == 0 && !maps_.empty()
+                                             ? maps_.vertical(x, std::max(y, qy))
+                                             : pen_.p2At(x, y, qx, qy);
                 m = pathStep<mode>(l_, c, row_end, buffer(i, prev),
-                                   line_min_[static_cast<std::size_t>(i) * 2 + prev], pen_.p1,
-                                   pen_.p2At(x, y, qx, qy), out, s);
+                                   line_min_[static_cast<std::size_t>(i) * 2 + prev], pen_.p1, p2,
+                                   out, s);
               }
             }
           }
@@ -289,6 +355,7 @@ class VerticalPaths {
 
   const CostVolume& costs_;
   const SemiGlobalPenalties& pen_;
+  const StepPenaltyMaps& maps_;
   const int dy_;
   const std::vector<int>& dxs_;
   const Layout l_;
@@ -326,17 +393,26 @@ inline void meanOfPaths(const std::uint16_t* sp, const std::uint8_t* c, int nd, 
 // development VM (AVX-512, 2026-12-24) the semi-global stage took 106-107 ms with 1 or 2 rows,
 // 130-131 with 4 and 144-148 with 3 (the vectors of more rows no longer stay in registers).
 constexpr int kRowsAbreast = 2;
+constexpr std::uintptr_t kCacheLine = 64;
 
 // The horizontal paths of rows [first, end), added into their sums (`sums`: row first's), then
 // the mean of the paths into 8 bits. Reads the costs of those rows only, each before writing it,
 // so `out` may be `costs`.
-void finishRows(const CostVolume& costs, const SemiGlobalPenalties& pen, int first, int end,
-                int shift, std::uint16_t* sums, CostVolume& out) {
+void finishRows(const CostVolume& costs, const SemiGlobalPenalties& pen,
+                const StepPenaltyMaps& maps, int first, int end, int shift, std::uint16_t* sums,
+                CostVolume& out) {
   const int w = costs.width, nd = costs.disparities;
   const int groups = (end - first + kRowsAbreast - 1) / kRowsAbreast;
   cv::parallel_for_(cv::Range(0, groups), [&](const cv::Range& range) {
     const Layout l(nd);
-    std::vector<std::uint16_t> buffers(2 * kRowsAbreast * static_cast<std::size_t>(l.stride), kFar);
+    // Cache lines of this task's own, with a line of padding on either side: the two threads'
+    // buffers are small heap blocks that may lie side by side, and a path step writes its buffer
+    // (measured: with the blocks placed otherwise the horizontal paths took 47 -> 67-77 ms).
+    const std::size_t used = 2 * kRowsAbreast * static_cast<std::size_t>(l.stride);
+    std::vector<std::uint16_t> storage(used + 3 * kCacheLine / sizeof(std::uint16_t), kFar);
+    std::uint16_t* const buffers = reinterpret_cast<std::uint16_t*>(
+        (reinterpret_cast<std::uintptr_t>(storage.data()) + 2 * kCacheLine - 1) &
+        ~static_cast<std::uintptr_t>(kCacheLine - 1));
     for (int g = range.start; g < range.end; ++g) {
       const int y0 = first + g * kRowsAbreast, n = std::min(kRowsAbreast, end - y0);
       std::uint16_t* s[kRowsAbreast];
@@ -349,7 +425,7 @@ void finishRows(const CostVolume& costs, const SemiGlobalPenalties& pen, int fir
       for (int dir = 0; dir < 2; ++dir) {
         std::uint16_t *a[kRowsAbreast], *b[kRowsAbreast], prev_min[kRowsAbreast];
         for (int r = 0; r < n; ++r) {
-          a[r] = buffers.data() + 2 * r * static_cast<std::size_t>(l.stride);
+          a[r] = buffers + 2 * r * static_cast<std::size_t>(l.stride);
           b[r] = a[r] + l.stride;
         }
         for (int i = 0; i < w; ++i) {
@@ -362,8 +438,10 @@ void finishRows(const CostVolume& costs, const SemiGlobalPenalties& pen, int fir
               prev_min[r] = pathStart(l, c, b[r]);
               addInto(sx, b[r], l, false);
             } else {
-              prev_min[r] = pathStep<Sum::kAdd>(l, c, row_end[r], a[r], prev_min[r], pen.p1,
-                                                pen.p2At(x, y, qx, y), b[r], sx);
+              const std::uint16_t p2 =
+                  maps.empty() ? pen.p2At(x, y, qx, y) : maps.horizontal(std::max(x, qx), y);
+              prev_min[r] =
+                  pathStep<Sum::kAdd>(l, c, row_end[r], a[r], prev_min[r], pen.p1, p2, b[r], sx);
             }
             std::swap(a[r], b[r]);
           }
@@ -414,7 +492,8 @@ void aggregateSemiGlobal(const CostVolume& costs, const SemiGlobalParams& params
   if (w == 0 || h == 0 || nd == 0) return;
   const int shift = params.paths == 8 ? 3 : 2;
   const std::vector<int> dxs = params.paths == 8 ? std::vector<int>{0, 1, -1} : std::vector<int>{0};
-  VerticalPaths down(costs, pen, +1, dxs), up(costs, pen, -1, dxs);
+  const StepPenaltyMaps maps(pen, guide, w, h);
+  VerticalPaths down(costs, pen, maps, +1, dxs), up(costs, pen, maps, -1, dxs);
 
   const BandPlan plan(w, h, nd, params.paths);
   const std::size_t state = plan.state;
@@ -435,7 +514,7 @@ void aggregateSemiGlobal(const CostVolume& costs, const SemiGlobalParams& params
       down.sweep(first, end, j == 0, sums, true);
     }
     up.sweep(first, end, j == bands - 1, sums, false);
-    finishRows(costs, pen, first, end, shift, sums, out);
+    finishRows(costs, pen, maps, first, end, shift, sums, out);
   }
 }
 

@@ -46,6 +46,10 @@ class SemiGlobalPenalties {
     return lut_[g];
   }
 
+  /// P2 for a step across a guide difference g (0..255), the largest channel difference.
+  std::uint16_t p2ForDifference(int g) const { return lut_[g]; }
+  bool hasGuide() const { return !guide_.empty(); }
+
   const std::uint16_t p1;
 
  private:
