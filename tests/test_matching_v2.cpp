@@ -29,7 +29,7 @@ TEST(MatchingV2Sgm, VectorisedEqualsScalarReference) {
                        // tall enough for many bands
                        Size{97, 61, 40}}) {
     const CostVolume v = randomVolume(s.w, s.h, s.nd, rng, 0.1);
-    for (int channels : {0, 1, 3}) {
+    for (int channels : {0, 1, 2, 3, 4}) {
       cv::Mat guide;
       if (channels > 0) {
         guide.create(s.h, s.w, CV_8UC(channels));

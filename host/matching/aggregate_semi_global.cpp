@@ -135,30 +135,16 @@ class StepPenaltyMaps {
     }
     vertical_.resize(static_cast<std::size_t>(w) * h);
     horizontal_.resize(static_cast<std::size_t>(w) * h);
-    const int ch = guide.channels();
-    cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
-      std::vector<std::uint8_t> up(static_cast<std::size_t>(w)), left(static_cast<std::size_t>(w));
-      for (int y = r.start; y < r.end; ++y) {
-        const std::uint8_t* a = guide.ptr<std::uint8_t>(y);
-        const std::uint8_t* b = guide.ptr<std::uint8_t>(std::max(y - 1, 0));
-        for (int x = 0; x < w; ++x) {
-          int gu = 0, gl = 0;
-          for (int i = 0; i < ch; ++i) {
-            const int v = a[x * ch + i];
-            gu = std::max(gu, std::abs(v - b[x * ch + i]));
-            gl = std::max(gl, std::abs(v - a[std::max(x - 1, 0) * ch + i]));
-          }
-          up[x] = static_cast<std::uint8_t>(gu);
-          left[x] = static_cast<std::uint8_t>(gl);
-        }
-        std::uint16_t* vrow = vertical_.data() + static_cast<std::size_t>(y) * w;
-        std::uint16_t* hrow = horizontal_.data() + static_cast<std::size_t>(y) * w;
-        for (int x = 0; x < w; ++x) {
-          vrow[x] = pen.p2ForDifference(up[x]);
-          hrow[x] = pen.p2ForDifference(left[x]);
-        }
-      }
-    });
+    switch (guide.channels()) {
+      case 1:
+        fill<1>(pen, guide);
+        break;
+      case 3:
+        fill<3>(pen, guide);
+        break;
+      default:
+        fill<0>(pen, guide);
+    }
   }
   bool empty() const { return vertical_.empty(); }
   /// P2 from row y - 1 to row y (or back) at column x, 1 <= y < h.
@@ -171,6 +157,35 @@ class StepPenaltyMaps {
   }
 
  private:
+  // The maps from a guide of kCh channels (0: any count, read at run time); a fixed count lets
+  // the compiler vectorise the loops over the row.
+  template <int kCh>
+  void fill(const SemiGlobalPenalties& pen, const cv::Mat& guide) {
+    const int w = w_, ch = kCh > 0 ? kCh : guide.channels();
+    const int edge = pen.borderDifference();
+    const std::uint16_t border = pen.p1, inside = pen.p2Inside();
+    // |a - b| of two channel values, then the largest over the pixel's channels.
+    const auto difference = [ch](const std::uint8_t* a, const std::uint8_t* b) {
+      int g = 0;
+      for (int i = 0; i < ch; ++i) g = std::max(g, a[i] > b[i] ? a[i] - b[i] : b[i] - a[i]);
+      return g;
+    };
+    cv::parallel_for_(cv::Range(0, guide.rows), [&](const cv::Range& r) {
+      for (int y = r.start; y < r.end; ++y) {
+        // __restrict: the 16-bit stores could otherwise change the guide's bytes, for all the
+        // compiler knows, and the loops would not vectorise.
+        const std::uint8_t* __restrict a = guide.ptr<std::uint8_t>(y);
+        const std::uint8_t* __restrict b = guide.ptr<std::uint8_t>(std::max(y - 1, 0));
+        std::uint16_t* __restrict vrow = vertical_.data() + static_cast<std::size_t>(y) * w;
+        std::uint16_t* __restrict hrow = horizontal_.data() + static_cast<std::size_t>(y) * w;
+        for (int x = 0; x < w; ++x)
+          vrow[x] = difference(a + x * ch, b + x * ch) >= edge ? border : inside;
+        hrow[0] = inside;  // no step into column 0
+        for (int x = 1; x < w; ++x)
+          hrow[x] = difference(a + x * ch, a + (x - 1) * ch) >= edge ? border : inside;
+      }
+    });
+  }
   static std::vector<std::uint16_t>& kept(int which) {
     thread_local std::vector<std::uint16_t> maps[2];
     return maps[which];

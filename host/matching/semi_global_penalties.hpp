@@ -13,7 +13,10 @@ namespace msstereo {
 class SemiGlobalPenalties {
  public:
   SemiGlobalPenalties(const SemiGlobalParams& p, const cv::Mat& guide, int width, int height)
-      : p1(static_cast<std::uint16_t>(p.p1)), guide_(guide) {
+      : p1(static_cast<std::uint16_t>(p.p1)),
+        guide_(guide),
+        border_difference_(p.p2_edge > 0 ? std::min(p.p2_edge, 256) : 256),
+        p2_inside_(static_cast<std::uint16_t>(p.p2)) {
     if (p.p1 < 0 || p.p2 < p.p1 || p.p2 > 4096)
       throw std::invalid_argument("aggregateSemiGlobal: need 0 <= P1 <= P2 <= 4096");
     if (p.paths != 4 && p.paths != 8)
@@ -46,14 +49,18 @@ class SemiGlobalPenalties {
     return lut_[g];
   }
 
-  /// P2 for a step across a guide difference g (0..255), the largest channel difference.
-  std::uint16_t p2ForDifference(int g) const { return lut_[g]; }
   bool hasGuide() const { return !guide_.empty(); }
+  /// With a guide, p2At is p1 for a guide difference of at least borderDifference() (256: never)
+  /// and p2Inside() below it, what the table above holds; for code that compares many at once.
+  int borderDifference() const { return border_difference_; }
+  std::uint16_t p2Inside() const { return p2_inside_; }
 
   const std::uint16_t p1;
 
  private:
   cv::Mat guide_;
+  int border_difference_;
+  std::uint16_t p2_inside_;
   std::array<std::uint16_t, 256> lut_{};
 };
 
