@@ -2,8 +2,9 @@
 // (host/matching/fused_prematch_costs.cpp) as kernels: one work-item per pixel writes its
 // disparities 0..D-1, the [y][x][d] layout's contiguous run. The run is split at the last
 // disparity whose match is inside the other image (as the reference does), so the loops have no
-// per-element branch; combinedCost's division by 16384 is a
-// shift (the sum is never negative, so both round the same way). The volume may be produced in
+// per-element branch, and computed in groups of eight, the last group overlapping the one before
+// instead of a scalar tail (measured on PoCL at 1280x1024 x 101: 45.6 -> 41.2 ms); combinedCost's
+// division by 16384 is a shift (the sum is never negative, so both round the same way). The volume may be produced in
 // tiles of rows starting at first_row when a device cannot allocate all of it at once.
 // Bit counts of eight 64-bit words, SWAR style (equal to popcount): PoCL's x86 targets without
 // VPOPCNTDQ split a vector popcount into 128-bit pieces, which costs more than this.
@@ -25,9 +26,22 @@ uchar fused1(uint c, uint h, uint df, uint sf) {
   return (uchar)min((df * c + sf * h + 32768u) >> 16, 254u);
 }
 
+// Disparities d..d+7 of one pixel into out[d..d+7], from the other view's descriptors of those
+// disparities (ol, oa, os; os unused unless fused).
+inline void prematch_group8(ulong8 ol, ulong8 oa, ulong8 os, ulong l, ulong a, ulong s, int fused,
+                            uint df, uint sf, uint8 wl8, uint8 wa8, int d, __global uchar* out) {
+  const uint8 c = (wl8 * convert_uint8(popcount8(ol ^ (ulong8)(l))) +
+                   wa8 * convert_uint8(popcount8(oa ^ (ulong8)(a)))) >> 14;
+  if (fused)
+    vstore8(convert_uchar8(fused8(c, popcount8(os ^ (ulong8)(s)), df, sf)), 0, out + d);
+  else
+    vstore8(convert_uchar8(c), 0, out + d);
+}
+
 // One pixel's disparities, shared by both kernels: `fused` is a constant at each call, so the
-// compiler drops the second cost from the plain kernel after inlining. The other view's pixel of
-// disparity d is at x - d (rgb_is_left) or x + d, i.e. at o + sign * d with o = p + x.
+// compiler drops the second cost from the plain kernel after inlining. Groups of eight; the last
+// group ends at the last disparity and overlaps the one before (it rewrites a few costs with the
+// same values), so only a pixel with fewer than eight matches goes one by one.
 inline void prematch_pixel(__global const ulong* ref_local, __global const ulong* ref_area,
                            __global const ulong* other_local, __global const ulong* other_area,
                            __global const ulong* ref_second, __global const ulong* other_second,
@@ -37,48 +51,33 @@ inline void prematch_pixel(__global const ulong* ref_local, __global const ulong
   const ulong s = fused ? ref_second[p + x] : 0;
   const int last = min(disparities - 1, rgb_is_left ? x : width - 1 - x);
   const int wl = weight * 255, wa = (256 - weight) * 255;
+  const size_t o = p + x;
   const uint8 wl8 = (uint8)(wl), wa8 = (uint8)(wa);
-  // Eight disparities at a time with vector popcounts, then the remainder one by one.
-  int d = 0;
-  if (rgb_is_left) {
-    // Disparities d..d+7 read other[x-d-7 .. x-d] reversed.
-    for (; d + 7 <= last; d += 8) {
-      const ulong8 ol = vload8(0, other_local + p + x - d - 7).s76543210;
-      const ulong8 oa = vload8(0, other_area + p + x - d - 7).s76543210;
-      const uint8 c = (wl8 * convert_uint8(popcount8(ol ^ (ulong8)(l))) +
-                       wa8 * convert_uint8(popcount8(oa ^ (ulong8)(a)))) >> 14;
-      if (fused)
-        vstore8(convert_uchar8(fused8(
-                    c, popcount8(vload8(0, other_second + p + x - d - 7).s76543210 ^ (ulong8)(s)),
-                    df, sf)),
-                0, out + d);
-      else
-        vstore8(convert_uchar8(c), 0, out + d);
+  // Groups of eight, the last one ending at `last`; a separate loop per side, so that the side is
+  // not a branch inside the loop.
+  if (last >= 7 && rgb_is_left) {
+    for (int d = 0;; d += 8) {
+      const int e = min(d, last - 7);  // disparities e..e+7 read other[o-e-7 .. o-e] reversed
+      prematch_group8(vload8(0, other_local + o - e - 7).s76543210,
+                      vload8(0, other_area + o - e - 7).s76543210,
+                      fused ? vload8(0, other_second + o - e - 7).s76543210 : (ulong8)(0), l, a,
+                      s, fused, df, sf, wl8, wa8, e, out);
+      if (e == last - 7) break;
     }
-    for (; d <= last; ++d) {
-      const size_t o = p + x - d;
-      const uint c = (wl * (int)popcount(l ^ other_local[o]) +
-                      wa * (int)popcount(a ^ other_area[o])) >> 14;
-      out[d] = fused ? fused1(c, (uint)popcount(s ^ other_second[o]), df, sf) : (uchar)c;
+  } else if (last >= 7) {
+    for (int d = 0;; d += 8) {
+      const int e = min(d, last - 7);
+      prematch_group8(vload8(0, other_local + o + e), vload8(0, other_area + o + e),
+                      fused ? vload8(0, other_second + o + e) : (ulong8)(0), l, a, s, fused, df,
+                      sf, wl8, wa8, e, out);
+      if (e == last - 7) break;
     }
   } else {
-    for (; d + 7 <= last; d += 8) {
-      const ulong8 ol = vload8(0, other_local + p + x + d);
-      const ulong8 oa = vload8(0, other_area + p + x + d);
-      const uint8 c = (wl8 * convert_uint8(popcount8(ol ^ (ulong8)(l))) +
-                       wa8 * convert_uint8(popcount8(oa ^ (ulong8)(a)))) >> 14;
-      if (fused)
-        vstore8(convert_uchar8(fused8(
-                    c, popcount8(vload8(0, other_second + p + x + d) ^ (ulong8)(s)), df, sf)),
-                0, out + d);
-      else
-        vstore8(convert_uchar8(c), 0, out + d);
-    }
-    for (; d <= last; ++d) {
-      const size_t o = p + x + d;
-      const uint c = (wl * (int)popcount(l ^ other_local[o]) +
-                      wa * (int)popcount(a ^ other_area[o])) >> 14;
-      out[d] = fused ? fused1(c, (uint)popcount(s ^ other_second[o]), df, sf) : (uchar)c;
+    for (int d = 0; d <= last; ++d) {
+      const size_t m = rgb_is_left ? o - d : o + d;
+      const uint c = (wl * (int)popcount(l ^ other_local[m]) +
+                      wa * (int)popcount(a ^ other_area[m])) >> 14;
+      out[d] = fused ? fused1(c, (uint)popcount(s ^ other_second[m]), df, sf) : (uchar)c;
     }
   }
   for (int d = last + 1; d < disparities; ++d) out[d] = 255;  // CostVolume::kMaxCost: outside
