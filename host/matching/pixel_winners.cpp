@@ -12,7 +12,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <utility>
 #include <vector>
 
 #include "matching/byte_lanes.hpp"
@@ -173,30 +172,6 @@ template <int kChunks>
   for (int i = 0; i < kChunks; ++i) v[i] = byte_lanes::loadBytes(bytes + i * byte_lanes::kLanes);
 }
 
-// The other view's running minima of winnersRowsBytes moved by one slot: `down` for the next pixel
-// at the next slot (lane l takes lane l + 1, the top lane `fill`), else at the slot before (lane
-// l takes lane l - 1, lane 0 `fill`). Across the chunks, in registers.
-template <std::size_t... I>
-inline byte_lanes::vbytes shiftedDown(byte_lanes::vbytes a, byte_lanes::vbytes b,
-                                      std::index_sequence<I...>) {
-  return __builtin_shufflevector(a, b, (I + 1)...);
-}
-template <std::size_t... I>
-inline byte_lanes::vbytes shiftedUp(byte_lanes::vbytes a, byte_lanes::vbytes b,
-                                    std::index_sequence<I...>) {
-  return __builtin_shufflevector(a, b, (I + byte_lanes::kLanes - 1)...);
-}
-template <int kChunks>
-inline void moveSlots(byte_lanes::vbytes (&v)[kChunks], bool down, std::uint8_t fill) {
-  using Lanes = std::make_index_sequence<byte_lanes::kLanes>;
-  const byte_lanes::vbytes f = byte_lanes::vbytes{} + fill;
-  byte_lanes::vbytes moved[kChunks];
-  for (int i = 0; i < kChunks; ++i)
-    moved[i] = down ? shiftedDown(v[i], i + 1 < kChunks ? v[i + 1] : f, Lanes{})
-                    : shiftedUp(i > 0 ? v[i - 1] : f, v[i], Lanes{});
-  for (int i = 0; i < kChunks; ++i) v[i] = moved[i];
-}
-
 // winnersRows for nd <= 192 with the costs in bytes, 64 lanes a step, and everything of a pixel
 // from one load of its costs: half the vector operations of the 16-bit keys. The other view's
 // least cost per slot (as in winnersRows) and its d in two byte arrays; its ties go to the least d
@@ -225,11 +200,6 @@ void winnersRowsBytes(const CostVolume& costs, bool rgb_is_left, const cv::Range
     short* dref = out.disparity.ptr<short>(r);
     float* mref = out.margin.ptr<float>(r);
     std::fill(other_cost.begin(), other_cost.end(), std::uint8_t{CostVolume::kMaxCost});
-    // The other view's minima of the pixel's slots, carried in registers from pixel to pixel and
-    // stored each time (each slot's last store holds its final value): reloaded from memory,
-    // each load straddled the store of the pixel before, which the processor cannot forward.
-    vbytes run_cost[kChunks], run_d[kChunks];
-    for (int i = 0; i < kChunks; ++i) run_cost[i] = max_cost, run_d[i] = vbytes{};
     for (int x = 0; x < w; ++x) {
       const std::uint8_t* c = costs.at(x, y);
       vbytes v[kChunks];
@@ -242,16 +212,13 @@ void winnersRowsBytes(const CostVolume& costs, bool rgb_is_left, const cv::Range
       const int best_cost = byte_lanes::hmin(m);
       const std::size_t slot = rgb_is_left ? w - 1 - x : x;
       for (int i = 0; i < kChunks; ++i) {
-        const vbytes take = rgb_is_left ? v[i] < run_cost[i] : v[i] <= run_cost[i];
-        run_cost[i] = take ? v[i] : run_cost[i];
-        run_d[i] = take ? lane[i] : run_d[i];
-        byte_lanes::storeBytes(other_cost.data() + slot + i * kL, run_cost[i]);
-        byte_lanes::storeBytes(other_d.data() + slot + i * kL, run_d[i]);
+        std::uint8_t* oc = other_cost.data() + slot + i * kL;
+        std::uint8_t* od = other_d.data() + slot + i * kL;
+        const vbytes cost = byte_lanes::loadBytes(oc);
+        const vbytes take = rgb_is_left ? v[i] < cost : v[i] <= cost;
+        byte_lanes::storeBytes(oc, take ? v[i] : cost);
+        byte_lanes::storeBytes(od, take ? lane[i] : byte_lanes::loadBytes(od));
       }
-      // The next pixel's slots: one on (RGB right) or one back (RGB left); the slot that enters
-      // has not been touched yet in this row.
-      moveSlots<kChunks>(run_cost, !rgb_is_left, CostVolume::kMaxCost);
-      moveSlots<kChunks>(run_d, !rgb_is_left, 0);
       if (best_cost >= CostVolume::kMaxCost) {
         dref[x] = -1;
         mref[x] = 0.f;
