@@ -18,7 +18,8 @@
 // then, band by band from the bottom, they run again from that checkpoint into the band's sums,
 // the up paths and the horizontal paths add to them, and the band is finished. That costs one
 // more run of the down paths (3 of 8 paths) for about 30 MB of scratch. The sums are modulo 2^16
-// in any order, so the result is the same bit for bit.
+// in any order, so the result is the same bit for bit. With a guide, the P2 of each vertical and
+// horizontal step is held too (StepPenaltyMaps: 2 x 16 bits per pixel, 5 MB at 1280x1024).
 //
 // Costs stay 16-bit while aggregating; the result is the mean over the paths, saturated to
 // kMaxCost - 1 so that kMaxCost keeps meaning "outside the NIR image".
