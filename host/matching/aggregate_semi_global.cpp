@@ -163,13 +163,8 @@ class StepPenaltyMaps {
   template <int kCh>
   void fill(const SemiGlobalPenalties& pen, const cv::Mat& guide) {
     const int w = w_, ch = kCh > 0 ? kCh : guide.channels();
-    const int edge = pen.borderDifference();
-    const std::uint16_t border = pen.p1, inside = pen.p2Inside();
-    // |a - b| of two channel values, then the largest over the pixel's channels.
     const auto difference = [ch](const std::uint8_t* a, const std::uint8_t* b) {
-      int g = 0;
-      for (int i = 0; i < ch; ++i) g = std::max(g, a[i] > b[i] ? a[i] - b[i] : b[i] - a[i]);
-      return g;
+      return SemiGlobalPenalties::largestDifference(a, b, ch);
     };
     cv::parallel_for_(cv::Range(0, guide.rows), [&](const cv::Range& r) {
       for (int y = r.start; y < r.end; ++y) {
@@ -180,10 +175,10 @@ class StepPenaltyMaps {
         std::uint16_t* __restrict vrow = vertical_.data() + static_cast<std::size_t>(y) * w;
         std::uint16_t* __restrict hrow = horizontal_.data() + static_cast<std::size_t>(y) * w;
         for (int x = 0; x < w; ++x)
-          vrow[x] = difference(a + x * ch, b + x * ch) >= edge ? border : inside;
-        hrow[0] = inside;  // no step into column 0
+          vrow[x] = pen.p2ForDifference(difference(a + x * ch, b + x * ch));
+        hrow[0] = pen.p2ForDifference(0);  // no step into column 0
         for (int x = 1; x < w; ++x)
-          hrow[x] = difference(a + x * ch, a + (x - 1) * ch) >= edge ? border : inside;
+          hrow[x] = pen.p2ForDifference(difference(a + x * ch, a + (x - 1) * ch));
       }
     });
   }

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <algorithm>
-#include <array>
 #include <stdexcept>
 
 #include "msstereo/matching.hpp"
@@ -27,41 +26,40 @@ class SemiGlobalPenalties {
       throw std::invalid_argument(
           "aggregateSemiGlobal: guide must be 8-bit, 1..4 channels, the "
           "size of the cost volume");
-    // A step across a guide difference of p2_edge or more is an object border: P2 falls to P1
-    // there, so a thin object (a rod 3 px wide) may hold its own depth between its two borders.
-    // Any smaller difference is surface texture and keeps the full P2: a P2 that shrinks
-    // gradually with the difference (P2 * e / (e + g), measured before) lets texture edges inside
-    // a surface step too, and loses the rod at both of its borders by half a P2 each.
-    for (int g = 0; g < 256; ++g) {
-      const bool border = !guide.empty() && p.p2_edge > 0 && g >= p.p2_edge;
-      lut_[g] = static_cast<std::uint16_t>(border ? p.p1 : p.p2);
-    }
   }
+
+  /// The largest difference of two pixels' channels (ch of them).
+  static int largestDifference(const std::uint8_t* a, const std::uint8_t* b, int ch) {
+    int g = 0;
+    for (int i = 0; i < ch; ++i) g = std::max(g, a[i] > b[i] ? a[i] - b[i] : b[i] - a[i]);
+    return g;
+  }
+
+  /// P2 for a step across a guide difference g (0..255). A step across a difference of p2_edge or
+  /// more is an object border: P2 falls to P1 there, so a thin object (a rod 3 px wide) may hold
+  /// its own depth between its two borders. Any smaller difference is surface texture and keeps
+  /// the full P2: a P2 that shrinks gradually with the difference (P2 * e / (e + g), measured
+  /// before) lets texture edges inside a surface step too, and loses the rod at both of its
+  /// borders by half a P2 each.
+  std::uint16_t p2ForDifference(int g) const { return g >= border_difference_ ? p1 : p2_inside_; }
 
   /// P2 for the step from pixel (qx, qy) to (x, y): the guide's largest channel difference.
   std::uint16_t p2At(int x, int y, int qx, int qy) const {
-    if (guide_.empty()) return lut_[0];
+    if (guide_.empty()) return p2_inside_;
     const int ch = guide_.channels();
     const std::uint8_t* a = guide_.ptr<std::uint8_t>(y) + static_cast<std::size_t>(x) * ch;
     const std::uint8_t* b = guide_.ptr<std::uint8_t>(qy) + static_cast<std::size_t>(qx) * ch;
-    int g = 0;
-    for (int i = 0; i < ch; ++i) g = std::max(g, std::abs(a[i] - b[i]));
-    return lut_[g];
+    return p2ForDifference(largestDifference(a, b, ch));
   }
 
   bool hasGuide() const { return !guide_.empty(); }
-  /// With a guide, p2At is p1 for a guide difference of at least borderDifference() (256: never)
-  /// and p2Inside() below it, what the table above holds; for code that compares many at once.
-  int borderDifference() const { return border_difference_; }
-  std::uint16_t p2Inside() const { return p2_inside_; }
 
   const std::uint16_t p1;
 
  private:
   cv::Mat guide_;
-  int border_difference_;
+  int border_difference_;  // 256 (never) without p2_edge
   std::uint16_t p2_inside_;
-  std::array<std::uint16_t, 256> lut_{};
 };
 
 }  // namespace msstereo
