@@ -170,6 +170,12 @@ TEST(MatchingV2Sgm, StepsBelowTheBorderThresholdCostTheFullP2) {
   guide.at<std::uint8_t>(4, 11) = 200;  // one border: now the two must differ near it
   msstereo::aggregateSemiGlobal(v, SemiGlobalParams{8, 90, 8, 40}, guide, with_guide, scratch);
   EXPECT_FALSE(std::equal(constant.cost.begin(), constant.cost.end(), with_guide.cost.begin()));
+  // A difference of exactly p2_edge is a border too: (4, 11) 40 above its left neighbour (2), and
+  // less than 40 from its other neighbours (16, 36, 22).
+  guide.at<std::uint8_t>(4, 11) = 42;
+  ASSERT_EQ(guide.at<std::uint8_t>(4, 10), 2);
+  msstereo::aggregateSemiGlobal(v, SemiGlobalParams{8, 90, 8, 40}, guide, with_guide, scratch);
+  EXPECT_FALSE(std::equal(constant.cost.begin(), constant.cost.end(), with_guide.cost.begin()));
 }
 
 TEST(MatchingV2Winners, BothViewsAndLeftRightCheck) {
