@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <optional>
@@ -41,9 +42,14 @@ class ChunkWriter {
     std::memcpy(buffer_.data() + used_, data, n);
     used_ += n;
   }
-  template <typename T>
-  void put(const T& v) {
-    append(&v, sizeof v);
+  /// One point's record of kBytes, copied into the buffer in one piece (a copy per field with its
+  /// own room check was a third of a cloud's user time).
+  template <std::size_t kBytes>
+  void appendRecord(const std::uint8_t (&record)[kBytes]) {
+    static_assert(kBytes <= kChunk);
+    if (used_ + kBytes > kChunk) flush();
+    std::memcpy(buffer_.data() + used_, record, kBytes);
+    used_ += kBytes;
   }
   // Flushes to disk as the other atomic writers do (io/atomic_write.cpp says why) and closes.
   void finish() {
@@ -111,8 +117,10 @@ std::size_t pointCount(const DisparityCloud& c, const char* fn) {
 template <typename EmitFn>
 void eachPoint(const DisparityCloud& c, const char* fn, EmitFn emit) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  // Asked once: cv::Mat::empty() is a call into OpenCV, which per point was a tenth of the time.
+  const bool has_confidence = !c.confidence.empty();
   auto confidence = [&](int u, int v) {
-    return c.confidence.empty() ? nan : c.confidence.at<float>(v, u);
+    return has_confidence ? c.confidence.ptr<float>(v)[u] : nan;
   };
   auto forward = [&](int u, int v, float x, float y, float z, const detail::Rgb& rgb) {
     emit(x, y, z, rgb, confidence(u, v));
@@ -125,7 +133,7 @@ void eachPoint(const DisparityCloud& c, const char* fn, EmitFn emit) {
     detail::forEachPoint(
         c.disparity, c.sky, c.geometry,
         [&](int u, int v) -> std::optional<detail::Rgb> {
-          const cv::Vec3b bgr = c.colour.at<cv::Vec3b>(v, u);
+          const uchar* bgr = c.colour.ptr<uchar>(v) + 3 * u;
           return detail::Rgb{bgr[2], bgr[1], bgr[0]};
         },
         forward);
@@ -163,12 +171,14 @@ void writeCloudPcd(const std::string& path, const DisparityCloud& cloud) {
                count + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + count + "\nDATA binary\n";
       },
       [](ChunkWriter& out, float x, float y, float z, const detail::Rgb& c, float conf) {
-        // PCL's packed rgb: a little-endian uint32 0x00RRGGBB, i.e. bytes b, g, r, 0.
-        const std::uint8_t rgb[4] = {c.b, c.g, c.r, 0};
+        // x y z, PCL's packed rgb (a little-endian uint32 0x00RRGGBB, i.e. bytes b, g, r, 0),
+        // confidence.
+        std::uint8_t record[20];
         const float xyz[3] = {x, y, z};
-        out.append(xyz, sizeof xyz);
-        out.append(rgb, sizeof rgb);
-        out.put(conf);
+        std::memcpy(record, xyz, sizeof xyz);
+        record[12] = c.b, record[13] = c.g, record[14] = c.r, record[15] = 0;
+        std::memcpy(record + 16, &conf, sizeof conf);
+        out.appendRecord(record);
       });
 }
 
@@ -184,11 +194,12 @@ void writeCloudPly(const std::string& path, const DisparityCloud& cloud) {
                "end_header\n";
       },
       [](ChunkWriter& out, float x, float y, float z, const detail::Rgb& c, float conf) {
+        std::uint8_t record[19];
         const float xyz[3] = {x, y, z};
-        const std::uint8_t rgb[3] = {c.r, c.g, c.b};
-        out.append(xyz, sizeof xyz);
-        out.append(rgb, sizeof rgb);
-        out.put(conf);
+        std::memcpy(record, xyz, sizeof xyz);
+        record[12] = c.r, record[13] = c.g, record[14] = c.b;
+        std::memcpy(record + 15, &conf, sizeof conf);
+        out.appendRecord(record);
       });
 }
 
