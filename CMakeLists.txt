@@ -209,7 +209,7 @@ if(MSSTEREO_BUILD_TESTS)
   add_executable(msstereo_tests ${MSSTEREO_TEST_SOURCES})
   # imgcodecs and pcl_io to check our own PNG, TIFF, PCD and PLY files against OpenCV and PCL.
   target_link_libraries(msstereo_tests PRIVATE msstereo_commands ${OpenCV_LIBS} ${PCL_LIBRARIES}
-                        PNG::PNG GTest::gtest GTest::gtest_main)
+                        PNG::PNG PkgConfig::LIBDEFLATE GTest::gtest GTest::gtest_main)
   target_compile_definitions(msstereo_tests PRIVATE
     MSSTEREO_DATA_DIR="${MSSTEREO_DATA_DIR}"
     MSSTEREO_CLI="$<TARGET_FILE:msstereo_cli>"

@@ -3,6 +3,7 @@
 // hand-written float TIFF, the imgcodecs plugin for the other formats, and the CLI's start without
 // imgcodecs.
 #include <gtest/gtest.h>
+#include <libdeflate.h>
 #include <png.h>
 
 #include <cstdint>
@@ -48,6 +49,19 @@ cv::Mat randomImage(int rows, int cols, int type, std::mt19937& rng) {
   // Runs of equal pixels too, so the run-length matching has something to do.
   m(cv::Rect(0, 0, cols / 2, rows / 3)).setTo(cv::Scalar::all(7));
   return m;
+}
+
+// The filter type byte of a PNG's first row, with libdeflate (our files: one IDAT chunk after
+// the 8-byte signature and the 25-byte IHDR chunk).
+int filterOfFirstRow(const Bytes& png) {
+  const std::size_t idat_length =
+      std::size_t(png[33]) << 24 | std::size_t(png[34]) << 16 | std::size_t(png[35]) << 8 | png[36];
+  std::vector<std::uint8_t> raw(1 << 20);
+  std::size_t made = 0;
+  libdeflate_decompressor* d = libdeflate_alloc_decompressor();
+  libdeflate_zlib_decompress(d, png.data() + 41, idat_length, raw.data(), raw.size(), &made);
+  libdeflate_free_decompressor(d);
+  return made > 0 ? raw[0] : -1;
 }
 
 cv::Mat decode(const Bytes& bytes) {
@@ -122,9 +136,16 @@ TEST_F(ImageCodecs, PngEncodingDecodesBackExactlyWithOursAndOpenCvs) {
       const cv::Mat image = randomImage(size.height, size.width, type, rng);
       const std::string what = cv::typeToString(type) + " " + std::to_string(size.width) + "x" +
                                std::to_string(size.height);
-      const Bytes ours = msstereo::detail::encodePng(image, "test image", "memory.png");
-      expectSameImage(image, decode(ours), what + ", ours back");
-      expectSameImage(image, cv::imdecode(ours, cv::IMREAD_UNCHANGED), what + ", OpenCV back");
+      for (const msstereo::PngFilter filter :
+           {msstereo::PngFilter::kNone, msstereo::PngFilter::kSub, msstereo::PngFilter::kUp}) {
+        const std::string how = what + ", filter " + std::to_string(int(filter));
+        const Bytes ours = msstereo::detail::encodePng(image, "test image", "memory.png", filter);
+        expectSameImage(image, decode(ours), how + ", ours back");
+        expectSameImage(image, cv::imdecode(ours, cv::IMREAD_UNCHANGED), how + ", OpenCV back");
+        // The rows name the filter asked for (IDAT starts at byte 41: signature and IHDR).
+        ASSERT_GT(ours.size(), 43u);
+        EXPECT_EQ(filterOfFirstRow(ours), int(filter)) << how;
+      }
     }
   }
   // A view into a larger image (rows not contiguous) is encoded from its own pixels.

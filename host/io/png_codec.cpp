@@ -164,12 +164,13 @@ void putChunk(std::vector<std::uint8_t>& out, const char type[5], const std::uin
   putBigEndian32(out, libdeflate_crc32(0, out.data() + crc_from, out.size() - crc_from));
 }
 
-// PNG's byte order of one row (RGB(A), 16-bit big-endian) with the Sub filter: each byte minus
-// the byte one pixel to its left, the first pixel as it is.
+// PNG's byte order of one row (RGB(A), 16-bit big-endian), then the row filter: Sub (each byte
+// minus the byte one pixel to its left, the first pixel as it is), Up (each byte minus the byte
+// above it, kept in `above` in PNG order; zeros above the first row) or None.
 template <typename T, int kChannels>
-void filterRow(const T* src, int cols, std::uint8_t* out) {
+void filterRow(const T* src, int cols, PngFilter filter, std::uint8_t* above, std::uint8_t* out) {
   constexpr int kBpp = kChannels * int(sizeof(T));
-  std::uint8_t* const raw = out;  // written in PNG order first, then differenced from the end
+  std::uint8_t* const raw = out;  // written in PNG order first, then differenced
   for (int x = 0; x < cols; ++x) {
     const T* p = src + x * kChannels;
     std::uint8_t* o = raw + x * kBpp;
@@ -185,16 +186,28 @@ void filterRow(const T* src, int cols, std::uint8_t* out) {
       }
     }
   }
-  for (int i = cols * kBpp - 1; i >= kBpp; --i) raw[i] = std::uint8_t(raw[i] - raw[i - kBpp]);
+  const int n = cols * kBpp;
+  if (filter == PngFilter::kSub) {
+    for (int i = n - 1; i >= kBpp; --i) raw[i] = std::uint8_t(raw[i] - raw[i - kBpp]);
+  } else if (filter == PngFilter::kUp) {
+    for (int i = 0; i < n; ++i) {
+      const std::uint8_t v = raw[i];
+      raw[i] = std::uint8_t(v - above[i]);
+      above[i] = v;
+    }
+  }
 }
 
 template <typename T, int kChannels>
-void filterRows(const cv::Mat& image, std::vector<std::uint8_t>& rows) {
-  const std::size_t stride = 1 + std::size_t(image.cols) * kChannels * sizeof(T);
+void filterRows(const cv::Mat& image, PngFilter filter, std::vector<std::uint8_t>& rows) {
+  const std::size_t row_bytes = std::size_t(image.cols) * kChannels * sizeof(T);
+  const std::size_t stride = 1 + row_bytes;
+  std::vector<std::uint8_t> above(filter == PngFilter::kUp ? row_bytes : 0, 0);
+  const std::uint8_t type = filter == PngFilter::kNone ? 0 : filter == PngFilter::kSub ? 1 : 2;
   for (int y = 0; y < image.rows; ++y) {
     std::uint8_t* out = rows.data() + y * stride;
-    out[0] = 1;  // filter type Sub
-    filterRow<T, kChannels>(image.ptr<T>(y), image.cols, out + 1);
+    out[0] = type;
+    filterRow<T, kChannels>(image.ptr<T>(y), image.cols, filter, above.data(), out + 1);
   }
 }
 
@@ -205,7 +218,7 @@ struct CompressorDeleter {
 }  // namespace
 
 std::vector<std::uint8_t> encodePng(const cv::Mat& image, const std::string& what,
-                                    const std::string& path) {
+                                    const std::string& path, PngFilter filter) {
   const int depth = image.depth(), channels = image.channels();
   if (image.empty() || (depth != CV_8U && depth != CV_16U) ||
       (channels != 1 && channels != 3 && channels != 4)) {
@@ -217,22 +230,22 @@ std::vector<std::uint8_t> encodePng(const cv::Mat& image, const std::string& wha
   std::vector<std::uint8_t> rows(stride * image.rows);
   switch (image.type()) {
     case CV_8UC1:
-      filterRows<std::uint8_t, 1>(image, rows);
+      filterRows<std::uint8_t, 1>(image, filter, rows);
       break;
     case CV_8UC3:
-      filterRows<std::uint8_t, 3>(image, rows);
+      filterRows<std::uint8_t, 3>(image, filter, rows);
       break;
     case CV_8UC4:
-      filterRows<std::uint8_t, 4>(image, rows);
+      filterRows<std::uint8_t, 4>(image, filter, rows);
       break;
     case CV_16UC1:
-      filterRows<std::uint16_t, 1>(image, rows);
+      filterRows<std::uint16_t, 1>(image, filter, rows);
       break;
     case CV_16UC3:
-      filterRows<std::uint16_t, 3>(image, rows);
+      filterRows<std::uint16_t, 3>(image, filter, rows);
       break;
     default:
-      filterRows<std::uint16_t, 4>(image, rows);
+      filterRows<std::uint16_t, 4>(image, filter, rows);
       break;
   }
   // One compressor per thread (the writers run side by side), kept: allocating one costs more
@@ -254,7 +267,7 @@ std::vector<std::uint8_t> encodePng(const cv::Mat& image, const std::string& wha
   ihdr.push_back(depth == CV_8U ? 8 : 16);
   ihdr.push_back(channels == 1 ? 0 : channels == 3 ? 2 : 6);  // gray, RGB, RGBA
   ihdr.push_back(0);                                          // deflate
-  ihdr.push_back(0);  // adaptive filtering (each row names its filter)
+  ihdr.push_back(0);  // filter method 0: each row names its filter
   ihdr.push_back(0);  // not interlaced
   putChunk(out, "IHDR", ihdr.data(), ihdr.size());
   putChunk(out, "IDAT", idat.data(), compressed);

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "msstereo/io.hpp"
+
 namespace msstereo::detail {
 
 /// True when `data` (at least 8 bytes) starts with the PNG signature.
@@ -22,11 +24,10 @@ bool hasPngSignature(const std::uint8_t* data, std::size_t size);
 cv::Mat decodePng(const std::uint8_t* data, std::size_t size, const std::string& what,
                   const std::string& path);
 
-/// PNG bytes of an 8- or 16-bit image with 1, 3 (BGR) or 4 (BGRA) channels: the Sub filter on
-/// every row (as OpenCV's default), compressed with libdeflate's fastest level (1.4-2x faster
-/// than zlib's, files mostly smaller); the same pixels as cv::imencode(".png", image) stores.
-/// Other types throw InputError naming `path`.
+/// PNG bytes of an 8- or 16-bit image with 1, 3 (BGR) or 4 (BGRA) channels, every row with
+/// `filter` (see PngFilter), compressed with libdeflate's fastest level; the same pixels as
+/// cv::imencode(".png", image) stores. Other types throw InputError naming `path`.
 std::vector<std::uint8_t> encodePng(const cv::Mat& image, const std::string& what,
-                                    const std::string& path);
+                                    const std::string& path, PngFilter filter = PngFilter::kUp);
 
 }  // namespace msstereo::detail

@@ -10,7 +10,7 @@
 
 namespace msstereo {
 
-void writeImageAtomic(const std::string& path, const cv::Mat& image) {
+void writeImageAtomic(const std::string& path, const cv::Mat& image, PngFilter filter) {
   const std::string what = "image file";
   if (image.empty()) {
     throw InputError(what + " '" + path + "': nothing to write (empty image)");
@@ -22,7 +22,7 @@ void writeImageAtomic(const std::string& path, const cv::Mat& image) {
   // Encoding to memory first means a bad format or type is reported before any file exists.
   std::vector<unsigned char> bytes;
   if (ext == ".png" || ext == ".PNG") {
-    bytes = detail::encodePng(image, what, path);
+    bytes = detail::encodePng(image, what, path, filter);
   } else {
     std::string reason;
     if (!detail::encodeWithImgcodecs(ext, image, {}, bytes, reason, what, path)) {
@@ -32,6 +32,10 @@ void writeImageAtomic(const std::string& path, const cv::Mat& image) {
     }
   }
   detail::writeBytesAtomic(path, bytes.data(), bytes.size(), what);
+}
+
+void writeImageAtomic(const std::string& path, const cv::Mat& image) {
+  writeImageAtomic(path, image, PngFilter::kUp);
 }
 
 }  // namespace msstereo

@@ -119,11 +119,13 @@ void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoG
   std::vector<std::function<void(const std::string&)>> writers = {
       [&](const std::string& p) { writePfm(p, r.disparity); },
       [&](const std::string& p) {
-        writeImageAtomic(p, colorizeDisparity(r.disparity, max_disparity));
+        writeImageAtomic(p, colorizeDisparity(r.disparity, max_disparity), PngFilter::kNone);
       },
       [&](const std::string& p) { writeDisparity16(p, r.disparity); },
       [&](const std::string& p) { writeFloatTiff(p, r.ndvi); },
-      [&](const std::string& p) { writeImageAtomic(p, renderClasses(r.classes)); },
+      [&](const std::string& p) {
+        writeImageAtomic(p, renderClasses(r.classes), PngFilter::kNone);
+      },
       [&](const std::string& p) {
         writeImageAtomic(p, markObstacles(renderOverlay(r.rgb8, r.classes), tmap.obstacle_pixels));
       },
@@ -132,12 +134,14 @@ void writeOutputs(const std::string& dir, const PipelineResult& r, const StereoG
       [&](const std::string& p) { writeCloudPcd(p, coloured); },
       [&](const std::string& p) { writeCloudPly(p, coloured); },
       [&](const std::string& p) { writePfm(p, confidenceOrNone(r)); },
-      [&](const std::string& p) { writeImageAtomic(p, renderConfidence(confidenceOrNone(r))); },
+      [&](const std::string& p) {
+        writeImageAtomic(p, renderConfidence(confidenceOrNone(r)), PngFilter::kNone);
+      },
       [&](const std::string& p) { writeTextAtomic(p, report_json); },
-      [&](const std::string& p) { writeImageAtomic(p, tfiles.picture); },
+      [&](const std::string& p) { writeImageAtomic(p, tfiles.picture, PngFilter::kNone); },
       [&](const std::string& p) { writeTextAtomic(p, tfiles.pgm); },
       [&](const std::string& p) { writeTextAtomic(p, tfiles.map_yaml); },
-      [&](const std::string& p) { writeImageAtomic(p, tfiles.classes); },
+      [&](const std::string& p) { writeImageAtomic(p, tfiles.classes, PngFilter::kNone); },
       [&](const std::string& p) { writeTextAtomic(p, tfiles.obstacles_json); },
   };
   const std::vector<std::string>& names = outputFileNames();

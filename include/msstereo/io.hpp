@@ -29,8 +29,18 @@ cv::Mat readDisparity16(const std::string& path);
 /// Writes a CV_32FC1 image as an uncompressed float32 TIFF (NaN preserved).
 void writeFloatTiff(const std::string& path, const cv::Mat& image);
 
-/// Writes any image OpenCV can encode (PNG, TIFF, ...) atomically.
+/// The row filter of a PNG (each row stored as its difference from a prediction, which deflate
+/// then compresses). Measured with libdeflate's fastest level on our 1280x1024 pictures (README,
+/// "What a streaming frame's files cost"): Up is smaller and faster than Sub (OpenCV's choice)
+/// on photos, overlays and the 16-bit disparity; None is best for pictures of a few flat colours
+/// (class maps, colour-mapped disparity, confidence), where deflate's matches find the repeated
+/// colours themselves: 20-45 % less time and 7-21 % smaller files than Sub there.
+enum class PngFilter { kNone, kSub, kUp };
+
+/// Writes any image OpenCV can encode (PNG, TIFF, ...) atomically; a PNG with PngFilter::kUp.
 void writeImageAtomic(const std::string& path, const cv::Mat& image);
+/// The same with the PNG row filter chosen (`filter` is unused for other formats).
+void writeImageAtomic(const std::string& path, const cv::Mat& image, PngFilter filter);
 
 /// Writes a text file atomically.
 void writeTextAtomic(const std::string& path, const std::string& text);
