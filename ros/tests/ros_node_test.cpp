@@ -520,7 +520,9 @@ TEST_F(RosNode, TraversabilityGridEqualsProcessMapWithGroundTf) {
       ASSERT_EQ(got, expected) << "row " << r << " column " << c << ", PGM value " << v;
       ++seen[got];
       // vegetation_high (3; the class picture also has the far row first) is unknown here.
-      if (classes.at<std::uint8_t>(pgm.rows - 1 - r, c) == 3) ASSERT_EQ(got, -1);
+      if (classes.at<std::uint8_t>(pgm.rows - 1 - r, c) == 3) {
+        ASSERT_EQ(got, -1);
+      }
     }
   EXPECT_GT(seen[0], 0) << "no free cell: the comparison shows little";
   EXPECT_GT(seen[-1], 0);
