@@ -203,10 +203,9 @@ void filterRows(const cv::Mat& image, PngFilter filter, std::vector<std::uint8_t
   const std::size_t row_bytes = std::size_t(image.cols) * kChannels * sizeof(T);
   const std::size_t stride = 1 + row_bytes;
   std::vector<std::uint8_t> above(filter == PngFilter::kUp ? row_bytes : 0, 0);
-  const std::uint8_t type = filter == PngFilter::kNone ? 0 : filter == PngFilter::kSub ? 1 : 2;
   for (int y = 0; y < image.rows; ++y) {
     std::uint8_t* out = rows.data() + y * stride;
-    out[0] = type;
+    out[0] = static_cast<std::uint8_t>(filter);
     filterRow<T, kChannels>(image.ptr<T>(y), image.cols, filter, above.data(), out + 1);
   }
 }

@@ -35,7 +35,8 @@ void writeFloatTiff(const std::string& path, const cv::Mat& image);
 /// on photos, overlays and the 16-bit disparity; None is best for pictures of a few flat colours
 /// (class maps, colour-mapped disparity, confidence), where deflate's matches find the repeated
 /// colours themselves: 20-45 % less time and 7-21 % smaller files than Sub there.
-enum class PngFilter { kNone, kSub, kUp };
+/// The values are PNG's own filter type codes, the byte that starts each row in the file.
+enum class PngFilter : std::uint8_t { kNone = 0, kSub = 1, kUp = 2 };
 
 /// Writes any image OpenCV can encode (PNG, TIFF, ...) atomically; a PNG with PngFilter::kUp.
 void writeImageAtomic(const std::string& path, const cv::Mat& image);
