@@ -1,11 +1,11 @@
 // The default matcher on every scored case of ../shared/data, scored the way
 // ../shared/tools/dev_suite.sh scores it (xspectral-middlebury: bad-2 over all known pixels;
 // xspectral-warped: bad-2 over the non-occluded pixels, and the thin posts' share within 2 px,
-// a missing estimate counting as a miss). Floors: the means measured on 2026-12-24 with the colour
-// model of the NIR band (Middlebury 24.4 %, warped 10.1 %, thin 90.1 %; 27.5 / 10.2 / 87.8 with
-// the gray image alone before) with a margin of 0.3-0.5 points, below the gray image's Middlebury
-// and thin figures, so that a change that loses accuracy on the whole set fails here, not only in
-// the dev suite.
+// a missing estimate counting as a miss). Floors: the means measured on 2026-12-25 with the depth
+// edges snapped onto colour edges (Middlebury 23.8 %, warped 9.7 %, thin 90.1 %; 24.6 / 10.1 /
+// 90.1 without, 27.5 / 10.2 / 87.8 with the gray image alone before the colour model) with a
+// margin of 0.3-0.5 points, so that a change that loses accuracy on the whole set fails here, not
+// only in the dev suite; the warped floor is issue 11's target (10 %).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -73,7 +73,7 @@ TEST(MatcherFloorsRealData, MiddleburyMeanBad2) {
   double bad2 = 0;
   for (const fs::path& c : cases) bad2 += scoreAndPrint(c).bad2 / cases.size();
   RecordProperty("mean_bad2", std::to_string(bad2));
-  EXPECT_LE(bad2, 24.8);
+  EXPECT_LE(bad2, 24.1);
 }
 
 TEST(MatcherFloorsRealData, WarpedMeanBad2AndThinPosts) {
@@ -90,6 +90,6 @@ TEST(MatcherFloorsRealData, WarpedMeanBad2AndThinPosts) {
   }
   RecordProperty("mean_bad2", std::to_string(bad2));
   RecordProperty("mean_thin", std::to_string(thin));
-  EXPECT_LE(bad2, 10.4);
+  EXPECT_LE(bad2, 10.0);
   EXPECT_GE(thin, 89.6);
 }

@@ -102,6 +102,8 @@ void visitConfig(C& c, V& v) {
           "still empty pixels (border, holes; not sky) take the neighbours' median");
   v.field("fill_occluded", c.pixel.fill_occluded,
           "with fill_holes: occluded rejected pixels take the background side");
+  v.field("snap_radius", c.pixel.snap_radius, 0, 64,
+          "with fill_holes: depth steps move this far (px) onto colour edges, 0 = off");
   v.field("refine_guesses", c.pixel.refine_guesses,
           "with fill_holes: guesses take the colour-weighted median of reliable neighbours");
   v.field("min_confidence", c.pixel.min_confidence, 0.0, 1.0,

@@ -62,6 +62,8 @@ constexpr std::size_t kCallerHeapBytesPerPixel = 80;
 
 // Highest confidence of a guessed (filled) pixel: below the superpixel value's 0.1 * support.
 constexpr float kFilledConfidence = 0.05f;
+// Confidence of a pixel moved to the far side of a depth edge: a guess, refined like the others.
+constexpr float kSnapConfidence = 0.5f * kFilledConfidence;
 // Lowest confidence of a pixel's own accepted winner (0.5 + 0.5 * its scaled margin); a
 // superpixel plane reaches it only when every pixel of the superpixel is a reliable inlier.
 constexpr float kReliableConfidence = 0.5f;
@@ -367,6 +369,10 @@ PipelineResult Pipeline::run(const cv::Mat& rgb, const cv::Mat& nir, bool rgb_is
     // neither writes, so the order changes no value).
     extendEdgeBand(r.disparity, r.confidence, fillable, rgb_is_left, config.max_disparity,
                    kReliableConfidence, kFilledConfidence);
+    // Before the second opinion, which then decides the pixels moved across a depth edge from
+    // their reliable neighbours of a like colour (measured: better than keeping the far side's
+    // value, README "Depth edges onto colour edges").
+    snapDepthEdges(r.disparity, r.confidence, r.rgb8, config.pixel.snap_radius, kSnapConfidence);
     if (config.pixel.refine_guesses)
       refineGuesses(r.disparity, r.confidence, r.rgb8, config.max_disparity, kReliableConfidence,
                     kFilledConfidence);

@@ -213,6 +213,8 @@ struct PixelMatchConfig {
   bool fill_occluded = true;    ///< with fill_holes: a rejected pixel whose match in the other
                                 ///< view sees something nearer (occluded there) is emptied and
                                 ///< filled from the background side instead of the plane
+  int snap_radius = 12;         ///< with fill_holes: depth steps move up to this far (px) onto a
+                                ///< stronger colour edge on their nearer side; 0 = off
   bool refine_guesses = true;   ///< with fill_holes: every other guess then takes the median of
                                 ///< the reliable disparities within 10 px, weighted by colour
                                 ///< likeness (refineGuesses)
