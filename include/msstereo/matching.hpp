@@ -461,13 +461,15 @@ void refineGuesses(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& bgr, 
 void extendEdgeBand(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& fillable,
                     bool rgb_is_left, int band, float reliable_confidence, float max_confidence);
 
-/// Depth edges moved onto colour edges (matcher v2, against the foreground's fattening): for
-/// each step of more than 2 px between neighbours of a row, then of a column, the strongest
-/// colour edge of `bgr` (CV_8UC3, the reference view) within `radius` px on the step's nearer
-/// side, if stronger than the step's own and than 24 levels (|dB| + |dG| + |dR|), and if the
-/// pixels between it and the step look more like the far side than the near side: those pixels
-/// take the far side's disparity and the confidence guess_confidence. radius 0 = off. Returns the
-/// number of pixels moved (README "Matcher v2").
+/// Depth edges moved onto colour edges (matcher v2, against the nearer surface's fattening):
+/// for each step of more than 2 px between neighbours of a row, the strongest colour edge of `bgr`
+/// (CV_8UC3, the reference view; |dB| + |dG| + |dR|) within `radius` px on the step's nearer
+/// side, if it is stronger than the step's own edge and than 24 levels, if the nearer surface
+/// goes on for at least `radius` px beyond it (a thin object keeps every pixel), and if the pixels
+/// between it and the step look more like the far side than like the near side beyond the edge:
+/// those pixels take the far side's disparity and the confidence guess_confidence. Steps are
+/// found in the map as it was before the call; rows only (README "Depth edges onto colour
+/// edges"). radius 0 = off. Returns the number of pixels moved.
 int snapDepthEdges(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& bgr, int radius,
                    float guess_confidence);
 
