@@ -118,8 +118,8 @@ TEST(SnapDepthEdges, EmptyPixelsAreNoStep) {
 
 TEST(SnapDepthEdges, RandomMapsMoveOnlyNearPixelsOntoAFarValue) {
   // Odd sizes, random colours and piecewise-constant disparities with empty pixels: every changed
-  // pixel takes the value of a pixel of its row within radius + 1 that differs from its own by
-  // more than 2 px, and becomes a guess; every other pixel keeps both values.
+  // pixel takes the value of another pixel of its row within radius + 1 and becomes a guess;
+  // every other pixel keeps both values.
   std::mt19937 rng(7);
   int total = 0;
   for (int trial = 0; trial < 20; ++trial) {
@@ -135,7 +135,10 @@ TEST(SnapDepthEdges, RandomMapsMoveOnlyNearPixelsOntoAFarValue) {
       }
     }
     const cv::Mat d0 = d.clone(), c0 = c.clone();
-    const int moved = msstereo::snapDepthEdges(d, c, bgr, 5, kGuess);
+    // Radius 1 and 2 too: the colour test reads two pixels beyond the edge, which the run must
+    // then hold however small the radius (ASan sees a read past the row otherwise).
+    const int radius = trial % 4 == 0 ? 1 + trial % 8 / 4 : 5;
+    const int moved = msstereo::snapDepthEdges(d, c, bgr, radius, kGuess);
     int changed = 0;
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
@@ -144,7 +147,7 @@ TEST(SnapDepthEdges, RandomMapsMoveOnlyNearPixelsOntoAFarValue) {
           ++changed;
           EXPECT_EQ(c.at<float>(y, x), kGuess);
           bool from_near = false;
-          for (int q = std::max(0, x - 6); q <= std::min(w - 1, x + 6); ++q)
+          for (int q = std::max(0, x - radius - 1); q <= std::min(w - 1, x + radius + 1); ++q)
             from_near |= d0.at<float>(y, q) == b && q != x;
           EXPECT_TRUE(from_near) << "trial " << trial << " (" << x << ", " << y << ")";
         } else {

@@ -80,18 +80,20 @@ int snapRow(float* d, float* c, const cv::Vec3b* colour, const float* original, 
       if (s > best) best = s, best_q = q;
     }
     if (best_q < 0 || best < kMinContrast) continue;
-    // The near surface must go on for `radius` px beyond the edge (not a thin object).
+    // The near surface must go on for `radius` px beyond the edge (not a thin object), and for
+    // the two pixels the colour test reads there at least.
+    const int keep = std::max(radius, 2);
     int beyond = 0;
-    for (int q = best_q + dir; beyond < radius; q += dir, ++beyond) {
+    for (int q = best_q + dir; beyond < keep; q += dir, ++beyond) {
       const int prev = q - dir;
       if (q < 0 || q >= n || !sameSurface(original[prev], original[q])) break;
     }
-    if (beyond < radius) continue;
+    if (beyond < keep) continue;
     // The moved pixels must look more like the far side's first two pixels than like the near
     // side's two beyond the edge.
     const int lo = std::min(start, best_q), hi = std::max(start, best_q);
     const int far_end = std::min(std::max(far - dir, 0), n - 1);
-    const int near_a = best_q + dir, near_b = best_q + 2 * dir;  // inside: beyond >= radius >= 2
+    const int near_a = best_q + dir, near_b = best_q + 2 * dir;  // inside: beyond >= 2
     if (!(meanDistance(colour, lo, hi, std::min(far, far_end), std::max(far, far_end)) <
           meanDistance(colour, lo, hi, std::min(near_a, near_b), std::max(near_a, near_b))))
       continue;
