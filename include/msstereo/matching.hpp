@@ -465,9 +465,9 @@ void extendEdgeBand(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& fill
 /// for each step of more than 2 px between neighbours of a row, the strongest colour edge of `bgr`
 /// (CV_8UC3, the reference view; |dB| + |dG| + |dR|) within `radius` px on the step's nearer
 /// side, if it is stronger than the step's own edge and than 24 levels, if the nearer surface
-/// goes on for at least `radius` px beyond it (a thin object keeps every pixel), and if the pixels
-/// between it and the step look more like the far side than like the near side beyond the edge:
-/// those pixels take the far side's disparity and the confidence guess_confidence. Steps are
+/// goes on for at least max(radius, 2) px beyond it (a thin object keeps every pixel), and if the
+/// pixels between it and the step look more like the far side than like the near side beyond the
+/// edge: those pixels take the far side's disparity and the confidence guess_confidence. Steps are
 /// found in the map as it was before the call; rows only (README "Depth edges onto colour
 /// edges"). radius 0 = off. Returns the number of pixels moved.
 int snapDepthEdges(cv::Mat& disparity, cv::Mat& confidence, const cv::Mat& bgr, int radius,
