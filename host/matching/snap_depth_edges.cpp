@@ -41,17 +41,25 @@ inline int contrast(const cv::Vec3b& a, const cv::Vec3b& b) {
   return std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]);
 }
 
-// |dB| + |dG| + |dR| between the mean colours of pixels [a0, a1] and [b0, b1].
-float meanDistance(const cv::Vec3b* colour, int a0, int a1, int b0, int b1) {
-  int sa[3] = {0, 0, 0}, sb[3] = {0, 0, 0};
-  for (int p = a0; p <= a1; ++p)
-    for (int ch = 0; ch < 3; ++ch) sa[ch] += colour[p][ch];
-  for (int p = b0; p <= b1; ++p)
-    for (int ch = 0; ch < 3; ++ch) sb[ch] += colour[p][ch];
-  const int na = a1 - a0 + 1, nb = b1 - b0 + 1;
+// The summed colour of pixels [first, last] and their count.
+struct ColourSum {
+  int bgr[3] = {0, 0, 0};
+  int n = 0;
+};
+
+ColourSum sumColours(const cv::Vec3b* colour, int first, int last) {
+  ColourSum s;
+  for (int p = first; p <= last; ++p)
+    for (int ch = 0; ch < 3; ++ch) s.bgr[ch] += colour[p][ch];
+  s.n = last - first + 1;
+  return s;
+}
+
+// |dB| + |dG| + |dR| between the two sums' mean colours.
+float meanDistance(const ColourSum& a, const ColourSum& b) {
   int d = 0;
-  for (int ch = 0; ch < 3; ++ch) d += std::abs(sa[ch] * nb - sb[ch] * na);
-  return static_cast<float>(d) / static_cast<float>(na * nb);
+  for (int ch = 0; ch < 3; ++ch) d += std::abs(a.bgr[ch] * b.n - b.bgr[ch] * a.n);
+  return static_cast<float>(d) / static_cast<float>(a.n * b.n);
 }
 
 inline bool sameSurface(float a, float b) {
@@ -94,8 +102,11 @@ int snapRow(float* d, float* c, const cv::Vec3b* colour, const float* original, 
     const int lo = std::min(start, best_q), hi = std::max(start, best_q);
     const int far_end = std::min(std::max(far - dir, 0), n - 1);
     const int near_a = best_q + dir, near_b = best_q + 2 * dir;  // inside: beyond >= 2
-    if (!(meanDistance(colour, lo, hi, std::min(far, far_end), std::max(far, far_end)) <
-          meanDistance(colour, lo, hi, std::min(near_a, near_b), std::max(near_a, near_b))))
+    const ColourSum moved_sum = sumColours(colour, lo, hi);
+    if (!(meanDistance(moved_sum,
+                       sumColours(colour, std::min(far, far_end), std::max(far, far_end))) <
+          meanDistance(moved_sum,
+                       sumColours(colour, std::min(near_a, near_b), std::max(near_a, near_b)))))
       continue;
     for (int p = lo; p <= hi; ++p) {
       d[p] = original[far];
