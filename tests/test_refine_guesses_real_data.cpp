@@ -23,7 +23,8 @@ TEST(RefineGuesses, BeatsTheEightLineFillOnRealPairs) {
   // from better costs and the second opinion no longer pays on teddy (1787 / 2184; dev-suite
   // bad-2 22.0 % with it, 21.8 % without) while it still does on the real NIR pairs and on the
   // simulator's rods in grass (README, "Colour model of the NIR band"), so two real NIR pairs test
-  // it: epfl-0044 5537 / 2169, epfl-0031 666 / 415.
+  // it: epfl-0044 5537 / 2169, epfl-0031 666 / 415; since the depth-edge step (2026-12-25), which
+  // hands it the pixels it moves, 6508 / 3298 and 2229 / 621.
   for (const char* name : {"xspectral-warped/epfl-0044", "xspectral-warped/epfl-0031"}) {
     const fs::path dir = fs::path(MSSTEREO_DATA_DIR) / name;
     msstereo::test::RealCase real;
@@ -34,19 +35,15 @@ TEST(RefineGuesses, BeatsTheEightLineFillOnRealPairs) {
     config.pixel.refine_guesses = false;
     const msstereo::PipelineResult without =
         msstereo::runPipeline(real.rgb, real.nir, config, true);
-    long made_right = 0, made_wrong = 0;
     for (int y = 0; y < real.gt.rows; ++y)
       for (int x = 0; x < real.gt.cols; ++x) {
-        const float g = real.gt.at<float>(y, x), a = without.disparity.at<float>(y, x),
-                    b = with.disparity.at<float>(y, x);
+        const float a = without.disparity.at<float>(y, x), b = with.disparity.at<float>(y, x);
         if (!(a == b) && std::isfinite(a))
           ASSERT_LE(with.confidence.at<float>(y, x), kGuess) << "only guesses move";
-        if (!std::isfinite(g) || (!real.nonocc.empty() && !real.nonocc.at<std::uint8_t>(y, x)))
-          continue;
-        const bool right_before = std::fabs(a - g) <= 2.f, right_after = std::fabs(b - g) <= 2.f;
-        made_right += right_after && !right_before;
-        made_wrong += right_before && !right_after;
       }
+    const msstereo::test::ChangeCounts n =
+        msstereo::test::countChanges(real, without.disparity, with.disparity);
+    const long made_right = n.made_right, made_wrong = n.made_wrong;
     RecordProperty(std::string(name) + " made right", std::to_string(made_right));
     RecordProperty(std::string(name) + " made wrong", std::to_string(made_wrong));
     std::printf("%s: made right %ld, made wrong %ld\n", name, made_right, made_wrong);

@@ -32,19 +32,8 @@ TEST(SnapDepthEdges, TurnsFattenedPixelsRightOnRealPairs) {
     const cv::Mat thin = fs::exists(dir / "thin_mask.png")
                              ? cv::imread((dir / "thin_mask.png").string(), cv::IMREAD_GRAYSCALE)
                              : cv::Mat();
-    long made_right = 0, made_wrong = 0, thin_before = 0, thin_after = 0;
-    for (int y = 0; y < real.gt.rows; ++y)
-      for (int x = 0; x < real.gt.cols; ++x) {
-        const float g = real.gt.at<float>(y, x), a = without.disparity.at<float>(y, x),
-                    b = with.disparity.at<float>(y, x);
-        if (!std::isfinite(g) || (!real.nonocc.empty() && !real.nonocc.at<std::uint8_t>(y, x)))
-          continue;
-        const bool right_before = std::fabs(a - g) <= 2.f, right_after = std::fabs(b - g) <= 2.f;
-        made_right += right_after && !right_before;
-        made_wrong += right_before && !right_after;
-        if (!thin.empty() && thin.at<std::uint8_t>(y, x))
-          thin_before += right_before, thin_after += right_after;
-      }
+    const auto [made_right, made_wrong, thin_before, thin_after] =
+        msstereo::test::countChanges(real, without.disparity, with.disparity, thin);
     RecordProperty(std::string(name) + " made right", std::to_string(made_right));
     RecordProperty(std::string(name) + " made wrong", std::to_string(made_wrong));
     std::printf("%s: made right %ld, made wrong %ld, thin post within 2 px %ld -> %ld\n", name,
